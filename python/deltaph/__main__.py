@@ -1,0 +1,5 @@
+import sys
+
+from deltaph.cli import main
+
+sys.exit(main())

@@ -1,0 +1,191 @@
+"""TOML cell configuration: ``[robot]``, ``[task]``, ``[limits]`` and ``[optimize]`` tables, SI units.
+
+Example (the paper's Case 1 cell; see ``examples/*.toml``)::
+
+    [robot]                      # m, rad; arm_angles optional (default eq. 2: arm 1 along +x)
+    base_radius = 0.150
+    platform_radius = 0.051
+    upper_arm = 0.325
+    lower_arm = 0.800
+    arm_angles = [0.0, 2.0943951023931953, 4.1887902047863905]
+
+    [task]                       # m, m/s²
+    pick = [-0.140, 0.0, -0.780]
+    place = [0.140, 0.0, -0.775]
+    clearance_z = -0.750
+    transition = 0.020
+    vertical_accel = 15.0
+    horizontal_accel = 30.0
+
+    [limits]                     # optional; rad, rad/s, rad/s²: x, [lo, hi], or three of either
+    position = 0.6
+    velocity = 4.0
+    acceleration = 70.0
+
+    [optimize]                   # optional
+    p1 = "auto"                  # or a number
+    p2 = 0.5                     # optional, default p2 = p1 (not allowed with p1 = "auto")
+    bounds = [0.05, 2.0]
+    method = "bracket"           # or "interior-point"
+    rate_hz = 1000.0
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Union
+
+from deltaph._core import DeltaphError, DeltaRobot, InvalidInputError, PickPlace
+from deltaph.optimize import JointLimits
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+class ConfigError(InvalidInputError):
+    """A configuration file that cannot be used; the message names the file, the key and the fix."""
+
+
+@dataclass(frozen=True)
+class OptimizeOptions:
+    p1: Union[str, float] = "auto"
+    p2: Union[float, None] = None
+    bounds: tuple[float, float] = (0.05, 2.0)
+    method: str = "bracket"
+    rate_hz: float = 1000.0
+
+
+@dataclass(frozen=True)
+class Config:
+    robot: DeltaRobot
+    task: PickPlace
+    limits: Union[JointLimits, None]
+    optimize: OptimizeOptions
+    path: Path
+
+
+_REQUIRED = {
+    "robot": ("base_radius", "platform_radius", "upper_arm", "lower_arm"),
+    "task": ("pick", "place", "clearance_z", "transition", "vertical_accel", "horizontal_accel"),
+    "limits": ("position", "velocity", "acceleration"),
+    "optimize": (),
+}
+_OPTIONAL = {"robot": ("arm_angles",), "task": (), "limits": (), "optimize": ("p1", "p2", "bounds", "method", "rate_hz")}
+
+
+def _number(path: Path, key: str, v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise ConfigError(f"{path}: {key} must be a finite number, got {v!r}")
+    return float(v)
+
+
+def _vector(path: Path, key: str, v: Any, n: int) -> tuple[float, ...]:
+    if not isinstance(v, list) or len(v) != n:
+        raise ConfigError(f"{path}: {key} must be a list of {n} numbers, got {v!r}")
+    return tuple(_number(path, f"{key}[{i}]", x) for i, x in enumerate(v))
+
+
+def _limit(path: Path, key: str, v: Any) -> Any:
+    """A limit: a number, [lo, hi], or a list of three numbers or pairs (validated by JointLimits)."""
+    if isinstance(v, list):
+        return [_limit(path, f"{key}[{i}]", x) if isinstance(x, list) else _number(path, f"{key}[{i}]", x) for i, x in enumerate(v)]
+    return _number(path, key, v)
+
+
+def load_config(path: Union[str, Path]) -> Config:
+    """Reads and validates a cell configuration; every problem is a ``ConfigError`` naming the
+    file, the key and the expected form."""
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file") from None
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read it ({e.strerror})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{path}: not valid TOML ({e})") from None
+
+    for table in raw:
+        if table not in _REQUIRED:
+            raise ConfigError(f"{path}: unknown table [{table}]; expected [robot], [task], [limits] and [optimize]")
+    tables: dict[str, dict[str, Any]] = {}
+    for table in _REQUIRED:
+        t = raw.get(table)
+        if t is None:
+            if table in ("robot", "task"):
+                raise ConfigError(f"{path}: missing table [{table}] with keys {', '.join(_REQUIRED[table])}")
+            continue
+        if not isinstance(t, dict):
+            raise ConfigError(f"{path}: {table} must be a table ([{table}]), got {t!r}")
+        for key in t:
+            if key not in _REQUIRED[table] + _OPTIONAL[table]:
+                allowed = ", ".join(_REQUIRED[table] + _OPTIONAL[table])
+                raise ConfigError(f"{path}: unknown key {table}.{key}; [{table}] takes {allowed}")
+        for key in _REQUIRED[table]:
+            if key not in t:
+                raise ConfigError(f"{path}: missing key {table}.{key}")
+        tables[table] = t
+
+    r = tables["robot"]
+    robot_args = {k: _number(path, f"robot.{k}", r[k]) for k in _REQUIRED["robot"]}
+    if "arm_angles" in r:
+        robot_args["arm_angles"] = _vector(path, "robot.arm_angles", r["arm_angles"], 3)
+    try:
+        robot = DeltaRobot(**robot_args)
+    except DeltaphError as e:
+        raise ConfigError(f"{path}: [robot]: {e}") from None
+
+    t = tables["task"]
+    task_args: dict[str, Any] = {
+        "pick": _vector(path, "task.pick", t["pick"], 3),
+        "place": _vector(path, "task.place", t["place"], 3),
+    }
+    for k in ("clearance_z", "transition", "vertical_accel", "horizontal_accel"):
+        task_args[k] = _number(path, f"task.{k}", t[k])
+    try:
+        task = PickPlace(**task_args)
+    except DeltaphError as e:
+        raise ConfigError(f"{path}: [task]: {e}") from None
+
+    limits = None
+    if "limits" in tables:
+        lt = tables["limits"]
+        try:
+            limits = JointLimits(**{k: _limit(path, f"limits.{k}", lt[k]) for k in _REQUIRED["limits"]})
+        except ConfigError:
+            raise
+        except DeltaphError as e:
+            raise ConfigError(f"{path}: limits.{e}") from None
+
+    opt = OptimizeOptions()
+    if "optimize" in tables:
+        o = tables["optimize"]
+        p1: Union[str, float] = o.get("p1", "auto")
+        if not (p1 == "auto" or (isinstance(p1, (int, float)) and not isinstance(p1, bool))):
+            raise ConfigError(f"{path}: optimize.p1 must be \"auto\" or a number, got {p1!r}")
+        if p1 != "auto":
+            p1 = _number(path, "optimize.p1", p1)
+        p2 = None if "p2" not in o else _number(path, "optimize.p2", o["p2"])
+        if p2 is not None and p1 == "auto":
+            raise ConfigError(f"{path}: optimize.p2 cannot be set with optimize.p1 = \"auto\" (the optimiser uses p2 = p1)")
+        bounds = _vector(path, "optimize.bounds", o.get("bounds", [0.05, 2.0]), 2)
+        if not 0 <= bounds[0] < bounds[1]:
+            raise ConfigError(f"{path}: optimize.bounds must be [lo, hi] with 0 <= lo < hi, got {list(bounds)}")
+        method = o.get("method", "bracket")
+        if method not in ("bracket", "interior-point"):
+            raise ConfigError(f"{path}: optimize.method must be \"bracket\" or \"interior-point\", got {method!r}")
+        rate = _number(path, "optimize.rate_hz", o.get("rate_hz", 1000.0))
+        if rate <= 0:
+            raise ConfigError(f"{path}: optimize.rate_hz must be > 0, got {rate}")
+        opt = OptimizeOptions(p1, p2, (bounds[0], bounds[1]), method, rate)
+    if opt.p1 == "auto" and limits is None:
+        raise ConfigError(
+            f"{path}: optimize.p1 = \"auto\" (the default) needs a [limits] table with position, velocity and acceleration; "
+            "add one or set optimize.p1 to a number"
+        )
+    return Config(robot, task, limits, opt, path)

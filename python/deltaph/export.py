@@ -1,0 +1,133 @@
+"""CSV and JSON export of a planned cycle, and a ROS ``trajectory_msgs/JointTrajectory`` layout."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any, Sequence, Union
+
+import numpy as np
+
+from deltaph._core import DeltaRobot, JointTrajectory, Trajectory
+from deltaph.analysis import joint_travel
+
+CSV_COLUMNS = (
+    "t,x,y,z,vx,vy,vz,ax,ay,az,"
+    "theta1,theta2,theta3,omega1,omega2,omega3,alpha1,alpha2,alpha3"
+).split(",")
+
+
+def controller_table(traj: Trajectory, robot: DeltaRobot, rate_hz: float = 1000.0) -> np.ndarray:
+    """The cycle at the controller rate: an (N, 19) array in the order of ``CSV_COLUMNS``
+    (N = ceil(T_all · rate) + 1; SI units)."""
+    js = traj.joint_trajectory(robot, rate_hz)
+    p, v, a = traj.sample(js.t)
+    return np.column_stack([js.t, p, v, a, js.theta, js.omega, js.alpha])
+
+
+def write_csv(path: Union[str, Path], traj: Trajectory, robot: DeltaRobot, rate_hz: float = 1000.0) -> int:
+    """Writes the cycle at ``rate_hz`` as CSV with a header row; returns the number of data rows."""
+    table = controller_table(traj, robot, rate_hz)
+    np.savetxt(path, table, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.10g")
+    return len(table)
+
+
+def to_joint_trajectory_msg(js: JointTrajectory, joint_names: Sequence[str] = ("joint1", "joint2", "joint3")) -> dict[str, Any]:
+    """A dict in the layout of ROS ``trajectory_msgs/JointTrajectory`` (``joint_names``, ``points``
+    with ``positions``, ``velocities``, ``accelerations``, ``effort`` and ``time_from_start`` as
+    ``{"sec", "nanosec"}``), ready for a ROS 2 message constructor or ``rosidl`` YAML."""
+    if len(joint_names) != 3:
+        raise ValueError(f"joint_names must name 3 joints, got {len(joint_names)}")
+    points = []
+    for k, t in enumerate(np.asarray(js.t)):
+        sec = int(math.floor(t))
+        nanosec = int(round((t - sec) * 1e9))
+        if nanosec >= 1_000_000_000:
+            sec, nanosec = sec + 1, nanosec - 1_000_000_000
+        points.append(
+            {
+                "positions": [float(x) for x in js.theta[k]],
+                "velocities": [float(x) for x in js.omega[k]],
+                "accelerations": [float(x) for x in js.alpha[k]],
+                "effort": [],
+                "time_from_start": {"sec": sec, "nanosec": nanosec},
+            }
+        )
+    return {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""}, "joint_names": list(joint_names), "points": points}
+
+
+def plan_summary(traj: Trajectory, robot: DeltaRobot, rate_hz: float = 1000.0, limits: Any = None, result: Any = None) -> dict[str, Any]:
+    """The plan as plain data: inputs, case, phases, T_all, F_joint, joint extremes and (with
+    ``limits``) every margin and the binding limit."""
+    from deltaph.optimize import margins
+
+    task = traj.task
+    js = traj.joint_trajectory(robot, rate_hz)
+    ex = traj.joint_extremes(robot, rate_hz)
+    names = ("position", "velocity", "acceleration")
+    out: dict[str, Any] = {
+        "inputs": {
+            "task": task.to_dict(),
+            "robot": {
+                "base_radius": robot.base_radius,
+                "platform_radius": robot.platform_radius,
+                "upper_arm": robot.upper_arm,
+                "lower_arm": robot.lower_arm,
+                "arm_angles": list(robot.arm_angles),
+            },
+            "p1": traj.p1,
+            "p2": traj.p2,
+            "rate_hz": rate_hz,
+        },
+        "case": traj.case,
+        "T_all": traj.duration,
+        "path_length": traj.path_length,
+        "F_joint": joint_travel(js.theta),
+        "speeds": dict(zip(("V_B", "V_F", "V_max"), traj.speeds)),
+        "phases": [
+            {
+                "name": p.name,
+                "kind": p.kind,
+                "start_time": p.start_time,
+                "duration": p.duration,
+                "length": p.length,
+                "start_speed": p.start_speed,
+                "end_speed": p.end_speed,
+                "start_point": list(p.start_point),
+                "end_point": list(p.end_point),
+            }
+            for p in traj.phases
+        ],
+        "extremes": {
+            names[q]: {
+                "max": ex["max"][q].tolist(),
+                "t_max": ex["t_max"][q].tolist(),
+                "min": ex["min"][q].tolist(),
+                "t_min": ex["t_min"][q].tolist(),
+            }
+            for q in range(3)
+        },
+    }
+    if limits is not None:
+        ms = margins(traj, robot, limits, rate_hz)
+        out["margins"] = [m.__dict__ for m in ms]
+        out["binding"] = ms[0].__dict__
+    if result is not None:
+        out["optimization"] = {
+            "method": result.method,
+            "p1": result.p1,
+            "limited_by": result.limited_by,
+            "evaluations": result.evaluations,
+            "wall_time": result.wall_time,
+        }
+    return out
+
+
+def write_json(path: Union[str, Path], summary: dict[str, Any], js: Union[JointTrajectory, None] = None) -> None:
+    """Writes ``summary`` (from ``plan_summary``), with the ROS message under ``"joint_trajectory"``
+    when ``js`` is given."""
+    doc = dict(summary)
+    if js is not None:
+        doc["joint_trajectory"] = to_joint_trajectory_msg(js)
+    Path(path).write_text(json.dumps(doc, indent=2), encoding="utf-8")

@@ -1,0 +1,377 @@
+"""Cycle-time optimisation of the mid-curve speed ratio p1 under joint limits (Section 3.3).
+
+The paper minimises T_all (eq. 44 / 47) over p1 (with p2 = p1) subject to joint position, velocity
+and acceleration limits (eq. 43 / 46) by an interior-point method. T_all falls strictly as p1 grows
+— p1 enters eq. (44) and eq. (47) only through the positive terms ``l_PH / ((7 + 8 p1)/15 · V)``,
+whose derivative in p1 is ``−8/15 · l_PH / ((7 + 8 p1)/15)² / V < 0`` — so the optimum is the largest
+feasible p1. ``method="bracket"`` uses that: it walks down from the upper bound to the first
+feasible p1 and brackets the binding limit's margin with a scipy root finder.
+
+Constraint values are the true extremes of θ, θ̇, θ̈ over the cycle (``Trajectory.joint_extremes``:
+sampled at the controller rate, every sampled local extreme refined between samples).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Sequence, Union
+
+import numpy as np
+
+from deltaph._core import DeltaphError, DeltaRobot, InvalidInputError, PickPlace, Trajectory, plan
+
+QUANTITIES = ("position", "velocity", "acceleration")
+UNITS = {"position": "rad", "velocity": "rad/s", "acceleration": "rad/s²"}
+
+LimitSpec = Union[float, Sequence[float], Sequence[Sequence[float]]]
+
+
+class InfeasibleError(DeltaphError):
+    """No p1 within the bounds meets every joint limit.
+
+    ``margin`` is the limit broken at the least-violating p1; ``parameter`` names the task parameter
+    that would make the task feasible and ``suggested`` its value (None when no speed setting helps,
+    e.g. a joint position limit).
+    """
+
+    def __init__(self, message: str, margin: "Margin | None" = None, parameter: str | None = None, suggested: float | None = None):
+        super().__init__(message)
+        self.margin = margin
+        self.parameter = parameter
+        self.suggested = suggested
+
+
+def _pairs(name: str, spec: LimitSpec, symmetric_only_sign: bool) -> tuple[tuple[float, float], ...]:
+    """Normalises a limit spec to three (lo, hi) pairs, one per joint."""
+
+    def pair(x: Any, where: str) -> tuple[float, float]:
+        if isinstance(x, (int, float)) and not isinstance(x, bool):
+            v = float(x)
+            if not (math.isfinite(v) and v > 0):
+                raise InvalidInputError(f"{name}{where}: a symmetric limit must be a finite number > 0, got {x!r}")
+            return (-v, v)
+        try:
+            lo, hi = (float(v) for v in x)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"{name}{where}: expected a number or a (lo, hi) pair, got {x!r}") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise InvalidInputError(f"{name}{where}: need finite lo < hi, got ({lo}, {hi})")
+        if symmetric_only_sign and not (lo < 0 < hi):
+            raise InvalidInputError(f"{name}{where}: need lo < 0 < hi (the joint must be able to stop), got ({lo}, {hi})")
+        return (lo, hi)
+
+    if isinstance(spec, (int, float)) and not isinstance(spec, bool):
+        return (pair(spec, ""),) * 3
+    try:
+        items = list(spec)  # type: ignore[arg-type]
+    except TypeError:
+        raise InvalidInputError(f"{name}: expected a number, a (lo, hi) pair or three of either, got {spec!r}") from None
+    if len(items) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in items):
+        return (pair(items, ""),) * 3
+    if len(items) == 3:
+        return tuple(pair(v, f"[{i}]") for i, v in enumerate(items))  # type: ignore[return-value]
+    raise InvalidInputError(f"{name}: expected a number, a (lo, hi) pair or three of either, got {spec!r}")
+
+
+@dataclass(frozen=True, init=False)
+class JointLimits:
+    """Joint limits: each of position (rad), velocity (rad/s) and acceleration (rad/s²) is a
+    symmetric float ``x`` (meaning ``(-x, x)``), a ``(lo, hi)`` pair, or a sequence of three of
+    either (per joint). Stored normalised as three (lo, hi) pairs each."""
+
+    position: tuple[tuple[float, float], ...]
+    velocity: tuple[tuple[float, float], ...]
+    acceleration: tuple[tuple[float, float], ...]
+
+    def __init__(self, position: LimitSpec, velocity: LimitSpec, acceleration: LimitSpec):
+        object.__setattr__(self, "position", _pairs("position", position, False))
+        object.__setattr__(self, "velocity", _pairs("velocity", velocity, True))
+        object.__setattr__(self, "acceleration", _pairs("acceleration", acceleration, True))
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi), each a (3, 3) array indexed [quantity, joint]."""
+        arr = np.array([self.position, self.velocity, self.acceleration], dtype=np.float64)
+        return arr[:, :, 0], arr[:, :, 1]
+
+
+@dataclass(frozen=True)
+class Margin:
+    """How much of one limit the cycle uses.
+
+    ``used`` is the fraction of the way from the middle of the limit range to the limit
+    (``(value − mid)/(limit − mid)``; for symmetric limits simply ``value/limit``): ≤ 1 is within
+    the limit. ``time`` and ``phase`` say where the extreme occurs. ``joint`` counts from 1.
+    """
+
+    joint: int
+    quantity: str
+    side: str
+    value: float
+    limit: float
+    used: float
+    time: float
+    phase: str
+
+    def describe(self) -> str:
+        u = UNITS[self.quantity]
+        word = "peak" if self.side == "max" else "minimum"
+        return (
+            f"joint {self.joint} {self.quantity} {word} {self.value:.4g} {u} at t = {self.time:.4f} s (phase {self.phase}) "
+            f"against the limit {self.limit:g} {u} ({100 * self.used:.1f}% used)"
+        )
+
+
+def margins(traj: Trajectory, robot: DeltaRobot, limits: JointLimits, rate_hz: float = 1000.0) -> list[Margin]:
+    """Every limit's margin (3 quantities × 3 joints × 2 sides), most used first."""
+    ex = traj.joint_extremes(robot, rate_hz)
+    lo, hi = limits.bounds()
+    mid = 0.5 * (lo + hi)
+    phases = traj.phases
+    out = []
+    for q in range(3):
+        for j in range(3):
+            for side, val, t, lim in (("max", ex["max"][q, j], ex["t_max"][q, j], hi[q, j]), ("min", ex["min"][q, j], ex["t_min"][q, j], lo[q, j])):
+                used = (val - mid[q, j]) / (lim - mid[q, j])
+                out.append(Margin(j + 1, QUANTITIES[q], side, float(val), float(lim), float(used), float(t), phases[traj.phase_index(t)].name))
+    out.sort(key=lambda m: -m.used)
+    return out
+
+
+@dataclass
+class OptimizeResult:
+    """The optimum of ``optimize_p1``.
+
+    ``binding`` is the most-used joint limit at the optimum (the one that binds unless
+    ``limited_by == "bound"``, when p1 sits at its upper bound with every limit met).
+    """
+
+    p1: float
+    duration: float
+    trajectory: Trajectory
+    binding: Margin
+    margins: list[Margin]
+    evaluations: int
+    wall_time: float
+    method: str
+    limited_by: str
+    details: dict = field(default_factory=dict)
+
+
+class _Problem:
+    """Counts evaluations and caches margins per p1."""
+
+    def __init__(self, task: PickPlace, robot: DeltaRobot, limits: JointLimits, rate_hz: float):
+        self.task, self.robot, self.limits, self.rate_hz = task, robot, limits, rate_hz
+        self.evaluations = 0
+        self._cache: dict[float, tuple[Trajectory, list[Margin]]] = {}
+
+    def evaluate(self, p1: float) -> tuple[Trajectory, list[Margin]]:
+        p1 = float(p1)
+        if p1 not in self._cache:
+            self.evaluations += 1
+            traj = plan(self.task, p1)
+            self._cache[p1] = (traj, margins(traj, self.robot, self.limits, self.rate_hz))
+        return self._cache[p1]
+
+    def worst(self, p1: float) -> float:
+        return self.evaluate(p1)[1][0].used
+
+    def used_vector(self, p1: float) -> np.ndarray:
+        ms = self.evaluate(p1)[1]
+        return np.array([m.used for m in sorted(ms, key=lambda m: (m.joint, m.quantity, m.side))])
+
+
+def _check_bounds(bounds: tuple[float, float]) -> tuple[float, float]:
+    try:
+        lo, hi = (float(b) for b in bounds)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"bounds must be a (lo, hi) pair of numbers, got {bounds!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+        raise InvalidInputError(f"bounds must satisfy 0 <= lo < hi (p1 < 0 makes the PH speed negative), got ({lo}, {hi})")
+    return lo, hi
+
+
+def _lever(m: Margin) -> str | None:
+    """The task parameter that scales the speeds in the phase of margin ``m``."""
+    if m.quantity == "position":
+        return None
+    return "horizontal_accel" if m.phase.startswith(("3", "4")) else "vertical_accel"
+
+
+def _diagnose(prob: _Problem, lo: float, hi: float, grid: Sequence[float]) -> InfeasibleError:
+    """Builds the InfeasibleError: the limit broken at the least-violating p1 and the fix."""
+    best = min(grid, key=prob.worst)
+    m = prob.evaluate(best)[1][0]
+    head = f"no p1 in [{lo:g}, {hi:g}] meets every joint limit: at the least-violating p1 = {best:.4g}, {m.describe()}"
+    lever = _lever(m)
+    if lever is None:
+        return InfeasibleError(
+            head + "; no speed setting changes the joint positions: move the pick, place or clearance_z, or mount the robot "
+            "differently (arm_angles), so that the path stays inside the joint range",
+            m,
+        )
+    current = getattr(prob.task, lever)
+    coarse = np.linspace(lo, hi, 9)[::-1]
+
+    def feasible(value: float) -> bool:
+        sub = _Problem(PickPlace(**{**prob.task.to_dict(), lever: value}), prob.robot, prob.limits, prob.rate_hz)
+        try:
+            return any(sub.worst(p) <= 1.0 for p in coarse)
+        except DeltaphError:
+            return False
+
+    a, b = math.log(current * 1e-3), math.log(current)
+    if not feasible(math.exp(a)):
+        return InfeasibleError(head + f"; lowering {lever} (tried down to {current * 1e-3:g} m/s²) does not make it feasible", m, lever)
+    for _ in range(16):
+        c = 0.5 * (a + b)
+        a, b = (c, b) if feasible(math.exp(c)) else (a, c)
+    value = float(f"{math.exp(a):.3g}")
+    if value > math.exp(a):  # round down, to stay on the feasible side
+        value = float(f"{math.exp(a) * 0.999:.3g}")
+    return InfeasibleError(
+        head + f"; lower {lever} from {current:g} to {value:g} m/s² (or below) to make the task feasible", m, lever, value
+    )
+
+
+def optimize_p1(
+    task: PickPlace,
+    robot: DeltaRobot,
+    limits: JointLimits,
+    bounds: tuple[float, float] = (0.05, 2.0),
+    method: str = "interior-point",
+    rate_hz: float = 1000.0,
+) -> OptimizeResult:
+    """Minimises T_all over p1 (p2 = p1) under ``limits``; see the module docstring.
+
+    ``method`` is ``"interior-point"`` (scipy ``minimize(method="trust-constr")``, as the paper)
+    or ``"bracket"`` (largest feasible p1 by root bracketing; same answer, much faster).
+    Raises ``InfeasibleError`` when no p1 in ``bounds`` meets every limit.
+    """
+    lo, hi = _check_bounds(bounds)
+    if method not in ("interior-point", "bracket"):
+        raise InvalidInputError(f"method must be 'interior-point' or 'bracket', got {method!r}")
+    start = time.perf_counter()
+    prob = _Problem(task, robot, limits, rate_hz)
+    grid = list(np.linspace(lo, hi, 25)[::-1])
+    details: dict = {}
+    if method == "bracket":
+        p1, limited_by = _bracket(prob, lo, hi, grid)
+    else:
+        p1, limited_by, details = _interior_point(prob, lo, hi)
+    if p1 is None:
+        raise _diagnose(prob, lo, hi, grid)
+    traj, ms = prob.evaluate(p1)
+    return OptimizeResult(
+        p1=float(p1),
+        duration=traj.duration,
+        trajectory=traj,
+        binding=ms[0],
+        margins=ms,
+        evaluations=prob.evaluations,
+        wall_time=time.perf_counter() - start,
+        method=method,
+        limited_by=limited_by,
+        details=details,
+    )
+
+
+def _bracket(prob: _Problem, lo: float, hi: float, grid: Sequence[float]) -> tuple[float | None, str]:
+    from scipy.optimize import brentq
+
+    if prob.worst(hi) <= 1.0:
+        return hi, "bound"
+    prev = hi
+    for p in grid[1:]:
+        if prob.worst(p) <= 1.0:
+            # worst(p) − 1 changes sign on [p, prev]: the binding limit's margin reaches zero there.
+            root = brentq(lambda x: prob.worst(x) - 1.0, p, prev, xtol=1e-7, rtol=1e-12)
+            # brentq returns a point within xtol of the sign change; keep the feasible side.
+            while prob.worst(root) > 1.0 and root > p:
+                root = max(p, root - 1e-7)
+            return root, "joint limit"
+        prev = p
+    return None, ""
+
+
+def _interior_point(prob: _Problem, lo: float, hi: float) -> tuple[float | None, str, dict]:
+    from scipy.optimize import Bounds, NonlinearConstraint, minimize
+
+    def objective(x: np.ndarray) -> float:
+        return prob.evaluate(float(x[0]))[0].duration
+
+    constraint = NonlinearConstraint(lambda x: prob.used_vector(float(x[0])), -np.inf, 1.0)
+    x0 = np.array([lo + 0.25 * (hi - lo)])
+    res = minimize(
+        objective,
+        x0,
+        method="trust-constr",
+        bounds=Bounds([lo], [hi]),
+        constraints=[constraint],
+        options={"xtol": 1e-9, "gtol": 1e-10, "maxiter": 500},
+    )
+    p1 = float(np.clip(res.x[0], lo, hi))
+    details = {"status": int(res.status), "message": str(res.message), "nit": int(res.nit)}
+    if prob.worst(p1) > 1.0 + 1e-6:
+        return None, "", details
+    return p1, ("bound" if hi - p1 < 1e-6 else "joint limit"), details
+
+
+@dataclass
+class SweepRow:
+    p1: float
+    duration: float
+    joint_travel: float
+    peak_velocity: tuple[float, float, float]
+    peak_acceleration: tuple[float, float, float]
+    violations: list[Margin]
+
+    @property
+    def feasible(self) -> bool:
+        return not self.violations
+
+
+@dataclass
+class SweepResult:
+    """One row per p1: T_all, F_joint and each joint's peak |θ̇| and |θ̈| (the paper's Tables I/II)."""
+
+    rows: list[SweepRow]
+    limits: JointLimits | None
+
+    def to_text(self) -> str:
+        head = f"{'p1':>6} {'T_all [s]':>10} {'F_joint [rad]':>13} " + " ".join(f"{'|w' + str(j) + '| [rad/s]':>13}" for j in (1, 2, 3)) + " " + " ".join(
+            f"{'|a' + str(j) + '| [rad/s2]':>14}" for j in (1, 2, 3)
+        )
+        lines = [head]
+        for r in self.rows:
+            mark = "" if self.limits is None else ("  ok" if r.feasible else "  BREAKS " + ", ".join(f"j{m.joint} {m.quantity}" for m in r.violations))
+            lines.append(
+                f"{r.p1:6.3f} {r.duration:10.5f} {r.joint_travel:13.5f} "
+                + " ".join(f"{v:13.4f}" for v in r.peak_velocity)
+                + " "
+                + " ".join(f"{v:14.3f}" for v in r.peak_acceleration)
+                + mark
+            )
+        return "\n".join(lines)
+
+    def as_array(self) -> np.ndarray:
+        """(rows, 9): p1, T_all, F_joint, |θ̇|1-3, |θ̈|1-3."""
+        return np.array([[r.p1, r.duration, r.joint_travel, *r.peak_velocity, *r.peak_acceleration] for r in self.rows])
+
+
+def sweep_p1(task: PickPlace, robot: DeltaRobot, p1_values: Sequence[float], limits: JointLimits | None = None, rate_hz: float = 1000.0) -> SweepResult:
+    """Plans the task at each p1 (p2 = p1) and tabulates it; marks rows that break ``limits``."""
+    from deltaph.analysis import joint_travel
+
+    rows = []
+    for p in p1_values:
+        traj = plan(task, float(p))
+        js = traj.joint_trajectory(robot, rate_hz)
+        ex = traj.joint_extremes(robot, rate_hz)
+        peak = np.maximum(np.abs(ex["max"]), np.abs(ex["min"]))
+        viol = [m for m in margins(traj, robot, limits, rate_hz) if m.used > 1.0] if limits is not None else []
+        rows.append(SweepRow(float(p), traj.duration, joint_travel(js.theta), tuple(peak[1]), tuple(peak[2]), viol))  # type: ignore[arg-type]
+    return SweepResult(rows, limits)
+

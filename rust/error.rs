@@ -1,0 +1,65 @@
+//! The one error type of the core. Every fallible call returns it; nothing in the core panics on
+//! bad input. The Python binding maps each variant to its exception class.
+
+use std::fmt;
+
+/// What went wrong, with a message that names the offending value and, where there is one, the fix.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Error {
+    /// A point (or joint-angle triple) the mechanism cannot reach.
+    Unreachable(String),
+    /// A configuration too close to a singularity for the Jacobian to be trusted.
+    Singular(String),
+    /// Malformed input: NaN/inf, wrong shape, non-positive lengths, coincident arm angles.
+    InvalidInput(String),
+    /// A pick-and-place task the method cannot plan (see `PickPlace::new` and `Trajectory::plan`).
+    InvalidTask(String),
+}
+
+impl Error {
+    /// The message without the variant name.
+    pub fn message(&self) -> &str {
+        match self {
+            Error::Unreachable(m) | Error::Singular(m) | Error::InvalidInput(m) | Error::InvalidTask(m) => m,
+        }
+    }
+
+    /// The same error with `prefix` put before its message (used to name a batch row or a time).
+    pub fn context(self, prefix: impl fmt::Display) -> Error {
+        let wrap = |m: String| format!("{prefix}: {m}");
+        match self {
+            Error::Unreachable(m) => Error::Unreachable(wrap(m)),
+            Error::Singular(m) => Error::Singular(wrap(m)),
+            Error::InvalidInput(m) => Error::InvalidInput(wrap(m)),
+            Error::InvalidTask(m) => Error::InvalidTask(wrap(m)),
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.message())
+    }
+}
+
+impl std::error::Error for Error {}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// `Ok(x)` when `x` is finite, else `InvalidInput` naming `what`.
+pub(crate) fn finite(what: &str, x: f64) -> Result<f64> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::InvalidInput(format!("{what} must be a finite number, got {x}")))
+    }
+}
+
+/// `Ok(x)` when `x` is finite and > 0, else `InvalidInput` naming `what`.
+pub(crate) fn positive(what: &str, x: f64) -> Result<f64> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::InvalidInput(format!("{what} must be a finite number > 0, got {x}")))
+    }
+}
