@@ -244,6 +244,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except DeltaphError as e:
         print(f"deltaph: error: {type(e).__name__}: {e}", file=sys.stderr)
         return EXIT_INVALID
+    except BrokenPipeError:  # output piped into e.g. `head`
+        sys.stderr.close()
+        return EXIT_OK
 
 
 if __name__ == "__main__":  # pragma: no cover

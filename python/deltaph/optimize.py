@@ -205,35 +205,54 @@ def _diagnose(prob: _Problem, lo: float, hi: float, grid: Sequence[float]) -> In
     best = min(grid, key=prob.worst)
     m = prob.evaluate(best)[1][0]
     head = f"no p1 in [{lo:g}, {hi:g}] meets every joint limit: at the least-violating p1 = {best:.4g}, {m.describe()}"
-    lever = _lever(m)
-    if lever is None:
+    primary = _lever(m)
+    if primary is None:
         return InfeasibleError(
             head + "; no speed setting changes the joint positions: move the pick, place or clearance_z, or mount the robot "
             "differently (arm_angles), so that the path stays inside the joint range",
             m,
         )
-    current = getattr(prob.task, lever)
     coarse = np.linspace(lo, hi, 9)[::-1]
+    tried = []
+    for lever in (primary, "vertical_accel" if primary == "horizontal_accel" else "horizontal_accel"):
+        value = _lowest_feasible(prob, lever, coarse)
+        if value is not None:
+            current = getattr(prob.task, lever)
+            return InfeasibleError(
+                head + f"; lower {lever} from {current:g} to {value:g} m/s² (or below) to make the task feasible", m, lever, value
+            )
+        tried.append(lever)
+    return InfeasibleError(head + f"; lowering {' or '.join(tried)} alone does not make it feasible", m, primary)
 
-    def feasible(value: float) -> bool:
-        sub = _Problem(PickPlace(**{**prob.task.to_dict(), lever: value}), prob.robot, prob.limits, prob.rate_hz)
+
+def _lowest_feasible(prob: _Problem, lever: str, p_grid: Sequence[float]) -> float | None:
+    """The largest value of the acceleration ``lever`` (3 significant digits, rounded down) at
+    which some p1 of ``p_grid`` meets every limit, searching down to 1/1000 of the current value;
+    None when none does."""
+    current = getattr(prob.task, lever)
+
+    def feasible(value: float) -> bool | None:
+        """True/False, or None when the task itself is invalid at that value."""
         try:
-            return any(sub.worst(p) <= 1.0 for p in coarse)
+            sub = _Problem(PickPlace(**{**prob.task.to_dict(), lever: value}), prob.robot, prob.limits, prob.rate_hz)
+            return any(sub.worst(p) <= 1.0 for p in p_grid)
         except DeltaphError:
-            return False
+            return None
 
+    # Lower accelerations slow every phase down, so feasibility is gained going down; the task may
+    # become invalid first (a Case 1 top too short for the speed change), which bounds the search.
     a, b = math.log(current * 1e-3), math.log(current)
+    while feasible(math.exp(a)) is None and b - a > 1e-3:
+        a = 0.5 * (a + b)
     if not feasible(math.exp(a)):
-        return InfeasibleError(head + f"; lowering {lever} (tried down to {current * 1e-3:g} m/s²) does not make it feasible", m, lever)
+        return None
     for _ in range(16):
         c = 0.5 * (a + b)
         a, b = (c, b) if feasible(math.exp(c)) else (a, c)
     value = float(f"{math.exp(a):.3g}")
-    if value > math.exp(a):  # round down, to stay on the feasible side
-        value = float(f"{math.exp(a) * 0.999:.3g}")
-    return InfeasibleError(
-        head + f"; lower {lever} from {current:g} to {value:g} m/s² (or below) to make the task feasible", m, lever, value
-    )
+    if value > math.exp(a):  # rounded up: step down to stay on the feasible side
+        value = float(f"{math.exp(a) * 0.995:.3g}")
+    return value
 
 
 def optimize_p1(
