@@ -185,8 +185,10 @@ impl DeltaRobot {
     }
 
     /// Platform position (m) for joint angles θ (rad): the intersection of the three spheres of
-    /// radius `r_e` about the elbows `e_i + r_f u_i`, taking the solution below the elbows' plane
-    /// (the one below the base in the normal working pose).
+    /// radius `r_e` about the elbows `e_i + r_f u_i`, taking the lower of the two mirror solutions
+    /// (the platform below the elbows, the working assembly mode). Within the working range
+    /// |θ_i| < π/2 it inverts [`inverse`](Self::inverse) to round-off (the property tests check
+    /// 1e-12 m / 1e-12 rad).
     pub fn forward(&self, theta: &Vector3<f64>) -> Result<Vector3<f64>> {
         check_point("theta", theta)?;
         let rf = self.upper_arm;

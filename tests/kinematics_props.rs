@@ -32,7 +32,9 @@ proptest! {
     }
 
     /// Points sampled in a cylinder below the elbows (z < −r_f, so below every elbow): reachable
-    /// ones round-trip, the others are `Unreachable`, never a panic or a NaN.
+    /// ones round-trip when every upper arm points outward of the vertical (|θ_i| < π/2, the
+    /// working range: beyond it an elbow folds in under the base and forward kinematics' "lower
+    /// solution" is the other assembly mode), the others are `Unreachable`, never a panic or a NaN.
     #[test]
     fn points_round_trip_or_are_unreachable(x in -0.6f64..0.6, y in -0.6f64..0.6, z in -1.3f64..-0.33) {
         let r = robot();
@@ -40,6 +42,9 @@ proptest! {
         match r.inverse(&p) {
             Ok(theta) => {
                 prop_assert!(theta.iter().all(|t| t.is_finite()));
+                if !theta.iter().all(|t| t.abs() < std::f64::consts::FRAC_PI_2) {
+                    return Ok(());
+                }
                 let q = r.forward(&theta).unwrap();
                 prop_assert!((q - p).amax() < 1e-11, "{p:?} -> {theta:?} -> {q:?}");
             }
