@@ -30,4 +30,4 @@ mod py;
 pub use error::{Error, Result};
 pub use kinematics::{DeltaRobot, JointState, SINGULARITY_TOL};
 pub use path::{Case, PickPlace};
-pub use trajectory::{CartesianState, Cursor, JointExtremes, Trajectory};
+pub use trajectory::{CartesianState, Cursor, JointExtremes, Trajectory, Usage};

@@ -596,6 +596,24 @@ impl PyTrajectory {
         Ok(d)
     }
 
+    /// The most-used joint limit over the cycle: (used, quantity, joint, upper, time) with quantity
+    /// 0 = θ, 1 = θ̇, 2 = θ̈, joint 0-based, `used` ≤ 1 within the limits. `lo` and `hi` are (3, 3)
+    /// limits indexed [quantity, joint]. `refine=False` looks at the ticks only (a lower bound).
+    #[pyo3(signature = (robot, lo, hi, rate_hz=1000.0, refine=true))]
+    fn peak_usage(
+        &self,
+        py: Python<'_>,
+        robot: &PyDeltaRobot,
+        lo: [[f64; 3]; 3],
+        hi: [[f64; 3]; 3],
+        rate_hz: f64,
+        refine: bool,
+    ) -> PyResult<(f64, usize, usize, bool, f64)> {
+        let (traj, r) = (&self.inner, robot.inner);
+        let u = py.detach(|| traj.peak_usage(&r, &lo, &hi, rate_hz, refine)).map_err(err)?;
+        Ok((u.used, u.quantity, u.joint, u.upper, u.time))
+    }
+
     /// Raises UnreachableError / SingularityError (with the time, phase and point) unless every
     /// tick at `rate_hz` is reachable and non-singular on `robot`.
     #[pyo3(signature = (robot, rate_hz=1000.0))]

@@ -73,6 +73,43 @@ pub struct JointExtremes {
     pub min: [[Extreme; 3]; 3],
 }
 
+/// The most-used joint limit of a cycle: `used = (value − mid)/(limit − mid)` with `mid` the middle
+/// of the limit range (for symmetric limits `value/limit`); ≤ 1 is within the limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Usage {
+    pub used: f64,
+    /// 0 = θ, 1 = θ̇, 2 = θ̈.
+    pub quantity: usize,
+    /// 0-based joint index.
+    pub joint: usize,
+    /// True for the upper limit (a maximum), false for the lower one.
+    pub upper: bool,
+    pub time: f64,
+}
+
+impl JointExtremes {
+    /// The most-used limit, with limits `lo[quantity][joint] < hi[quantity][joint]`.
+    pub fn usage(&self, lo: &[[f64; 3]; 3], hi: &[[f64; 3]; 3]) -> Result<Usage> {
+        let mut best = Usage { used: f64::NEG_INFINITY, quantity: 0, joint: 0, upper: true, time: 0.0 };
+        for q in 0..3 {
+            for j in 0..3 {
+                let (l, h) = (lo[q][j], hi[q][j]);
+                if !(l.is_finite() && h.is_finite() && l < h) {
+                    return Err(Error::InvalidInput(format!("limit [{q}][{j}] must be finite with lo < hi, got ({l}, {h})")));
+                }
+                let mid = 0.5 * (l + h);
+                for (upper, e, lim) in [(true, self.max[q][j], h), (false, self.min[q][j], l)] {
+                    let used = (e.value - mid) / (lim - mid);
+                    if used > best.used {
+                        best = Usage { used, quantity: q, joint: j, upper, time: e.time };
+                    }
+                }
+            }
+        }
+        Ok(best)
+    }
+}
+
 /// A planned trajectory. Cheap to clone, no heap data.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
@@ -365,59 +402,152 @@ impl Trajectory {
         Ok(out)
     }
 
+    /// Extremes of θ, θ̇, θ̈ per joint over the ticks at `rate_hz` only, without refinement between
+    /// ticks: a lower bound of [`joint_extremes`](Self::joint_extremes) (what a controller sampling
+    /// at that rate sees), about ten times cheaper.
+    pub fn sampled_extremes(&self, robot: &DeltaRobot, rate_hz: f64) -> Result<JointExtremes> {
+        Ok(self.ticks(robot, rate_hz)?.extremes())
+    }
+
     /// True extremes of θ, θ̇, θ̈ per joint over the cycle: sampled at `rate_hz`, then every sampled
     /// local extreme (and every phase boundary) refined by golden-section search between its
     /// neighbouring samples, so that no peak between samples is missed.
     pub fn joint_extremes(&self, robot: &DeltaRobot, rate_hz: f64) -> Result<JointExtremes> {
-        let n = self.tick_count(rate_hz)?;
-        let dt = 1.0 / rate_hz;
-        let times: Vec<f64> = (0..n).map(|k| (k as f64 * dt).min(self.duration)).collect();
-        let mut vals: Vec<[[f64; 3]; 3]> = Vec::with_capacity(n);
-        let mut cur = Cursor::default();
-        for &t in &times {
-            vals.push(quantities(&self.joint_at(robot, t, &mut cur)?));
-        }
+        let ticks = self.ticks(robot, rate_hz)?;
         let init = Extreme { value: f64::NAN, time: 0.0 };
         let mut out = JointExtremes { max: [[init; 3]; 3], min: [[init; 3]; 3] };
         for q in 0..3 {
             for j in 0..3 {
-                for sign in [1.0, -1.0] {
-                    let f = |t: f64| -> Result<f64> {
-                        Ok(sign * quantities(&self.joint_at(robot, t, &mut Cursor::default())?)[q][j])
-                    };
-                    let mut best = Extreme { value: f64::NEG_INFINITY, time: 0.0 };
-                    let mut consider = |t: f64, v: f64| {
-                        if v > best.value {
-                            best = Extreme { value: v, time: t };
-                        }
-                    };
-                    for k in 0..n {
-                        let v = sign * vals[k][q][j];
-                        consider(times[k], v);
-                        let rising = k == 0 || v > sign * vals[k - 1][q][j];
-                        let falling = k + 1 == n || v >= sign * vals[k + 1][q][j];
-                        if rising && falling {
-                            let lo = times[k.saturating_sub(1)];
-                            let hi = times[(k + 1).min(n - 1)];
-                            if hi > lo {
-                                let (t, v) = golden_max(&f, lo, hi)?;
-                                consider(t, v);
-                            }
-                        }
+                out.max[q][j] = self.refine(robot, &ticks, q, j, 1.0, f64::NEG_INFINITY)?;
+                out.min[q][j] = self.refine(robot, &ticks, q, j, -1.0, f64::NEG_INFINITY)?;
+            }
+        }
+        Ok(out)
+    }
+
+    /// The most-used joint limit over the cycle (see [`Usage`]); `lo`/`hi` are indexed
+    /// `[quantity][joint]`. With `refine`, as exact as [`joint_extremes`](Self::joint_extremes), but
+    /// only the extremes that could beat the most-used sampled limit are refined; without, ticks
+    /// only (a lower bound).
+    pub fn peak_usage(&self, robot: &DeltaRobot, lo: &[[f64; 3]; 3], hi: &[[f64; 3]; 3], rate_hz: f64, refine: bool) -> Result<Usage> {
+        let ticks = self.ticks(robot, rate_hz)?;
+        let sampled = ticks.extremes();
+        let base = sampled.usage(lo, hi)?;
+        if !refine {
+            return Ok(base);
+        }
+        let mut best = base;
+        for q in 0..3 {
+            for j in 0..3 {
+                let mid = 0.5 * (lo[q][j] + hi[q][j]);
+                let half = 0.5 * (hi[q][j] - lo[q][j]);
+                for (sign, upper) in [(1.0, true), (-1.0, false)] {
+                    // In signed units w = sign·value, usage is (w − sign·mid)/half; refine towards
+                    // the most-used sampled limit only.
+                    let floor = base.used * half + sign * mid;
+                    if ticks.best_possible(q, j, sign) < floor {
+                        continue;
                     }
-                    for p in self.phases() {
-                        consider(p.start_time, f(p.start_time)?);
-                    }
-                    let e = Extreme { value: sign * best.value, time: best.time };
-                    if sign > 0.0 {
-                        out.max[q][j] = e;
-                    } else {
-                        out.min[q][j] = e;
+                    let e = self.refine(robot, &ticks, q, j, sign, floor)?;
+                    let used = (sign * e.value - sign * mid) / half;
+                    if used > best.used {
+                        best = Usage { used, quantity: q, joint: j, upper, time: e.time };
                     }
                 }
             }
         }
-        Ok(out)
+        Ok(best)
+    }
+
+    fn ticks(&self, robot: &DeltaRobot, rate_hz: f64) -> Result<Ticks> {
+        let n = self.tick_count(rate_hz)?;
+        let times: Vec<f64> = (0..n).map(|k| (k as f64 / rate_hz).min(self.duration)).collect();
+        let mut vals = Vec::with_capacity(n);
+        let mut cur = Cursor::default();
+        for &t in &times {
+            vals.push(quantities(&self.joint_at(robot, t, &mut cur)?));
+        }
+        Ok(Ticks { times, vals })
+    }
+
+    /// The extreme of `sign`·quantity `q` of joint `j` (returned unsigned), refining the sampled
+    /// local maxima that could reach `floor` (signed units) or the channel's best sample.
+    fn refine(&self, robot: &DeltaRobot, ticks: &Ticks, q: usize, j: usize, sign: f64, floor: f64) -> Result<Extreme> {
+        let (times, n) = (&ticks.times, ticks.times.len());
+        let f = |t: f64| -> Result<f64> { Ok(sign * quantities(&self.joint_at(robot, t, &mut Cursor::default())?)[q][j]) };
+        let at = |k: usize| sign * ticks.vals[k][q][j];
+        let mut best = Extreme { value: f64::NEG_INFINITY, time: 0.0 };
+        let mut consider = |t: f64, v: f64| {
+            if v > best.value {
+                best = Extreme { value: v, time: t };
+            }
+        };
+        let threshold = (0..n).map(at).fold(f64::NEG_INFINITY, f64::max).max(floor);
+        for k in 0..n {
+            let v = at(k);
+            consider(times[k], v);
+            if !ticks.is_peak(k, &at) || v + ticks.gain_bound(k, &at) < threshold {
+                continue;
+            }
+            let (lo, hi) = (times[k.saturating_sub(1)], times[(k + 1).min(n - 1)]);
+            if hi > lo {
+                let (t, v) = golden_max(&f, lo, hi)?;
+                consider(t, v);
+            }
+        }
+        for p in self.phases() {
+            consider(p.start_time, f(p.start_time)?);
+        }
+        Ok(Extreme { value: sign * best.value, time: best.time })
+    }
+}
+
+/// The joint quantities at each controller tick.
+struct Ticks {
+    times: Vec<f64>,
+    vals: Vec<[[f64; 3]; 3]>,
+}
+
+impl Ticks {
+    fn extremes(&self) -> JointExtremes {
+        let mut out = JointExtremes {
+            max: [[Extreme { value: f64::NEG_INFINITY, time: 0.0 }; 3]; 3],
+            min: [[Extreme { value: f64::INFINITY, time: 0.0 }; 3]; 3],
+        };
+        for (t, v) in self.times.iter().zip(self.vals.iter()) {
+            for q in 0..3 {
+                for j in 0..3 {
+                    if v[q][j] > out.max[q][j].value {
+                        out.max[q][j] = Extreme { value: v[q][j], time: *t };
+                    }
+                    if v[q][j] < out.min[q][j].value {
+                        out.min[q][j] = Extreme { value: v[q][j], time: *t };
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// A sampled local maximum of `at` (ties broken towards the later sample).
+    fn is_peak(&self, k: usize, at: &impl Fn(usize) -> f64) -> bool {
+        let n = self.times.len();
+        let v = at(k);
+        (k == 0 || v > at(k - 1)) && (k + 1 == n || v >= at(k + 1))
+    }
+
+    /// How far above sample `k` the function can rise between its neighbours: a smooth peak at
+    /// most |Δ²|/8, a kink at a phase boundary about |Δ²|; twice that, plus round-off.
+    fn gain_bound(&self, k: usize, at: &impl Fn(usize) -> f64) -> f64 {
+        let n = self.times.len();
+        let (l, v, r) = (at(k.saturating_sub(1)), at(k), at((k + 1).min(n - 1)));
+        2.0 * (l - 2.0 * v + r).abs() + 1e-12 * (1.0 + v.abs())
+    }
+
+    /// An upper bound of the refined maximum of `sign`·quantity `q` of joint `j`.
+    fn best_possible(&self, q: usize, j: usize, sign: f64) -> f64 {
+        let at = |k: usize| sign * self.vals[k][q][j];
+        (0..self.times.len()).filter(|&k| self.is_peak(k, &at)).map(|k| at(k) + self.gain_bound(k, &at)).fold(f64::NEG_INFINITY, f64::max)
     }
 }
 
@@ -426,13 +556,14 @@ fn quantities(s: &JointState) -> [[f64; 3]; 3] {
     [s.theta.into(), s.omega.into(), s.alpha.into()]
 }
 
-/// Maximum of `f` on `[lo, hi]` by golden-section search (to ~1e-12 of the interval), also
+/// Maximum of `f` on `[lo, hi]` by golden-section search (32 steps: to 2e-7 of the interval, a
+/// nanosecond or less between 1 kHz ticks, where the value is flat to ~1e-12), also
 /// comparing the end points.
 fn golden_max<F: Fn(f64) -> Result<f64>>(f: &F, mut lo: f64, mut hi: f64) -> Result<(f64, f64)> {
     const R: f64 = 0.618_033_988_749_894_8;
     let (mut x1, mut x2) = (hi - R * (hi - lo), lo + R * (hi - lo));
     let (mut f1, mut f2) = (f(x1)?, f(x2)?);
-    for _ in 0..56 {
+    for _ in 0..32 {
         if f1 < f2 {
             lo = x1;
             x1 = x2;

@@ -253,3 +253,20 @@ fn unreachable_paths_name_the_time_and_point() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn peak_usage_equals_the_usage_of_the_full_extremes() {
+    let robot = DeltaRobot::paper();
+    let task = PickPlace::new(Vector3::new(-0.025, 0.01, -0.78), Vector3::new(0.025, -0.02, -0.775), -0.75, 0.03, 15.0, 30.0).unwrap();
+    let lo = [[-0.4; 3], [-3.0; 3], [-70.0; 3]];
+    let hi = [[0.45; 3], [3.2; 3], [65.0; 3]];
+    for k in 0..40 {
+        let p1 = 0.05 * k as f64;
+        let tr = Trajectory::plan(&task, p1, p1).unwrap();
+        let full = tr.joint_extremes(&robot, 1000.0).unwrap().usage(&lo, &hi).unwrap();
+        let fast = tr.peak_usage(&robot, &lo, &hi, 1000.0, true).unwrap();
+        assert!((full.used - fast.used).abs() < 1e-12, "p1 = {p1}: {full:?} vs {fast:?}");
+        let coarse = tr.peak_usage(&robot, &lo, &hi, 1000.0, false).unwrap();
+        assert!(coarse.used <= fast.used + 1e-15);
+    }
+}

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Sequence, Union
 
@@ -160,27 +161,46 @@ class OptimizeResult:
 
 
 class _Problem:
-    """Counts evaluations and caches margins per p1."""
+    """One optimisation problem: plans per p1, evaluates its limit usage in Rust, counts the cycle
+    evaluations (each a pass over the whole cycle), caches by p1."""
 
     def __init__(self, task: PickPlace, robot: DeltaRobot, limits: JointLimits, rate_hz: float):
         self.task, self.robot, self.limits, self.rate_hz = task, robot, limits, rate_hz
+        lo, hi = limits.bounds()
+        self.lo, self.hi, self.mid = lo, hi, 0.5 * (lo + hi)
+        self._lo, self._hi = lo.tolist(), hi.tolist()
         self.evaluations = 0
-        self._cache: dict[float, tuple[Trajectory, list[Margin]]] = {}
+        self._plans: dict[float, Trajectory] = {}
+        self._worst: dict[tuple[float, bool], float] = {}
+        self._vectors: dict[float, np.ndarray] = {}
 
-    def evaluate(self, p1: float) -> tuple[Trajectory, list[Margin]]:
+    def trajectory(self, p1: float) -> Trajectory:
         p1 = float(p1)
-        if p1 not in self._cache:
-            self.evaluations += 1
-            traj = plan(self.task, p1)
-            self._cache[p1] = (traj, margins(traj, self.robot, self.limits, self.rate_hz))
-        return self._cache[p1]
+        if p1 not in self._plans:
+            self._plans[p1] = plan(self.task, p1)
+        return self._plans[p1]
 
-    def worst(self, p1: float) -> float:
-        return self.evaluate(p1)[1][0].used
+    def worst(self, p1: float, refine: bool = True) -> float:
+        """The most-used fraction of any limit. ``refine=False`` looks only at ticks at a quarter of
+        the controller rate: a lower bound, so a value above 1 there proves the p1 infeasible."""
+        key = (float(p1), refine)
+        if key not in self._worst:
+            self.evaluations += 1
+            rate = self.rate_hz if refine else 0.25 * self.rate_hz
+            used = self.trajectory(p1).peak_usage(self.robot, self._lo, self._hi, rate, refine)[0]
+            self._worst[key] = used
+        return self._worst[key]
 
     def used_vector(self, p1: float) -> np.ndarray:
-        ms = self.evaluate(p1)[1]
-        return np.array([m.used for m in sorted(ms, key=lambda m: (m.joint, m.quantity, m.side))])
+        """All 18 used fractions (upper then lower, [quantity, joint] order)."""
+        p1 = float(p1)
+        if p1 not in self._vectors:
+            self.evaluations += 1
+            ex = self.trajectory(p1).joint_extremes(self.robot, self.rate_hz)
+            up = (ex["max"] - self.mid) / (self.hi - self.mid)
+            down = (ex["min"] - self.mid) / (self.lo - self.mid)
+            self._vectors[p1] = np.concatenate([up.ravel(), down.ravel()])
+        return self._vectors[p1]
 
 
 def _check_bounds(bounds: tuple[float, float]) -> tuple[float, float]:
@@ -203,7 +223,7 @@ def _lever(m: Margin) -> str | None:
 def _diagnose(prob: _Problem, lo: float, hi: float, grid: Sequence[float]) -> InfeasibleError:
     """Builds the InfeasibleError: the limit broken at the least-violating p1 and the fix."""
     best = min(grid, key=prob.worst)
-    m = prob.evaluate(best)[1][0]
+    m = margins(prob.trajectory(best), prob.robot, prob.limits, prob.rate_hz)[0]
     head = f"no p1 in [{lo:g}, {hi:g}] meets every joint limit: at the least-violating p1 = {best:.4g}, {m.describe()}"
     primary = _lever(m)
     if primary is None:
@@ -282,7 +302,8 @@ def optimize_p1(
         p1, limited_by, details = _interior_point(prob, lo, hi)
     if p1 is None:
         raise _diagnose(prob, lo, hi, grid)
-    traj, ms = prob.evaluate(p1)
+    traj = prob.trajectory(p1)
+    ms = margins(traj, robot, limits, rate_hz)
     return OptimizeResult(
         p1=float(p1),
         duration=traj.duration,
@@ -298,39 +319,55 @@ def optimize_p1(
 
 
 def _bracket(prob: _Problem, lo: float, hi: float, grid: Sequence[float]) -> tuple[float | None, str]:
+    """The largest feasible p1: walk down the grid to the first feasible point (a coarse ticks-only
+    usage proves the points above it infeasible at a fraction of the cost), then root-bracket the
+    refined usage − 1 between it and the grid point above."""
     from scipy.optimize import brentq
 
     if prob.worst(hi) <= 1.0:
         return hi, "bound"
     prev = hi
     for p in grid[1:]:
-        if prob.worst(p) <= 1.0:
-            # worst(p) − 1 changes sign on [p, prev]: the binding limit's margin reaches zero there.
-            root = brentq(lambda x: prob.worst(x) - 1.0, p, prev, xtol=1e-7, rtol=1e-12)
+        if prob.worst(p, refine=False) <= 1.0 and prob.worst(p) <= 1.0:
+            # Refined usage ≥ ticks-only usage, so the refined root lies at or below the cheap
+            # root: find the cheap one first, then the refined one in the narrow bracket below it.
+            cheap = brentq(lambda x: prob.worst(x, refine=False) - 1.0, p, prev, xtol=1e-4, rtol=1e-12) if prob.worst(prev, refine=False) > 1.0 else prev
+            a = max(p, cheap - 0.002)
+            if prob.worst(a) > 1.0:
+                a = p
+            b = cheap if prob.worst(cheap) > 1.0 else prev
+            root = brentq(lambda x: prob.worst(x) - 1.0, a, b, xtol=1e-6, rtol=1e-12)
             # brentq returns a point within xtol of the sign change; keep the feasible side.
             while prob.worst(root) > 1.0 and root > p:
-                root = max(p, root - 1e-7)
+                root = max(p, root - 1e-6)
             return root, "joint limit"
         prev = p
     return None, ""
 
 
 def _interior_point(prob: _Problem, lo: float, hi: float) -> tuple[float | None, str, dict]:
+    """scipy's trust-constr (its interior-point algorithm for inequality constraints) on
+    T_all(p1) / T_all(lo) subject to all 18 used fractions ≤ 1. The objective is scaled to O(1) so
+    that the barrier term does not hold the iterate away from the binding limit."""
     from scipy.optimize import Bounds, NonlinearConstraint, minimize
 
+    scale = 1.0 / prob.trajectory(lo).duration
+
     def objective(x: np.ndarray) -> float:
-        return prob.evaluate(float(x[0]))[0].duration
+        return prob.trajectory(float(x[0])).duration * scale
 
     constraint = NonlinearConstraint(lambda x: prob.used_vector(float(x[0])), -np.inf, 1.0)
     x0 = np.array([lo + 0.25 * (hi - lo)])
-    res = minimize(
-        objective,
-        x0,
-        method="trust-constr",
-        bounds=Bounds([lo], [hi]),
-        constraints=[constraint],
-        options={"xtol": 1e-9, "gtol": 1e-10, "maxiter": 500},
-    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # quasi-Newton update on a 1-D problem
+        res = minimize(
+            objective,
+            x0,
+            method="trust-constr",
+            bounds=Bounds([lo], [hi]),
+            constraints=[constraint],
+            options={"xtol": 1e-10, "gtol": 1e-10, "maxiter": 500, "initial_barrier_parameter": 1e-4, "initial_barrier_tolerance": 1e-4},
+        )
     p1 = float(np.clip(res.x[0], lo, hi))
     details = {"status": int(res.status), "message": str(res.message), "nit": int(res.nit)}
     if prob.worst(p1) > 1.0 + 1e-6:

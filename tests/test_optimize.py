@@ -1,0 +1,130 @@
+"""Cycle-time optimisation of p1 under joint limits (Section 3.3, eq. 43-47, 49-50)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import deltaph
+from deltaph.cli import paper_cells
+
+
+@pytest.fixture
+def cells():
+    return {name: (robot, task, limits) for name, robot, task, limits in paper_cells()}
+
+
+def test_duration_falls_monotonically_with_p1(case1, case2):
+    """dT_all/dp1 = −8/15 · l_PH/((7 + 8p1)/15)² / V_B < 0 (eq. 44/47): check the sign and the value."""
+    ps = np.linspace(0.0, 3.0, 301)
+    for task in (case1, case2):
+        T = np.array([deltaph.plan(task, p).duration for p in ps])
+        assert np.all(np.diff(T) < 0)
+        tr = deltaph.plan(task, 0.8)
+        vb = tr.speeds[0]
+        lph = tr.phases[1].length
+        analytic = -8 / 15 * lph / ((7 + 8 * 0.8) / 15) ** 2 / vb  # p1 term only (p2 fixed)
+        h = 1e-6
+        fd = (deltaph.plan(task, 0.8 + h, 0.8).duration - deltaph.plan(task, 0.8 - h, 0.8).duration) / (2 * h)
+        assert fd == pytest.approx(analytic, rel=1e-6)
+
+
+def test_both_methods_agree_on_case2(cells):
+    robot, task, limits = cells["case2"]
+    br = deltaph.optimize_p1(task, robot, limits, method="bracket")
+    ip = deltaph.optimize_p1(task, robot, limits, method="interior-point")
+    assert abs(br.p1 - ip.p1) < 1e-3
+    assert br.limited_by == "joint limit"
+    assert br.binding.quantity == "acceleration" and br.binding.used == pytest.approx(1.0, abs=1e-5)
+    assert br.duration == pytest.approx(deltaph.plan(task, br.p1).duration)
+    # The optimum is the largest feasible p1: a hair above it breaks a limit.
+    above = deltaph.margins(deltaph.plan(task, br.p1 + 1e-4), robot, limits)
+    assert above[0].used > 1.0
+    assert all(m.used <= 1.0 + 1e-9 for m in br.margins)
+
+
+def test_both_methods_agree_on_a_feasible_case1_mounting(cells):
+    _, task, limits = cells["case1"]
+    robot = deltaph.DeltaRobot(0.15, 0.051, 0.325, 0.8, (math.pi / 2, math.pi / 2 + 2 * math.pi / 3, math.pi / 2 + 4 * math.pi / 3))
+    br = deltaph.optimize_p1(task, robot, limits, method="bracket")
+    ip = deltaph.optimize_p1(task, robot, limits, method="interior-point")
+    assert abs(br.p1 - ip.p1) < 1e-3
+    assert br.binding.phase in ("2 B-C", "5 E-F")
+
+
+def test_paper_case1_is_infeasible_and_says_why(cells):
+    robot, task, limits = cells["case1"]
+    for method in ("bracket", "interior-point"):
+        with pytest.raises(deltaph.InfeasibleError) as info:
+            deltaph.optimize_p1(task, robot, limits, method=method)
+        e = info.value
+        msg = str(e)
+        assert "joint 1 velocity" in msg and "4.13" in msg and "phase 3 C-D" in msg or "phase 4 D-E" in msg
+        assert e.parameter == "horizontal_accel" and e.suggested is not None and e.suggested < 30.0
+        assert f"{e.suggested:g}" in msg
+    # The suggested value does make it feasible, and a little more does not.
+    fixed = deltaph.PickPlace(**(task.to_dict() | {"horizontal_accel": e.suggested}))
+    res = deltaph.optimize_p1(fixed, robot, limits, method="bracket")
+    assert res.binding.used <= 1.0 + 1e-9
+    worse = deltaph.PickPlace(**(task.to_dict() | {"horizontal_accel": e.suggested * 1.05}))
+    with pytest.raises(deltaph.InfeasibleError):
+        deltaph.optimize_p1(worse, robot, limits, method="bracket")
+
+
+def test_position_limit_infeasibility_names_the_geometry(case2, robot):
+    limits = deltaph.JointLimits(position=0.2, velocity=30.0, acceleration=5000.0)
+    with pytest.raises(deltaph.InfeasibleError, match="position.*pick, place or clearance_z") as info:
+        deltaph.optimize_p1(case2, robot, limits, method="bracket")
+    assert info.value.suggested is None and info.value.margin.quantity == "position"
+
+
+def test_upper_bound_binds_when_limits_are_loose(case2, robot):
+    limits = deltaph.JointLimits(position=1.5, velocity=100.0, acceleration=1e5)
+    res = deltaph.optimize_p1(case2, robot, limits, bounds=(0.1, 1.3), method="bracket")
+    assert res.p1 == 1.3 and res.limited_by == "bound"
+    ip = deltaph.optimize_p1(case2, robot, limits, bounds=(0.1, 1.3), method="interior-point")
+    assert ip.p1 == pytest.approx(1.3, abs=1e-3)
+
+
+def test_joint_limits_forms():
+    a = deltaph.JointLimits(position=0.6, velocity=(-4.0, 5.0), acceleration=[70.0, 60.0, (-50.0, 80.0)])
+    assert a.position == ((-0.6, 0.6),) * 3
+    assert a.velocity == ((-4.0, 5.0),) * 3
+    assert a.acceleration == ((-70.0, 70.0), (-60.0, 60.0), (-50.0, 80.0))
+    lo, hi = a.bounds()
+    assert lo.shape == (3, 3) and hi[2, 2] == 80.0
+    for bad in (dict(velocity=0.0), dict(velocity=(1.0, 2.0)), dict(position=(0.5, 0.1)), dict(acceleration="x"), dict(position=[1, 2, 3, 4])):
+        args = dict(position=0.6, velocity=4.0, acceleration=70.0) | bad
+        with pytest.raises(deltaph.InvalidInputError):
+            deltaph.JointLimits(**args)
+
+
+def test_margins_are_used_fractions(case2, robot):
+    tr = deltaph.plan(case2, 0.5)
+    limits = deltaph.JointLimits(position=(-0.2, 0.6), velocity=3.0, acceleration=70.0)
+    ms = deltaph.margins(tr, robot, limits)
+    assert len(ms) == 18 and ms == sorted(ms, key=lambda m: -m.used)
+    ex = tr.joint_extremes(robot)
+    vel = next(m for m in ms if m.joint == 2 and m.quantity == "velocity" and m.side == "max")
+    assert vel.used == pytest.approx(ex["max"][1, 1] / 3.0)
+    pos = next(m for m in ms if m.joint == 1 and m.quantity == "position" and m.side == "max")
+    assert pos.used == pytest.approx((ex["max"][0, 0] - 0.2) / (0.6 - 0.2))
+
+
+def test_bad_arguments(case2, robot):
+    limits = deltaph.JointLimits(0.4, 3.0, 70.0)
+    with pytest.raises(deltaph.InvalidInputError, match="method"):
+        deltaph.optimize_p1(case2, robot, limits, method="newton")
+    with pytest.raises(deltaph.InvalidInputError, match="bounds"):
+        deltaph.optimize_p1(case2, robot, limits, bounds=(-0.5, 1.0))
+
+
+def test_sweep_reproduces_the_table_layout(case1, robot):
+    limits = deltaph.JointLimits(0.6, 4.0, 70.0)
+    res = deltaph.sweep_p1(case1, robot, [0.5, 0.9], limits)
+    assert len(res.rows) == 2
+    assert res.rows[0].duration > res.rows[1].duration  # T_all falls with p1 (Table I)
+    assert res.rows[0].joint_travel < res.rows[1].joint_travel  # and F_joint grows (Table I)
+    assert not res.rows[0].feasible and any(m.quantity == "velocity" for m in res.rows[0].violations)
+    assert res.as_array().shape == (2, 9)
+    assert "BREAKS" in res.to_text()
