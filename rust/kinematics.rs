@@ -127,47 +127,60 @@ impl DeltaRobot {
         Vector3::new(self.offset * self.cos_phi[i], self.offset * self.sin_phi[i], 0.0)
     }
 
-    /// Inverse kinematics of one arm, eq. (5)-(7), in the elbow-out assembly mode of Fig. 2.
+    /// Half-angle tangent `tan(θ_i/2)` of arm `i`'s inverse kinematics, eq. (5)-(7), in the
+    /// elbow-out assembly mode of Fig. 2; `p2 = |p|²`.
     ///
     /// With `U cos θ + V sin θ = W` (eq. 6) the half-angle substitution gives eq. (7); of its two
-    /// roots the elbow-out one is `tan(θ/2) = (U − W)/(√(U² + V² − W²) − V)`, written this way
-    /// (the conjugate of eq. 7's `−V − √…` form) so that nothing cancels: for `z < 0`, `V < 0`
-    /// and the denominator is positive. `cos θ` and `sin θ` come from the same half-angle tangent,
-    /// with no further trigonometry.
-    #[inline]
-    fn arm(&self, i: usize, p: &Vector3<f64>) -> Result<ArmPose> {
+    /// roots the elbow-out one (the elbow farther out, larger `cos θ`) is
+    /// `tan(θ/2) = (U − W)/(√(U² + V² − W²) − V)`, written this way (the conjugate of eq. 7's
+    /// `−V − √…` form) so that nothing cancels: for `z < 0`, `V < 0` and the denominator is
+    /// positive.
+    #[inline(always)]
+    fn half_tan(&self, i: usize, p: &Vector3<f64>, p2: f64) -> Result<f64> {
         let (c, s) = (self.cos_phi[i], self.sin_phi[i]);
         let (rf, re, d) = (self.upper_arm, self.lower_arm, self.offset);
         let rho = p.x * c + p.y * s;
         let u_ = 2.0 * rf * (d - rho);
         let v_ = 2.0 * rf * p.z;
-        let w_ = re * re - rf * rf - p.norm_squared() - d * d + 2.0 * d * rho;
+        let w_ = re * re - rf * rf - p2 - d * d + 2.0 * d * rho;
         let disc = u_ * u_ + v_ * v_ - w_ * w_;
         if !(disc >= 0.0) {
-            return Err(Error::Unreachable(format!(
-                "point ({}, {}, {}) m is outside the workspace: arm {} (φ = {:.6} rad) cannot reach it (U² + V² − W² = {:.3e} < 0, eq. 7)",
-                p.x,
-                p.y,
-                p.z,
-                i + 1,
-                self.arm_angles[i],
-                disc
-            )));
+            return Err(self.unreachable_arm(i, p, disc));
         }
-        let t = (u_ - w_) / (disc.sqrt() - v_);
+        Ok((u_ - w_) / (disc.sqrt() - v_))
+    }
+
+    #[cold]
+    fn unreachable_arm(&self, i: usize, p: &Vector3<f64>, disc: f64) -> Error {
+        Error::Unreachable(format!(
+            "point ({}, {}, {}) m is outside the workspace: arm {} (φ = {:.6} rad) cannot reach it (U² + V² − W² = {:.3e} < 0, eq. 7)",
+            p.x,
+            p.y,
+            p.z,
+            i + 1,
+            self.arm_angles[i],
+            disc
+        ))
+    }
+
+    /// Arm `i`'s pose: the joint angle and, from the same half-angle tangent with no further
+    /// trigonometry, `u_i`, `ψ_i` and `q_i`.
+    #[inline]
+    fn arm(&self, i: usize, p: &Vector3<f64>, p2: f64) -> Result<ArmPose> {
+        let (c, s) = (self.cos_phi[i], self.sin_phi[i]);
+        let t = self.half_tan(i, p, p2)?;
         let t2 = t * t;
         let cos_t = (1.0 - t2) / (1.0 + t2);
         let sin_t = 2.0 * t / (1.0 + t2);
-        let theta = 2.0 * t.atan();
         let u = Vector3::new(c * cos_t, s * cos_t, -sin_t);
         let psi = Vector3::new(-c * sin_t, -s * sin_t, -cos_t);
-        let q = p - self.e(i) - rf * u;
-        Ok(ArmPose { theta, u, psi, q })
+        let q = p - self.e(i) - self.upper_arm * u;
+        Ok(ArmPose { theta: 2.0 * t.atan(), u, psi, q })
     }
 
-    /// The three arms' poses at platform position `p` (which must be finite and below the base).
+    /// `InvalidInput` for a non-finite point, `Unreachable` for one at or above the base plane.
     #[inline]
-    fn arms(&self, p: &Vector3<f64>) -> Result<[ArmPose; 3]> {
+    fn check_below_base(p: &Vector3<f64>) -> Result<()> {
         check_point("p", p)?;
         if !(p.z < 0.0) {
             return Err(Error::Unreachable(format!(
@@ -175,13 +188,23 @@ impl DeltaRobot {
                 p.x, p.y, p.z
             )));
         }
-        Ok([self.arm(0, p)?, self.arm(1, p)?, self.arm(2, p)?])
+        Ok(())
+    }
+
+    /// The three arms' poses at platform position `p` (which must be finite and below the base).
+    #[inline]
+    fn arms(&self, p: &Vector3<f64>) -> Result<[ArmPose; 3]> {
+        Self::check_below_base(p)?;
+        let p2 = p.norm_squared();
+        Ok([self.arm(0, p, p2)?, self.arm(1, p, p2)?, self.arm(2, p, p2)?])
     }
 
     /// Joint angles θ (rad) for platform position `p` (m): eq. (5)-(7), elbows out.
     pub fn inverse(&self, p: &Vector3<f64>) -> Result<Vector3<f64>> {
-        let a = self.arms(p)?;
-        Ok(Vector3::new(a[0].theta, a[1].theta, a[2].theta))
+        Self::check_below_base(p)?;
+        let p2 = p.norm_squared();
+        let t = [self.half_tan(0, p, p2)?, self.half_tan(1, p, p2)?, self.half_tan(2, p, p2)?];
+        Ok(Vector3::new(2.0 * t[0].atan(), 2.0 * t[1].atan(), 2.0 * t[2].atan()))
     }
 
     /// Platform position (m) for joint angles θ (rad): the intersection of the three spheres of

@@ -132,10 +132,60 @@ fn write_row(out: &mut ArrayViewMut2<'_, f64>, k: usize, v: &Vector3<f64>) {
     out[[k, 2]] = v.z;
 }
 
-/// Runs `f` on every row of `rows` with the GIL released, writing up to three output rows per input.
-fn batch<'py, const K: usize, F>(py: Python<'py>, rows: &[ArrayView2<'_, f64>], mut f: F) -> PyResult<[Bound<'py, PyArray2<f64>>; K]>
+/// Batches below this many rows per thread run on one thread (spawning costs ~30 µs).
+const ROWS_PER_THREAD: usize = 20_000;
+
+/// Allocates `K` output arrays of shape (n, 3) and fills them with the GIL released:
+/// `fill(start, chunk)` writes rows `start..start + chunk[0].nrows()`. Large batches are split into
+/// contiguous chunks, one per core, filled in parallel; the first error (in row order) wins.
+fn fill<'py, const K: usize, F>(py: Python<'py>, n: usize, fill: F) -> PyResult<[Bound<'py, PyArray2<f64>>; K]>
 where
-    F: FnMut(&[Vector3<f64>]) -> crate::Result<[Vector3<f64>; K]> + Send,
+    F: Fn(usize, &mut [ArrayViewMut2<'_, f64>]) -> crate::Result<()> + Sync,
+{
+    let outs: [Bound<'py, PyArray2<f64>>; K] = std::array::from_fn(|_| PyArray2::<f64>::zeros(py, [n, 3], false));
+    let mut guards: Vec<_> = outs.iter().map(|o| o.readwrite()).collect();
+    let mut views: Vec<ArrayViewMut2<f64>> = guards.iter_mut().map(|g| g.as_array_mut()).collect();
+    let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
+    let threads = cores.min(n / ROWS_PER_THREAD).max(1);
+    let result = py.detach(|| -> crate::Result<()> {
+        if threads == 1 {
+            return fill(0, &mut views);
+        }
+        let chunk = n.div_ceil(threads);
+        let mut parts: Vec<Vec<ArrayViewMut2<f64>>> = (0..threads).map(|_| Vec::with_capacity(K)).collect();
+        for v in views.iter_mut() {
+            for (part, c) in parts.iter_mut().zip(v.axis_chunks_iter_mut(Axis(0), chunk)) {
+                part.push(c);
+            }
+        }
+        std::thread::scope(|scope| {
+            let fill = &fill;
+            let handles: Vec<_> = parts
+                .into_iter()
+                .enumerate()
+                .filter(|(_, part)| part.len() == K)
+                .map(|(i, mut part)| scope.spawn(move || fill(i * chunk, &mut part)))
+                .collect();
+            let mut first = Ok(());
+            for h in handles {
+                let r = h.join().unwrap_or_else(|_| Err(Error::InvalidInput("internal error: a worker thread failed".into())));
+                if first.is_ok() {
+                    first = r;
+                }
+            }
+            first
+        })
+    });
+    drop(views);
+    drop(guards);
+    result.map_err(err)?;
+    Ok(outs)
+}
+
+/// Runs the stateless `f` on every row of `rows` (all the same length), writing `K` rows per input.
+fn batch<'py, const K: usize, F>(py: Python<'py>, rows: &[ArrayView2<'_, f64>], f: F) -> PyResult<[Bound<'py, PyArray2<f64>>; K]>
+where
+    F: Fn(&[Vector3<f64>]) -> crate::Result<[Vector3<f64>; K]> + Sync,
 {
     let n = rows[0].nrows();
     for (i, r) in rows.iter().enumerate().skip(1) {
@@ -143,26 +193,20 @@ where
             return Err(invalid(format!("all inputs must have the same number of rows: {} vs {} (argument {})", n, r.nrows(), i + 1)));
         }
     }
-    let outs: [Bound<'py, PyArray2<f64>>; K] = std::array::from_fn(|_| PyArray2::<f64>::zeros(py, [n, 3], false));
-    let mut guards: Vec<_> = outs.iter().map(|o| o.readwrite()).collect();
-    let mut views: Vec<ArrayViewMut2<f64>> = guards.iter_mut().map(|g| g.as_array_mut()).collect();
-    let result = py.detach(|| -> crate::Result<()> {
+    fill::<K, _>(py, n, |start, outs| {
         let mut args = [Vector3::zeros(); 3];
-        for k in 0..n {
+        for i in 0..outs[0].nrows() {
+            let k = start + i;
             for (a, r) in args.iter_mut().zip(rows.iter()) {
                 *a = Vector3::new(r[[k, 0]], r[[k, 1]], r[[k, 2]]);
             }
             let res = f(&args[..rows.len()]).map_err(|e| e.context(format_args!("row {k}")))?;
-            for (view, v) in views.iter_mut().zip(res.iter()) {
-                write_row(view, k, v);
+            for (view, v) in outs.iter_mut().zip(res.iter()) {
+                write_row(view, i, v);
             }
         }
         Ok(())
-    });
-    drop(views);
-    drop(guards);
-    result.map_err(err)?;
-    Ok(outs)
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -531,12 +575,16 @@ impl PyTrajectory {
     /// (P, V, A) at each of `times`, each shape (N, 3); one call into Rust, GIL released.
     fn sample<'py>(&self, py: Python<'py>, times: &Bound<'py, PyAny>) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
         let ts = self::times(times)?;
-        let tv = numpy::ndarray::Array2::from_shape_fn((ts.len(), 3), |(i, _)| ts[i]);
         let traj = &self.inner;
-        let mut cursor = Cursor::default();
-        let [p, v, a] = batch::<3, _>(py, &[tv.view()], |x| {
-            let s = traj.at_time_with(x[0].x, &mut cursor)?;
-            Ok([s.p, s.v, s.a])
+        let [p, v, a] = fill::<3, _>(py, ts.len(), |start, outs| {
+            let mut cursor = Cursor::default();
+            for i in 0..outs[0].nrows() {
+                let s = traj.at_time_with(ts[start + i], &mut cursor)?;
+                write_row(&mut outs[0], i, &s.p);
+                write_row(&mut outs[1], i, &s.v);
+                write_row(&mut outs[2], i, &s.a);
+            }
+            Ok(())
         })?;
         Ok((p, v, a))
     }
@@ -545,29 +593,18 @@ impl PyTrajectory {
     #[pyo3(signature = (robot, rate_hz=1000.0))]
     fn joint_trajectory(&self, py: Python<'_>, robot: &PyDeltaRobot, rate_hz: f64) -> PyResult<PyJointTrajectory> {
         let n = self.inner.tick_count(rate_hz).map_err(err)?;
-        let t = PyArray1::<f64>::zeros(py, n, false);
-        let outs: [Bound<'_, PyArray2<f64>>; 3] = std::array::from_fn(|_| PyArray2::<f64>::zeros(py, [n, 3], false));
-        {
-            let mut tg = t.readwrite();
-            let mut tv = tg.as_array_mut();
-            let mut guards: Vec<_> = outs.iter().map(|o| o.readwrite()).collect();
-            let mut views: Vec<ArrayViewMut2<f64>> = guards.iter_mut().map(|g| g.as_array_mut()).collect();
-            let (traj, r) = (&self.inner, robot.inner);
-            py.detach(|| -> crate::Result<()> {
-                let mut cur = Cursor::default();
-                for k in 0..n {
-                    let tk = k as f64 / rate_hz;
-                    let s: JointState = traj.joint_at(&r, tk, &mut cur)?;
-                    tv[k] = tk;
-                    write_row(&mut views[0], k, &s.theta);
-                    write_row(&mut views[1], k, &s.omega);
-                    write_row(&mut views[2], k, &s.alpha);
-                }
-                Ok(())
-            })
-            .map_err(err)?;
-        }
-        let [theta, omega, alpha] = outs;
+        let (traj, r) = (&self.inner, robot.inner);
+        let [theta, omega, alpha] = fill::<3, _>(py, n, |start, outs| {
+            let mut cur = Cursor::default();
+            for i in 0..outs[0].nrows() {
+                let s: JointState = traj.joint_at(&r, (start + i) as f64 / rate_hz, &mut cur)?;
+                write_row(&mut outs[0], i, &s.theta);
+                write_row(&mut outs[1], i, &s.omega);
+                write_row(&mut outs[2], i, &s.alpha);
+            }
+            Ok(())
+        })?;
+        let t = PyArray1::from_vec(py, (0..n).map(|k| k as f64 / rate_hz).collect());
         Ok(PyJointTrajectory { t: t.unbind(), theta: theta.unbind(), omega: omega.unbind(), alpha: alpha.unbind(), rate_hz })
     }
 
