@@ -83,6 +83,9 @@ def cargo_benches() -> tuple[list[tuple[str, float]], list[str]]:
     """Runs the criterion benches and the worst-case bench; returns (name, median ns) and the
     worst-case lines."""
     env = dict(os.environ, CARGO_TERM_COLOR="never")
+    import shutil
+
+    shutil.rmtree(ROOT / "target" / "criterion", ignore_errors=True)  # only this run's benches
     subprocess.run(["cargo", "bench", "--bench", "kinematics", "--bench", "trajectory", "--", "--noplot"], cwd=ROOT, check=True, env=env, capture_output=True)
     rows = []
     for path in sorted(glob.glob(str(ROOT / "target" / "criterion" / "*" / "*" / "new" / "estimates.json"))):
@@ -231,6 +234,31 @@ def report(m: dict, cargo: tuple | None, py: dict, opt: list[dict], quick: bool)
         L += ["", "## Rust core (criterion, `cargo bench`), per call", "", "| bench | median | target |", "|---|---|---|"]
         L += [f"| {n} | {fmt_t(v * 1e-9)} | {targets.get(n, '')} |" for n, v in rows]
         L += ["", "Worst case over 10^6 consecutive calls (`cargo bench --bench worst_case`, 1 kHz stream looping over the cycle, timer cost subtracted):", "", "```"] + worst + ["```"]
+    L += ["", "## Targets of the issues", "", "| target | measured | met |", "|---|---|---|"]
+    checks = []
+    if cargo is not None:
+        med = dict(cargo[0])
+        checks += [
+            ("Rust `inverse` (all three arms) ≤ 60 ns", med.get("kinematics/inverse", math.nan) * 1e-9, 60e-9),
+            ("Rust `joint_motion` (θ, θ̇, θ̈) ≤ 150 ns", med.get("kinematics/joint_motion", math.nan) * 1e-9, 150e-9),
+            ("Rust `plan` ≤ 1 µs", med.get("trajectory/plan", math.nan) * 1e-9, 1e-6),
+            ("Rust joint-space sample (at_time + joint_motion) ≤ 250 ns", med.get("trajectory/joint_sample_servo_tick", math.nan) * 1e-9, 250e-9),
+        ]
+    N = py["batch N"]
+    checks += [
+        (f"Python: {N:,} joint samples in one call ≤ 0.3 s" if N >= 1_000_000 else f"Python: {N:,} joint samples (quick run; target is 10^6 in ≤ 0.3 s)", py["deltaph joint_trajectory (N)"], 0.3 * N / 1e6),
+        ("Python: a stream tick ≤ 1 µs", py["deltaph stream tick (next_into)"], 1e-6),
+        ("Python: `plan()` no slower than ruckig `calculate()`", py["deltaph plan()"], py["ruckig calculate()"]),
+        ("Python: a stream tick no slower than ruckig `at_time()`", py["deltaph stream tick (next_into)"], py["ruckig at_time()"]),
+    ]
+    for name, got, bound in checks:
+        L.append(f"| {name} | {fmt_t(got)} (bound {fmt_t(bound)}) | {'yes' if got <= bound else '**no**'} |")
+    speedup = py["numpy baseline (N)"] / py["deltaph joint_trajectory (N)"]
+    L.append(f"| batch joint sampling ≥ 20× the NumPy baseline | {speedup:.1f}× | {'yes' if speedup >= 20 else '**no**'} |")
+    for r in opt:
+        sp = r["interior-point"][2] / r["bracket"][2]
+        L.append(f"| bracket ≥ 10× faster than interior-point, {r['cell']} | {sp:.1f}× | {'yes' if sp >= 10 else '**no**'} |")
+        L.append(f"| both methods agree to 1e-3 in p1, {r['cell']} | {abs(r['bracket'][0] - r['interior-point'][0]):.1e} | {'yes' if abs(r['bracket'][0] - r['interior-point'][0]) < 1e-3 else '**no**'} |")
     L += ["", "## From Python, per call", "", "| operation | deltaph | peer | ratio (peer / deltaph) |", "|---|---|---|---|"]
     L.append(f"| plan a cycle | {fmt_t(py['deltaph plan()'])} `plan()` | {fmt_t(py['ruckig calculate()'])} ruckig `calculate()` (3-DoF move A→G) | {py['ruckig calculate()'] / py['deltaph plan()']:.1f}× |")
     L.append(f"| one sample | {fmt_t(py['deltaph at_time()'])} `at_time()` | {fmt_t(py['ruckig at_time()'])} ruckig `at_time()` | {py['ruckig at_time()'] / py['deltaph at_time()']:.1f}× |")
@@ -257,6 +285,9 @@ def report(m: dict, cargo: tuple | None, py: dict, opt: list[dict], quick: bool)
         ratio = f"{r['bracket'][1] / r['toppra'][0]:.3f}" if r.get("toppra") else "n/a"
         L.append(f"| {r['cell']} | {r['interior-point'][2] / r['bracket'][2]:.1f}× | {ratio} | {r.get('binding', '')} |")
     L += ["", "TOPP-RA parameterises the same geometric path (sampled from the planned trajectory, arc-length parameterised, cubic spline in joint space) under the same joint velocity and acceleration limits; its cycle time is the time-optimal lower bound for that path. deltaph keeps the paper's polynomial speed laws (smooth, zero acceleration at the phase ends) and pays for that in time."]
+    changes = HERE / "changes.md"
+    if changes.exists():
+        L += ["", changes.read_text(encoding="utf-8").strip()]
     return "\n".join(L) + "\n"
 
 

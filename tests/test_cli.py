@@ -139,3 +139,9 @@ def test_plot_without_matplotlib_names_the_extra(tmp_path):
     assert "pip install 'deltaph[plot]'" in r.stderr
     r = run("demo", "--out", tmp_path / "d", env=env)
     assert r.returncode == 0 and "no plot" in r.stdout and (tmp_path / "d" / "case2.csv").exists()
+
+
+@pytest.mark.parametrize("script", sorted(p.name for p in EXAMPLES.glob("0*.py")))
+def test_numbered_examples_run(script, tmp_path):
+    r = subprocess.run([sys.executable, str(EXAMPLES / script), str(tmp_path)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
