@@ -740,7 +740,11 @@ impl PyJointStream {
     }
     /// Writes the next tick into `out` (float64, 10 elements) and returns True, or returns False
     /// when the stream is finished (leaving `out` untouched).
-    fn next_into(&mut self, mut out: PyReadwriteArray1<'_, f64>) -> PyResult<bool> {
+    fn next_into(&mut self, out: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let arr = out.cast::<PyUntypedArray>().map_err(|_| invalid("out must be a numpy float64 array of 10 elements".into()))?;
+        dtype_check(arr, "out")?;
+        let mut out: PyReadwriteArray1<'_, f64> =
+            out.extract().map_err(|_| invalid("out must be a writeable one-dimensional float64 array".into()))?;
         let buf = out.as_slice_mut().map_err(|_| invalid("out must be a contiguous float64 array".into()))?;
         if buf.len() < 10 {
             return Err(invalid(format!("out must hold at least 10 float64 values, got {}", buf.len())));

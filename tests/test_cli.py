@@ -145,3 +145,12 @@ def test_plot_without_matplotlib_names_the_extra(tmp_path):
 def test_numbered_examples_run(script, tmp_path):
     r = subprocess.run([sys.executable, str(EXAMPLES / script), str(tmp_path)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
+
+
+def test_console_script_is_installed():
+    import sysconfig
+
+    exe = Path(sysconfig.get_path("scripts")) / "deltaph"
+    assert exe.exists(), f"{exe} missing: the [project.scripts] entry point was not installed"
+    r = subprocess.run([str(exe), "--version"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stdout.strip() == f"deltaph {deltaph.__version__}"

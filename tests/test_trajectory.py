@@ -141,6 +141,12 @@ def test_joint_trajectory_and_stream_agree(case2, robot):
     assert s.tick == 0 and s.next_into(buf) and buf[0] == 0.0
     with pytest.raises(deltaph.InvalidInputError, match="10"):
         s.next_into(np.zeros(4))
+    with pytest.raises(deltaph.InvalidInputError, match="float64"):
+        s.next_into(np.zeros(10, dtype=np.float32))
+    with pytest.raises(deltaph.InvalidInputError, match="contiguous"):
+        s.next_into(np.zeros(20)[::2])
+    with pytest.raises(deltaph.InvalidInputError):
+        s.next_into([0.0] * 10)
     with pytest.raises(deltaph.InvalidInputError, match="dt"):
         tr.stream(robot, dt=0.0)
 

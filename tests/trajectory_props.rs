@@ -93,7 +93,6 @@ proptest! {
     #[test]
     fn continuous_at_every_boundary((task, p1, p2) in task()) {
         let Ok(tr) = Trajectory::plan(&task, p1, p2) else { return Ok(()) };
-        let eps = 1e-9;
         let mut bounds: Vec<f64> = tr.phases().iter().map(|p| p.start_time).collect();
         bounds.push(tr.duration());
         for tb in bounds {
