@@ -693,6 +693,27 @@ fn plan(py: Python<'_>, task: &PyPickPlace, p1: f64, p2: Option<f64>, robot: Opt
     Ok(PyTrajectory { inner: traj })
 }
 
+/// The most-used limit's fraction (see `Trajectory.peak_usage`) of `task` planned at each p1 of
+/// `p1` (p2 = p1), as an array; planned and evaluated in Rust on every core, GIL released.
+#[pyfunction]
+#[pyo3(signature = (task, robot, p1, lo, hi, rate_hz=1000.0, refine=true))]
+#[allow(clippy::too_many_arguments)]
+fn peak_usage_grid<'py>(
+    py: Python<'py>,
+    task: &PyPickPlace,
+    robot: &PyDeltaRobot,
+    p1: &Bound<'py, PyAny>,
+    lo: [[f64; 3]; 3],
+    hi: [[f64; 3]; 3],
+    rate_hz: f64,
+    refine: bool,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let ps = times(p1).map_err(|_| invalid("p1 must be a float64 array of shape (N,) or a sequence of floats".into()))?;
+    let (t, r) = (task.inner, robot.inner);
+    let us = py.detach(|| crate::trajectory::peak_usage_many(&t, &r, &ps, &lo, &hi, rate_hz, refine)).map_err(err)?;
+    Ok(PyArray1::from_vec(py, us.iter().map(|u| u.used).collect()))
+}
+
 // ---------------------------------------------------------------------------------------------
 // Stream
 
@@ -797,6 +818,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyJointTrajectory>()?;
     m.add_class::<PyJointStream>()?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(peak_usage_grid, m)?)?;
     m.add("DeltaphError", py.get_type::<DeltaphError>())?;
     m.add("UnreachableError", py.get_type::<UnreachableError>())?;
     m.add("SingularityError", py.get_type::<SingularityError>())?;

@@ -502,6 +502,36 @@ impl Trajectory {
     }
 }
 
+/// [`Trajectory::peak_usage`] of `task` planned at each of `p1s` (with p2 = p1): a batch planner
+/// for optimisers and sweeps. The values are split into one contiguous chunk per core, planned
+/// and evaluated in parallel; the first error (in order) is returned.
+pub fn peak_usage_many(
+    task: &PickPlace,
+    robot: &DeltaRobot,
+    p1s: &[f64],
+    lo: &[[f64; 3]; 3],
+    hi: &[[f64; 3]; 3],
+    rate_hz: f64,
+    refine: bool,
+) -> Result<Vec<Usage>> {
+    let one = |p: f64| Trajectory::plan(task, p, p)?.peak_usage(robot, lo, hi, rate_hz, refine);
+    let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
+    let threads = cores.min(p1s.len()).max(1);
+    if threads == 1 {
+        return p1s.iter().map(|&p| one(p)).collect();
+    }
+    let chunk = p1s.len().div_ceil(threads);
+    std::thread::scope(|scope| {
+        let one = &one;
+        let handles: Vec<_> = p1s.chunks(chunk).map(|c| scope.spawn(move || c.iter().map(|&p| one(p)).collect::<Result<Vec<_>>>())).collect();
+        let mut out = Vec::with_capacity(p1s.len());
+        for h in handles {
+            out.extend(h.join().unwrap_or_else(|_| Err(Error::InvalidInput("internal error: a worker thread failed".into())))?);
+        }
+        Ok(out)
+    })
+}
+
 /// The joint quantities at each controller tick.
 struct Ticks {
     times: Vec<f64>,

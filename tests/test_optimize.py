@@ -128,3 +128,20 @@ def test_sweep_reproduces_the_table_layout(case1, robot):
     assert not res.rows[0].feasible and any(m.quantity == "velocity" for m in res.rows[0].violations)
     assert res.as_array().shape == (2, 9)
     assert "BREAKS" in res.to_text()
+
+
+def test_batch_usage_grid_matches_single_plans(case2, robot):
+    from deltaph._core import peak_usage_grid
+
+    limits = deltaph.JointLimits(0.4, 3.0, 70.0)
+    lo, hi = (b.tolist() for b in limits.bounds())
+    ps = np.linspace(0.0, 2.0, 41)
+    grid = peak_usage_grid(case2, robot, ps, lo, hi, 1000.0, True)
+    single = [deltaph.plan(case2, p).peak_usage(robot, lo, hi, 1000.0, True)[0] for p in ps]
+    assert np.array_equal(grid, single)
+    worst = max(deltaph.margins(deltaph.plan(case2, 0.7), robot, limits), key=lambda m: m.used)
+    assert grid[14] == pytest.approx(worst.used, rel=1e-12)
+    with pytest.raises(deltaph.InvalidTaskError, match="p1"):
+        peak_usage_grid(case2, robot, [0.5, -1.0], lo, hi)
+    with pytest.raises(deltaph.InvalidInputError, match="lo < hi"):
+        peak_usage_grid(case2, robot, [0.5], hi, lo)

@@ -161,3 +161,12 @@ class Trajectory:
     def singularity_margin(self, robot: DeltaRobot, rate_hz: float = 1000.0) -> tuple[float, float, float, float]: ...
 
 def plan(task: PickPlace, p1: float = 0.5, p2: float | None = None, robot: DeltaRobot | None = None) -> Trajectory: ...
+def peak_usage_grid(
+    task: PickPlace,
+    robot: DeltaRobot,
+    p1: Union[F64, Sequence[float]],
+    lo: Sequence[Sequence[float]],
+    hi: Sequence[Sequence[float]],
+    rate_hz: float = 1000.0,
+    refine: bool = True,
+) -> F64: ...

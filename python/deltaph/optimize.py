@@ -22,8 +22,12 @@ from typing import Any, Sequence, Union
 import numpy as np
 
 from deltaph._core import DeltaphError, DeltaRobot, InvalidInputError, PickPlace, Trajectory, plan
+from deltaph._core import peak_usage_grid as _core_grid
 
 QUANTITIES = ("position", "velocity", "acceleration")
+GRID = 65  # p1 grid of the bracket scan and the infeasibility diagnosis: feasible p1 intervals
+# narrower than (hi − lo)/64 can be missed (0.03 for the default bounds)
+CHEAP = 0.125  # rate fraction of the ticks-only lower bound used to rule p1 values out
 UNITS = {"position": "rad", "velocity": "rad/s", "acceleration": "rad/s²"}
 
 LimitSpec = Union[float, Sequence[float], Sequence[Sequence[float]]]
@@ -181,15 +185,24 @@ class _Problem:
         return self._plans[p1]
 
     def worst(self, p1: float, refine: bool = True) -> float:
-        """The most-used fraction of any limit. ``refine=False`` looks only at ticks at a quarter of
+        """The most-used fraction of any limit. ``refine=False`` looks only at ticks at an eighth of
         the controller rate: a lower bound, so a value above 1 there proves the p1 infeasible."""
         key = (float(p1), refine)
         if key not in self._worst:
             self.evaluations += 1
-            rate = self.rate_hz if refine else 0.25 * self.rate_hz
+            rate = self.rate_hz if refine else CHEAP * self.rate_hz
             used = self.trajectory(p1).peak_usage(self.robot, self._lo, self._hi, rate, refine)[0]
             self._worst[key] = used
         return self._worst[key]
+
+    def grid(self, p1s: Sequence[float], refine: bool = True) -> np.ndarray:
+        """``worst`` at many p1 in one call: planned and evaluated in Rust on every core."""
+        self.evaluations += len(p1s)
+        rate = self.rate_hz if refine else CHEAP * self.rate_hz
+        used = _core_grid(self.task, self.robot, np.asarray(p1s, dtype=np.float64), self._lo, self._hi, rate, refine)
+        for p, u in zip(p1s, used):
+            self._worst[(float(p), refine)] = float(u)
+        return used
 
     def used_vector(self, p1: float) -> np.ndarray:
         """All 18 used fractions (upper then lower, [quantity, joint] order)."""
@@ -220,9 +233,10 @@ def _lever(m: Margin) -> str | None:
     return "horizontal_accel" if m.phase.startswith(("3", "4")) else "vertical_accel"
 
 
-def _diagnose(prob: _Problem, lo: float, hi: float, grid: Sequence[float]) -> InfeasibleError:
+def _diagnose(prob: _Problem, lo: float, hi: float) -> InfeasibleError:
     """Builds the InfeasibleError: the limit broken at the least-violating p1 and the fix."""
-    best = min(grid, key=prob.worst)
+    grid = np.linspace(lo, hi, GRID)
+    best = float(grid[int(np.argmin(prob.grid(grid)))])
     m = margins(prob.trajectory(best), prob.robot, prob.limits, prob.rate_hz)[0]
     head = f"no p1 in [{lo:g}, {hi:g}] meets every joint limit: at the least-violating p1 = {best:.4g}, {m.describe()}"
     primary = _lever(m)
@@ -255,7 +269,7 @@ def _lowest_feasible(prob: _Problem, lever: str, p_grid: Sequence[float]) -> flo
         """True/False, or None when the task itself is invalid at that value."""
         try:
             sub = _Problem(PickPlace(**{**prob.task.to_dict(), lever: value}), prob.robot, prob.limits, prob.rate_hz)
-            return any(sub.worst(p) <= 1.0 for p in p_grid)
+            return bool((sub.grid(p_grid) <= 1.0).any())
         except DeltaphError:
             return None
 
@@ -294,14 +308,13 @@ def optimize_p1(
         raise InvalidInputError(f"method must be 'interior-point' or 'bracket', got {method!r}")
     start = time.perf_counter()
     prob = _Problem(task, robot, limits, rate_hz)
-    grid = list(np.linspace(lo, hi, 25)[::-1])
     details: dict = {}
     if method == "bracket":
-        p1, limited_by = _bracket(prob, lo, hi, grid)
+        p1, limited_by = _bracket(prob, lo, hi)
     else:
         p1, limited_by, details = _interior_point(prob, lo, hi)
     if p1 is None:
-        raise _diagnose(prob, lo, hi, grid)
+        raise _diagnose(prob, lo, hi)
     traj = prob.trajectory(p1)
     ms = margins(traj, robot, limits, rate_hz)
     return OptimizeResult(
@@ -318,30 +331,26 @@ def optimize_p1(
     )
 
 
-def _bracket(prob: _Problem, lo: float, hi: float, grid: Sequence[float]) -> tuple[float | None, str]:
-    """The largest feasible p1: walk down the grid to the first feasible point (a coarse ticks-only
-    usage proves the points above it infeasible at a fraction of the cost), then root-bracket the
-    refined usage − 1 between it and the grid point above."""
+def _bracket(prob: _Problem, lo: float, hi: float) -> tuple[float | None, str]:
+    """The largest feasible p1. T_all falls with p1, so: the upper bound if it is feasible; else
+    walk down a 65-point grid from the top to the first feasible point (ticks at an eighth of the
+    rate give a lower bound of the usage, so a point above 1 there is infeasible at a fraction of
+    the cost), and root-bracket the refined usage − 1 between it and the grid point above it."""
     from scipy.optimize import brentq
 
     if prob.worst(hi) <= 1.0:
         return hi, "bound"
-    prev = hi
-    for p in grid[1:]:
-        if prob.worst(p, refine=False) <= 1.0 and prob.worst(p) <= 1.0:
-            # Refined usage ≥ ticks-only usage, so the refined root lies at or below the cheap
-            # root: find the cheap one first, then the refined one in the narrow bracket below it.
-            cheap = brentq(lambda x: prob.worst(x, refine=False) - 1.0, p, prev, xtol=1e-4, rtol=1e-12) if prob.worst(prev, refine=False) > 1.0 else prev
-            a = max(p, cheap - 0.002)
-            if prob.worst(a) > 1.0:
-                a = p
-            b = cheap if prob.worst(cheap) > 1.0 else prev
-            root = brentq(lambda x: prob.worst(x) - 1.0, a, b, xtol=1e-6, rtol=1e-12)
-            # brentq returns a point within xtol of the sign change; keep the feasible side.
-            while prob.worst(root) > 1.0 and root > p:
-                root = max(p, root - 1e-6)
-            return root, "joint limit"
-        prev = p
+    grid = np.linspace(lo, hi, GRID)
+    for k in range(len(grid) - 2, -1, -1):
+        p, above = float(grid[k]), float(grid[k + 1])
+        if prob.worst(p, refine=False) > 1.0 or prob.worst(p) > 1.0:
+            continue
+        # usage − 1 changes sign on [p, above]: `above` is hi or a grid point proved infeasible.
+        root = brentq(lambda x: prob.worst(x) - 1.0, p, above, xtol=1e-6, rtol=1e-12)
+        # brentq returns a point within xtol of the sign change; keep the feasible side.
+        while prob.worst(root) > 1.0 and root > p:
+            root = max(p, root - 1e-6)
+        return root, "joint limit"
     return None, ""
 
 
