@@ -40,6 +40,8 @@ pub struct DeltaRobot {
     sin_phi: [f64; 3],
     /// `R − r`, the radius of the `e_i` (eq. 1).
     offset: f64,
+    /// `r_e² − r_f² − (R − r)²`, the constant part of W (eq. 6).
+    w_const: f64,
 }
 
 /// Per-arm quantities of one pose: the joint angle and what the Jacobian needs of it.
@@ -93,6 +95,7 @@ impl DeltaRobot {
             cos_phi: arm_angles.map(f64::cos),
             sin_phi: arm_angles.map(f64::sin),
             offset: base_radius - platform_radius,
+            w_const: lower_arm * lower_arm - upper_arm * upper_arm - (base_radius - platform_radius).powi(2),
         })
     }
 
@@ -138,11 +141,11 @@ impl DeltaRobot {
     #[inline(always)]
     fn half_tan(&self, i: usize, p: &Vector3<f64>, p2: f64) -> Result<f64> {
         let (c, s) = (self.cos_phi[i], self.sin_phi[i]);
-        let (rf, re, d) = (self.upper_arm, self.lower_arm, self.offset);
+        let (rf, d) = (self.upper_arm, self.offset);
         let rho = p.x * c + p.y * s;
         let u_ = 2.0 * rf * (d - rho);
         let v_ = 2.0 * rf * p.z;
-        let w_ = re * re - rf * rf - p2 - d * d + 2.0 * d * rho;
+        let w_ = self.w_const - p2 + 2.0 * d * rho;
         let disc = u_ * u_ + v_ * v_ - w_ * w_;
         if !(disc >= 0.0) {
             return Err(self.unreachable_arm(i, p, disc));
@@ -170,8 +173,8 @@ impl DeltaRobot {
         let (c, s) = (self.cos_phi[i], self.sin_phi[i]);
         let t = self.half_tan(i, p, p2)?;
         let t2 = t * t;
-        let cos_t = (1.0 - t2) / (1.0 + t2);
-        let sin_t = 2.0 * t / (1.0 + t2);
+        let inv = 1.0 / (1.0 + t2);
+        let (cos_t, sin_t) = ((1.0 - t2) * inv, 2.0 * t * inv);
         let u = Vector3::new(c * cos_t, s * cos_t, -sin_t);
         let psi = Vector3::new(-c * sin_t, -s * sin_t, -cos_t);
         let q = p - self.e(i) - self.upper_arm * u;
@@ -283,8 +286,8 @@ impl DeltaRobot {
         let re = self.lower_arm;
         let (qpsi, det) = self.measures(a);
         for i in 0..3 {
-            let c = (qpsi[i] / re).abs();
-            if !(c >= SINGULARITY_TOL) {
+            if !(qpsi[i].abs() >= SINGULARITY_TOL * re) {
+                let c = (qpsi[i] / re).abs();
                 return Err(Error::Singular(format!(
                     "point ({}, {}, {}) m is singular: arm {} has its upper and lower arm collinear (|w·ψ| = {c:.3e} < {SINGULARITY_TOL:e}, J_q of eq. 12)",
                     p.x,
@@ -331,9 +334,10 @@ impl DeltaRobot {
         let mut out = JointState { theta: Vector3::zeros(), omega: Vector3::zeros(), alpha: Vector3::zeros() };
         for i in 0..3 {
             let arm = &a[i];
-            let omega = arm.q.dot(v) / diag[i];
+            let inv = 1.0 / diag[i];
+            let omega = arm.q.dot(v) * inv;
             let qdot = v - rf * omega * arm.psi;
-            let alpha = (arm.q.dot(acc) + rf * omega * omega * arm.q.dot(&arm.u) + qdot.norm_squared()) / diag[i];
+            let alpha = (arm.q.dot(acc) + rf * omega * omega * arm.q.dot(&arm.u) + qdot.norm_squared()) * inv;
             out.theta[i] = arm.theta;
             out.omega[i] = omega;
             out.alpha[i] = alpha;

@@ -12,7 +12,7 @@ use crate::trajectory::{Cursor, Trajectory};
 use nalgebra::Vector3;
 use numpy::ndarray::{Array2, ArrayView2, ArrayViewMut2, Axis};
 use numpy::{
-    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyUntypedArray,
+    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArray,
     PyUntypedArrayMethods,
 };
 use pyo3::create_exception;
@@ -762,14 +762,25 @@ impl PyJointStream {
     /// Writes the next tick into `out` (float64, 10 elements) and returns True, or returns False
     /// when the stream is finished (leaving `out` untouched).
     fn next_into(&mut self, out: &Bound<'_, PyAny>) -> PyResult<bool> {
-        let arr = out.cast::<PyUntypedArray>().map_err(|_| invalid("out must be a numpy float64 array of 10 elements".into()))?;
-        dtype_check(arr, "out")?;
-        let mut out: PyReadwriteArray1<'_, f64> =
-            out.extract().map_err(|_| invalid("out must be a writeable one-dimensional float64 array".into()))?;
-        let buf = out.as_slice_mut().map_err(|_| invalid("out must be a contiguous float64 array".into()))?;
-        if buf.len() < 10 {
-            return Err(invalid(format!("out must hold at least 10 float64 values, got {}", buf.len())));
+        let arr = out
+            .cast::<PyArray1<f64>>()
+            .map_err(|_| invalid("out must be a one-dimensional numpy float64 array of 10 elements, e.g. numpy.zeros(10)".into()))?;
+        // SAFETY: `arr` is a live array (we hold a reference and the GIL); reading its flags is sound.
+        let flags = unsafe { (*arr.as_array_ptr()).fields.flags };
+        if flags & numpy::npyffi::NPY_ARRAY_WRITEABLE == 0 {
+            return Err(invalid("out is read-only; pass a writeable float64 array".into()));
         }
+        if !arr.is_contiguous() {
+            return Err(invalid("out must be a contiguous float64 array".into()));
+        }
+        if arr.len() < 10 {
+            return Err(invalid(format!("out must hold at least 10 float64 values, got {}", arr.len())));
+        }
+        // SAFETY: the array is writeable, contiguous and holds at least 10 values; the GIL is held
+        // for the whole call and the slice does not outlive it. This skips rust-numpy's dynamic
+        // borrow registry (a shared table, costly on the per-tick path); no other Rust borrow of a
+        // caller's buffer exists while this call runs.
+        let buf = unsafe { arr.as_slice_mut() }.map_err(|_| invalid("out must be a contiguous float64 array".into()))?;
         match self.step() {
             None => Ok(false),
             Some(r) => {

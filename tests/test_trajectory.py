@@ -147,6 +147,11 @@ def test_joint_trajectory_and_stream_agree(case2, robot):
         s.next_into(np.zeros(20)[::2])
     with pytest.raises(deltaph.InvalidInputError):
         s.next_into([0.0] * 10)
+    frozen = np.zeros(10)
+    frozen.flags.writeable = False
+    with pytest.raises(deltaph.InvalidInputError, match="read-only"):
+        s.next_into(frozen)
+    assert not frozen.any()
     with pytest.raises(deltaph.InvalidInputError, match="dt"):
         tr.stream(robot, dt=0.0)
 
