@@ -16,6 +16,11 @@
 //!
 //! The Python bindings live in `py.rs`, behind the `python` feature.
 
+// `!(x >= 0.0)` rather than `x < 0.0` throughout: a NaN fails every such check and is refused.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Fixed three-arm loops read best with the arm index.
+#![allow(clippy::needless_range_loop)]
+
 pub mod curve;
 pub mod error;
 pub mod kinematics;

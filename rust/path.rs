@@ -134,8 +134,9 @@ impl PlaneFrame {
     }
 }
 
-/// One geometric piece of the path.
+/// One geometric piece of the path. Held inline (no box) so that a trajectory owns no heap data.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(clippy::large_enum_variant)]
 pub enum Segment {
     Line(Line),
     Ph(PhQuintic),

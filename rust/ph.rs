@@ -103,17 +103,9 @@ impl PhQuintic {
     pub fn coefficients(&self) -> (f64, f64, f64) {
         (self.mu0, self.mu2, self.v2)
     }
-    /// The legs `(m, k)`.
-    pub fn legs(&self) -> (f64, f64) {
-        (self.m, self.k)
-    }
     /// The curve in its local frame (eq. 15): `(x(γ), y(γ))`, x towards the turn, y along the start.
     pub fn local(&self, g: f64) -> (f64, f64) {
         (horner(&self.x, g), horner(&self.y, g))
-    }
-    /// The control polygon's corner (H in Fig. 3).
-    pub fn corner(&self) -> Vec2 {
-        self.origin + self.m * self.start_dir
     }
     /// The Bézier control points `P0..P5` of the quintic (eq. 14), from the hodograph's Bernstein
     /// coefficients `w0 = μ0`, `w1 = 0`, `w2 = μ2 + i v2`.

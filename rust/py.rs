@@ -26,6 +26,9 @@ create_exception!(deltaph, SingularityError, DeltaphError, "A configuration too 
 create_exception!(deltaph, InvalidInputError, DeltaphError, "Malformed input: NaN/inf, wrong shape or dtype, bad lengths.");
 create_exception!(deltaph, InvalidTaskError, InvalidInputError, "A pick-and-place task that cannot be planned.");
 
+/// Three arrays (or objects) of one kind: (p, v, a) or (θ, θ̇, θ̈).
+type Triple<'py, T> = (Bound<'py, T>, Bound<'py, T>, Bound<'py, T>);
+
 fn err(e: Error) -> PyErr {
     match e {
         Error::Unreachable(m) => UnreachableError::new_err(m),
@@ -307,7 +310,7 @@ impl PyDeltaRobot {
         p: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
         a: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    ) -> PyResult<Triple<'py, PyAny>> {
         let r = self.inner;
         match (points(p, "p")?, points(v, "v")?, points(a, "a")?) {
             (Points::One(p), Points::One(v), Points::One(a)) => {
@@ -567,13 +570,13 @@ impl PyTrajectory {
     }
 
     /// (p, v, a) at time t, each shape (3,).
-    fn at_time<'py>(&self, py: Python<'py>, t: f64) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn at_time<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Triple<'py, PyArray1<f64>>> {
         let s = self.inner.at_time(t).map_err(err)?;
         Ok((arr3(py, &s.p), arr3(py, &s.v), arr3(py, &s.a)))
     }
 
     /// (P, V, A) at each of `times`, each shape (N, 3); one call into Rust, GIL released.
-    fn sample<'py>(&self, py: Python<'py>, times: &Bound<'py, PyAny>) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    fn sample<'py>(&self, py: Python<'py>, times: &Bound<'py, PyAny>) -> PyResult<Triple<'py, PyArray2<f64>>> {
         let ts = self::times(times)?;
         let traj = &self.inner;
         let [p, v, a] = fill::<3, _>(py, ts.len(), |start, outs| {

@@ -402,13 +402,6 @@ impl Trajectory {
         Ok(out)
     }
 
-    /// Extremes of θ, θ̇, θ̈ per joint over the ticks at `rate_hz` only, without refinement between
-    /// ticks: a lower bound of [`joint_extremes`](Self::joint_extremes) (what a controller sampling
-    /// at that rate sees), about ten times cheaper.
-    pub fn sampled_extremes(&self, robot: &DeltaRobot, rate_hz: f64) -> Result<JointExtremes> {
-        Ok(self.ticks(robot, rate_hz)?.extremes())
-    }
-
     /// True extremes of θ, θ̇, θ̈ per joint over the cycle: sampled at `rate_hz`, then every sampled
     /// local extreme (and every phase boundary) refined by golden-section search between its
     /// neighbouring samples, so that no peak between samples is missed.
