@@ -249,3 +249,29 @@ def test_random_tasks_in_the_workspace(spec, p1):
     assert xi.min() >= -1e-12 and xi.max() <= task.horizontal_distance + 1e-12
     js = tr.joint_trajectory(robot, 1000.0)
     assert np.all(np.isfinite(js.alpha))
+
+
+wild = st.floats(allow_nan=True, allow_infinity=True, width=64)
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.tuples(wild, wild, wild), st.tuples(wild, wild, wild), wild, wild, wild, wild, wild, wild, wild)
+def test_any_numbers_give_a_plan_or_a_typed_error(a, g, zc, m, a1, a3, p1, t, rate):
+    """No input panics, hangs or leaks a NaN: either a typed error or finite output."""
+    try:
+        task = deltaph.PickPlace(pick=a, place=g, clearance_z=zc, transition=m, vertical_accel=a1, horizontal_accel=a3)
+        tr = deltaph.plan(task, p1)
+    except deltaph.DeltaphError:
+        return
+    assert math.isfinite(tr.duration) and tr.duration > 0
+    try:
+        p, v, acc = tr.at_time(t)
+    except deltaph.InvalidInputError:
+        assert math.isnan(t)
+    else:
+        assert np.all(np.isfinite(p)) and np.all(np.isfinite(v)) and np.all(np.isfinite(acc))
+    try:
+        n = tr.tick_count(rate)
+    except deltaph.InvalidInputError:
+        return
+    assert n >= 1
