@@ -10,7 +10,7 @@ use crate::kinematics::{DeltaRobot, JointState, SINGULARITY_TOL};
 use crate::path::{Case, PickPlace, Segment};
 use crate::trajectory::{Cursor, Trajectory};
 use nalgebra::Vector3;
-use numpy::ndarray::{Array2, ArrayView2, ArrayViewMut2, Axis};
+use numpy::ndarray::{Array2, ArrayView1, ArrayView2, ArrayViewMut2, Axis};
 use numpy::{
     PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArray,
     PyUntypedArrayMethods,
@@ -108,16 +108,31 @@ fn points<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Points<'py>> {
     )))
 }
 
-fn times<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Vec<f64>> {
+/// A one-dimensional float sequence: a borrowed numpy array (read in place) or an owned copy.
+enum Times<'py> {
+    Numpy(PyReadonlyArray1<'py, f64>),
+    Owned(Vec<f64>),
+}
+
+impl Times<'_> {
+    fn view(&self) -> ArrayView1<'_, f64> {
+        match self {
+            Times::Numpy(a) => a.as_array(),
+            Times::Owned(v) => ArrayView1::from(v.as_slice()),
+        }
+    }
+}
+
+fn times<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Times<'py>> {
     if let Ok(arr) = obj.cast::<PyUntypedArray>() {
         dtype_check(arr, "times")?;
         if arr.ndim() != 1 {
             return Err(invalid(format!("times must be one-dimensional, got shape {:?}", arr.shape())));
         }
-        let a: PyReadonlyArray1<f64> = obj.extract()?;
-        return Ok(a.as_array().iter().copied().collect());
+        return Ok(Times::Numpy(obj.extract()?));
     }
     obj.extract::<Vec<f64>>()
+        .map(Times::Owned)
         .map_err(|_| invalid("times must be a float64 array of shape (N,) or a sequence of floats".to_string()))
 }
 
@@ -577,7 +592,8 @@ impl PyTrajectory {
 
     /// (P, V, A) at each of `times`, each shape (N, 3); one call into Rust, GIL released.
     fn sample<'py>(&self, py: Python<'py>, times: &Bound<'py, PyAny>) -> PyResult<Triple<'py, PyArray2<f64>>> {
-        let ts = self::times(times)?;
+        let times = self::times(times)?;
+        let ts = times.view();
         let traj = &self.inner;
         let [p, v, a] = fill::<3, _>(py, ts.len(), |start, outs| {
             let mut cursor = Cursor::default();
@@ -711,7 +727,7 @@ fn peak_usage_grid<'py>(
     rate_hz: f64,
     refine: bool,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let ps = times(p1).map_err(|_| invalid("p1 must be a float64 array of shape (N,) or a sequence of floats".into()))?;
+    let ps = times(p1).map_err(|_| invalid("p1 must be a float64 array of shape (N,) or a sequence of floats".into()))?.view().to_vec();
     let (t, r) = (task.inner, robot.inner);
     let us = py.detach(|| crate::trajectory::peak_usage_many(&t, &r, &ps, &lo, &hi, rate_hz, refine)).map_err(err)?;
     Ok(PyArray1::from_vec(py, us.iter().map(|u| u.used).collect()))
