@@ -27,6 +27,7 @@ def test_demo_writes_its_folder(tmp_path):
     assert "case 1" in out and "case 2" in out and "T_all" in out and "F_joint" in out and "peak |θ̈|" in out
     assert "infeasible" in out and "horizontal_accel" in out  # Case 1 under eq. (49), eq. (2) mounting
     assert "optimal p1" in out  # Case 2 under eq. (50)
+    assert "pick (-0.14, 0.0, -0.78) m: θ = (0.54724" in out
     for name in ("case1", "case2"):
         for ext in ("csv", "json", "png"):
             assert (tmp_path / "out" / f"{name}.{ext}").stat().st_size > 0

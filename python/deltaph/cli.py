@@ -110,6 +110,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
     rate = 1000.0
     for name, robot, task, limits in paper_cells():
         print(f"=== {name}: the paper's Section 4.1 task on the Section 4.2 robot (arm 1 along +x) ===")
+        for label, point in (("pick", task.pick), ("place", task.place)):
+            theta = robot.inverse(point)
+            print(f"{label} {tuple(round(c, 4) for c in point)} m: θ = ({', '.join(f'{x:.5f}' for x in theta)}) rad")
         try:
             res = optimize_p1(task, robot, limits, method="bracket")
             print(describe_result(res))
