@@ -278,3 +278,11 @@ def test_any_numbers_give_a_plan_or_a_typed_error(a, g, zc, m, a1, a3, p1, t, ra
     except deltaph.InvalidInputError:
         return
     assert n >= 1
+    if n <= 20_000:
+        robot = deltaph.DeltaRobot.paper()
+        try:
+            js = tr.joint_trajectory(robot, rate)
+            s = tr.stream(robot, dt=1.0 / rate)
+        except deltaph.DeltaphError:
+            return
+        assert len(js) == n == len(s) and np.all(np.isfinite(js.alpha))
