@@ -213,6 +213,10 @@ def optimisation(quick: bool) -> list[dict]:
         for method in ("bracket", "interior-point"):
             res = deltaph.optimize_p1(task, robot, limits, method=method)
             row[method] = (res.p1, res.duration, once(lambda m=method: deltaph.optimize_p1(task, robot, limits, method=m), rep), res.evaluations)
+        # For reference: trust-constr with scipy's own defaults, unscaled barrier.
+        plain = dict(initial_barrier_parameter=0.1, initial_barrier_tolerance=0.1, xtol=1e-8, gtol=1e-8, maxiter=1000)
+        res = deltaph.optimize_p1(task, robot, limits, method="interior-point", options=plain)
+        row["interior-point, scipy defaults"] = (res.p1, res.duration, once(lambda: deltaph.optimize_p1(task, robot, limits, method="interior-point", options=plain), 1), res.evaluations)
         try:
             row["toppra"] = toppra_time(row_traj := deltaph.plan(task, row["bracket"][0]), robot, limits)
             row["binding"] = deltaph.margins(row_traj, robot, limits)[0].describe()
@@ -274,7 +278,7 @@ def report(m: dict, cargo: tuple | None, py: dict, opt: list[dict], quick: bool)
     L += [f"| {k:,} | {fmt_t(t)} | {fmt_t(t / k)} |" for k, t in py["scaling tasks"]]
     L += ["", "## Optimisation of p1 against TOPP-RA", "", "| cell | method | p1 | T_all | wall time | cycle evaluations |", "|---|---|---|---|---|---|"]
     for r in opt:
-        for method in ("bracket", "interior-point"):
+        for method in ("bracket", "interior-point", "interior-point, scipy defaults"):
             p1, T, wall, ev = r[method]
             L.append(f"| {r['cell']} | {method} | {p1:.5f} | {T:.5f} s | {fmt_t(wall)} | {ev} |")
         if r.get("toppra"):

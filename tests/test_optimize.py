@@ -145,3 +145,10 @@ def test_batch_usage_grid_matches_single_plans(case2, robot):
         peak_usage_grid(case2, robot, [0.5, -1.0], lo, hi)
     with pytest.raises(deltaph.InvalidInputError, match="lo < hi"):
         peak_usage_grid(case2, robot, [0.5], hi, lo)
+
+
+def test_interior_point_options_reach_scipy(cells):
+    robot, task, limits = cells["case2"]
+    tuned = deltaph.optimize_p1(task, robot, limits, method="interior-point")
+    short = deltaph.optimize_p1(task, robot, limits, method="interior-point", options={"maxiter": 2})
+    assert short.details["nit"] <= 2 < tuned.details["nit"]

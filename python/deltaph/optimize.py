@@ -28,6 +28,7 @@ QUANTITIES = ("position", "velocity", "acceleration")
 GRID = 65  # p1 grid of the bracket scan and the infeasibility diagnosis: feasible p1 intervals
 # narrower than (hi − lo)/64 can be missed (0.03 for the default bounds)
 CHEAP = 0.125  # rate fraction of the ticks-only lower bound used to rule p1 values out
+IP_OPTIONS = {"xtol": 1e-10, "gtol": 1e-10, "maxiter": 500, "initial_barrier_parameter": 1e-4, "initial_barrier_tolerance": 1e-4}
 UNITS = {"position": "rad", "velocity": "rad/s", "acceleration": "rad/s²"}
 
 LimitSpec = Union[float, Sequence[float], Sequence[Sequence[float]]]
@@ -296,11 +297,13 @@ def optimize_p1(
     bounds: tuple[float, float] = (0.05, 2.0),
     method: str = "interior-point",
     rate_hz: float = 1000.0,
+    options: dict | None = None,
 ) -> OptimizeResult:
     """Minimises T_all over p1 (p2 = p1) under ``limits``; see the module docstring.
 
     ``method`` is ``"interior-point"`` (scipy ``minimize(method="trust-constr")``, as the paper)
-    or ``"bracket"`` (largest feasible p1 by root bracketing; same answer, much faster).
+    or ``"bracket"`` (largest feasible p1 by root bracketing; same answer, several times faster).
+    ``options`` are passed to trust-constr over deltaph's defaults (``IP_OPTIONS``).
     Raises ``InfeasibleError`` when no p1 in ``bounds`` meets every limit.
     """
     lo, hi = _check_bounds(bounds)
@@ -312,7 +315,7 @@ def optimize_p1(
     if method == "bracket":
         p1, limited_by = _bracket(prob, lo, hi)
     else:
-        p1, limited_by, details = _interior_point(prob, lo, hi)
+        p1, limited_by, details = _interior_point(prob, lo, hi, {**IP_OPTIONS, **(options or {})})
     if p1 is None:
         raise _diagnose(prob, lo, hi)
     traj = prob.trajectory(p1)
@@ -354,10 +357,13 @@ def _bracket(prob: _Problem, lo: float, hi: float) -> tuple[float | None, str]:
     return None, ""
 
 
-def _interior_point(prob: _Problem, lo: float, hi: float) -> tuple[float | None, str, dict]:
+def _interior_point(prob: _Problem, lo: float, hi: float, options: dict) -> tuple[float | None, str, dict]:
     """scipy's trust-constr (its interior-point algorithm for inequality constraints) on
-    T_all(p1) / T_all(lo) subject to all 18 used fractions ≤ 1. The objective is scaled to O(1) so
-    that the barrier term does not hold the iterate away from the binding limit."""
+    T_all(p1) / T_all(lo) subject to all 18 used fractions ≤ 1. The objective is scaled to O(1) and
+    the initial barrier parameter lowered (``IP_OPTIONS``) so that the barrier term does not hold
+    the iterate away from the binding limit: with scipy's default barrier (0.1) it stops 2.5e-3 short
+    in p1 on the paper's Case 2 after ~400 evaluations, and 0.016 short after ~900 without the
+    scaling."""
     from scipy.optimize import Bounds, NonlinearConstraint, minimize
 
     scale = 1.0 / prob.trajectory(lo).duration
@@ -375,7 +381,7 @@ def _interior_point(prob: _Problem, lo: float, hi: float) -> tuple[float | None,
             method="trust-constr",
             bounds=Bounds([lo], [hi]),
             constraints=[constraint],
-            options={"xtol": 1e-10, "gtol": 1e-10, "maxiter": 500, "initial_barrier_parameter": 1e-4, "initial_barrier_tolerance": 1e-4},
+            options=options,
         )
     p1 = float(np.clip(res.x[0], lo, hi))
     details = {"status": int(res.status), "message": str(res.message), "nit": int(res.nit)}
