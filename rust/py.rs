@@ -10,9 +10,9 @@ use crate::kinematics::{DeltaRobot, JointState, SINGULARITY_TOL};
 use crate::path::{Case, PickPlace, Segment};
 use crate::trajectory::{Cursor, Trajectory};
 use nalgebra::Vector3;
-use numpy::ndarray::{Array2, ArrayView1, ArrayView2, ArrayViewMut2, Axis};
+use numpy::ndarray::{Array, Array1, Array2, ArrayView, ArrayView2, ArrayViewMut2, Axis, Dimension, Ix1, Ix2};
 use numpy::{
-    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArray,
+    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray, PyReadonlyArray1, PyUntypedArray,
     PyUntypedArrayMethods,
 };
 use pyo3::create_exception;
@@ -45,20 +45,24 @@ fn invalid(msg: String) -> PyErr {
 // ---------------------------------------------------------------------------------------------
 // Input conversion
 
-/// Rows of three floats: a borrowed numpy array or an owned copy of another sequence.
-enum Rows<'py> {
-    Numpy(PyReadonlyArray2<'py, f64>),
-    Owned(Array2<f64>),
+/// Float input of dimension `D`: a borrowed numpy array (read in place, any strides) or an owned
+/// copy of another sequence.
+enum Floats<'py, D: Dimension> {
+    Numpy(PyReadonlyArray<'py, f64, D>),
+    Owned(Array<f64, D>),
 }
 
-impl Rows<'_> {
-    fn view(&self) -> ArrayView2<'_, f64> {
+impl<D: Dimension> Floats<'_, D> {
+    fn view(&self) -> ArrayView<'_, f64, D> {
         match self {
-            Rows::Numpy(a) => a.as_array(),
-            Rows::Owned(a) => a.view(),
+            Floats::Numpy(a) => a.as_array(),
+            Floats::Owned(a) => a.view(),
         }
     }
 }
+
+/// Rows of three floats.
+type Rows<'py> = Floats<'py, Ix2>;
 
 /// One point or a batch, as given.
 enum Points<'py> {
@@ -88,7 +92,7 @@ fn points<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Points<'py>> {
                 let v = a.as_array();
                 Ok(Points::One(Vector3::new(v[0], v[1], v[2])))
             }
-            [_, 3] => Ok(Points::Many(Rows::Numpy(obj.extract()?))),
+            [_, 3] => Ok(Points::Many(Floats::Numpy(obj.extract()?))),
             _ => Err(invalid(format!("{what} must have shape (3,) or (N, 3), got {shape:?}"))),
         };
     }
@@ -100,7 +104,7 @@ fn points<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Points<'py>> {
         for (mut dst, src) in a.axis_iter_mut(Axis(0)).zip(rows.iter()) {
             dst.assign(&numpy::ndarray::arr1(src));
         }
-        return Ok(Points::Many(Rows::Owned(a)));
+        return Ok(Points::Many(Floats::Owned(a)));
     }
     Err(invalid(format!(
         "{what} must be a float64 array of shape (3,) or (N, 3), or a sequence of three floats; got {}",
@@ -108,31 +112,17 @@ fn points<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Points<'py>> {
     )))
 }
 
-/// A one-dimensional float sequence: a borrowed numpy array (read in place) or an owned copy.
-enum Times<'py> {
-    Numpy(PyReadonlyArray1<'py, f64>),
-    Owned(Vec<f64>),
-}
-
-impl Times<'_> {
-    fn view(&self) -> ArrayView1<'_, f64> {
-        match self {
-            Times::Numpy(a) => a.as_array(),
-            Times::Owned(v) => ArrayView1::from(v.as_slice()),
-        }
-    }
-}
-
-fn times<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Times<'py>> {
+/// A one-dimensional float sequence (times, or p1 values).
+fn times<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Floats<'py, Ix1>> {
     if let Ok(arr) = obj.cast::<PyUntypedArray>() {
         dtype_check(arr, "times")?;
         if arr.ndim() != 1 {
             return Err(invalid(format!("times must be one-dimensional, got shape {:?}", arr.shape())));
         }
-        return Ok(Times::Numpy(obj.extract()?));
+        return Ok(Floats::Numpy(obj.extract()?));
     }
     obj.extract::<Vec<f64>>()
-        .map(Times::Owned)
+        .map(|v| Floats::Owned(Array1::from(v)))
         .map_err(|_| invalid("times must be a float64 array of shape (N,) or a sequence of floats".to_string()))
 }
 
