@@ -20,8 +20,6 @@ pub struct Phase {
     /// The paper's phase number and its end points, e.g. `"2 B-C"`.
     pub name: &'static str,
     pub start_time: f64,
-    /// Arc length of the path before this phase.
-    pub start_arclen: f64,
     pub law: SpeedLaw,
     pub segment: Segment,
 }
@@ -230,13 +228,13 @@ impl Trajectory {
             }
         }
         // Lay the phases end to end, dropping empty ones (a zero-length C-D or D-E).
-        let mut phases = [Phase { name: "", start_time: 0.0, start_arclen: 0.0, law: list[0].2, segment: list[0].1 }; 6];
+        let mut phases = [Phase { name: "", start_time: 0.0, law: list[0].2, segment: list[0].1 }; 6];
         let (mut t, mut s, mut count) = (0.0, 0.0, 0);
         for &(name, segment, law) in list.iter().take(n) {
             if !(law.duration() > 0.0) {
                 continue;
             }
-            phases[count] = Phase { name, start_time: t, start_arclen: s, law, segment };
+            phases[count] = Phase { name, start_time: t, law, segment };
             t += law.duration();
             s += segment.length();
             count += 1;

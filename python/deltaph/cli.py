@@ -15,7 +15,7 @@ import numpy as np
 
 from deltaph import _core
 from deltaph._core import DeltaphError, DeltaRobot, PickPlace, Trajectory, plan
-from deltaph.analysis import joint_travel
+from deltaph.analysis import joint_travel, peak_joint_rates
 from deltaph.config import Config, OptimizeOptions, load_config
 from deltaph.optimize import InfeasibleError, JointLimits, OptimizeResult, margins, optimize_p1, sweep_p1
 
@@ -53,8 +53,7 @@ def phase_table(traj: Trajectory) -> str:
 
 def report(traj: Trajectory, robot: DeltaRobot, rate_hz: float) -> str:
     js = traj.joint_trajectory(robot, rate_hz)
-    ex = traj.joint_extremes(robot, rate_hz)
-    peak = np.maximum(np.abs(ex["max"]), np.abs(ex["min"]))
+    peak_w, peak_a = peak_joint_rates(traj, robot, rate_hz)
     vb, vf, vmax = traj.speeds
     return "\n".join(
         [
@@ -62,8 +61,8 @@ def report(traj: Trajectory, robot: DeltaRobot, rate_hz: float) -> str:
             phase_table(traj),
             f"T_all = {traj.duration:.6f} s   path length = {traj.path_length:.6f} m   V_B = {vb:.4f}  V_F = {vf:.4f}  V_max = {vmax:.4f} m/s",
             f"F_joint = {joint_travel(js.theta):.6f} rad (eq. 48, {len(js)} samples at {rate_hz:g} Hz)",
-            "peak |θ̇| [rad/s]  = " + "  ".join(f"{x:.4f}" for x in peak[1]),
-            "peak |θ̈| [rad/s²] = " + "  ".join(f"{x:.3f}" for x in peak[2]),
+            "peak |θ̇| [rad/s]  = " + "  ".join(f"{x:.4f}" for x in peak_w),
+            "peak |θ̈| [rad/s²] = " + "  ".join(f"{x:.3f}" for x in peak_a),
         ]
     )
 
@@ -136,10 +135,6 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _load(path: str) -> Config:
-    return load_config(path)
-
-
 def _p1(cfg: Config, override: str | None) -> tuple[Trajectory, OptimizeResult | None]:
     spec = override if override is not None else cfg.optimize.p1
     if spec == "auto":
@@ -156,7 +151,7 @@ def _p1(cfg: Config, override: str | None) -> tuple[Trajectory, OptimizeResult |
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
-    cfg = _load(args.config)
+    cfg = load_config(args.config)
     rate = args.rate if args.rate is not None else cfg.optimize.rate_hz
     traj, res = _p1(cfg, args.p1)
     if res is not None:
@@ -168,7 +163,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    cfg = _load(args.config)
+    cfg = load_config(args.config)
     rate = cfg.optimize.rate_hz
     print(f"{cfg.path}: valid; case {cfg.task.case}, w = {cfg.task.horizontal_distance:.6f} m, j1 = {cfg.task.j1:.6f} m, j2 = {cfg.task.j2:.6f} m")
     traj, res = _p1(cfg, None)
@@ -199,7 +194,7 @@ def _range(spec: str) -> np.ndarray:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    cfg = _load(args.config)
+    cfg = load_config(args.config)
     values = _range(args.p1)
     result = sweep_p1(cfg.task, cfg.robot, values, cfg.limits, cfg.optimize.rate_hz)
     print(result.to_text())

@@ -434,15 +434,14 @@ class SweepResult:
 
 def sweep_p1(task: PickPlace, robot: DeltaRobot, p1_values: Sequence[float], limits: JointLimits | None = None, rate_hz: float = 1000.0) -> SweepResult:
     """Plans the task at each p1 (p2 = p1) and tabulates it; marks rows that break ``limits``."""
-    from deltaph.analysis import joint_travel
+    from deltaph.analysis import joint_travel, peak_joint_rates
 
     rows = []
     for p in p1_values:
         traj = plan(task, float(p))
         js = traj.joint_trajectory(robot, rate_hz)
-        ex = traj.joint_extremes(robot, rate_hz)
-        peak = np.maximum(np.abs(ex["max"]), np.abs(ex["min"]))
+        peak_w, peak_a = peak_joint_rates(traj, robot, rate_hz)
         viol = [m for m in margins(traj, robot, limits, rate_hz) if m.used > 1.0] if limits is not None else []
-        rows.append(SweepRow(float(p), traj.duration, joint_travel(js.theta), tuple(peak[1]), tuple(peak[2]), viol))  # type: ignore[arg-type]
+        rows.append(SweepRow(float(p), traj.duration, joint_travel(js.theta), tuple(peak_w), tuple(peak_a), viol))  # type: ignore[arg-type]
     return SweepResult(rows, limits)
 
