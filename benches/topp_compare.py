@@ -67,7 +67,7 @@ def joint_stats(theta_dd: np.ndarray, theta_d: np.ndarray, dt: float, v: float, 
 def door_waypoints(task: Any, robot: Any, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(s, θ(s), p(s)) at `count` uniform arc lengths of the door path: the points come from a
     no-jerk plan's samples (exact arc length s and the point on the path), resampled in s."""
-    plan = _core._plan_time_optimal(task, robot, 1e3, 1e5, nodes=200)
+    plan = _core._plan_time_optimal(task, robot, deltaph.JointLimits(position=3.0, velocity=1e3, acceleration=1e5), nodes=200)
     ts = np.linspace(0.0, plan.duration, 20001)
     smp = plan.sample(ts)
     s_all, p_all = np.asarray(smp.s), np.asarray(smp.p)
@@ -111,8 +111,9 @@ def run_toppra(task: Any, robot: Any, v: float, a: float, repeats: int, gridpoin
 
 
 def run_ours(task: Any, robot: Any, v: float, a: float, jerk: float | None, repeats: int, nodes: int) -> tuple[Row, Any]:
-    plan = _core._plan_time_optimal(task, robot, v, a, jerk=jerk, nodes=nodes)
-    wall = median_time(lambda: _core._plan_time_optimal(task, robot, v, a, jerk=jerk, nodes=nodes), repeats)
+    lim = deltaph.JointLimits(position=3.0, velocity=v, acceleration=a, jerk=jerk)
+    plan = _core._plan_time_optimal(task, robot, lim, nodes=nodes)
+    wall = median_time(lambda: _core._plan_time_optimal(task, robot, lim, nodes=nodes), repeats)
     dt = 1e-4
     js = plan.joint_sample(np.arange(0.0, plan.duration, dt))
     pj, uv, ua = joint_stats(np.asarray(js.alpha), np.asarray(js.omega), dt, v, a)

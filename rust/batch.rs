@@ -348,10 +348,7 @@ pub fn plan_batch(tasks: &BatchTasks<'_>, planner: &BatchPlanner<'_>, eval: &Eva
             let (Some(robot), Some(limits)) = (eval.robot, eval.limits) else {
                 return Err(Error::InvalidInput("TimeOptimal needs a robot and limits: pass both".into()));
             };
-            if limits.get(Quantity::Torque).is_some() {
-                return Err(Error::InvalidInput("torque limits are not available in the time-optimal planner yet".into()));
-            }
-            let ol = crate::optimal::OptimalLimits::from_joint_limits(limits);
+            let ol = crate::optimal::OptimalLimits::from_joint_limits(limits, eval.dynamics)?;
             (0..n).into_par_iter().map(|i| time_optimal_task(tasks, i, robot, limits, &ol, eval)).collect()
         }
     };

@@ -259,6 +259,14 @@ impl DeltaDynamics {
         Ok(joints.alpha * ib + self.arm_gravity(robot, &joints.theta) + jpt * ((a - self.g_vec()) * self.moving_mass()))
     }
 
+    /// The torques that hold the robot at rest at `p` (joint angles `theta = robot.inverse(p)`):
+    /// the gravity part `∂U_arms/∂θ − J_pᵀ·m·g` of [`torques`](Self::torques), which a uniform time
+    /// stretch of a motion leaves unchanged (the rest scales with the acceleration). Allocation-free.
+    pub fn static_torques(&self, robot: &DeltaRobot, p: &Vector3<f64>, theta: &Vector3<f64>) -> Result<Vector3<f64>> {
+        let jpt = Self::jp_transpose(robot, p)?;
+        Ok(self.arm_gravity(robot, theta) - jpt * (self.g_vec() * self.moving_mass()))
+    }
+
     /// Kinetic and potential energy of the lumped model at platform position `p` and velocity `v`:
     /// `T = ½·I_b·|θ̇|² + ½·m·|v|²`, `U = U_arms(θ) + m·g·p_z`.
     pub fn energy(&self, robot: &DeltaRobot, p: &Vector3<f64>, v: &Vector3<f64>) -> Result<Energy> {

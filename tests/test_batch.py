@@ -298,3 +298,24 @@ def test_optimize_batch_with_torque_limits_equals_optimize_p1():
         assert res.feasible[0] and abs(res.p1[0] - opt.p1) <= 1e-5, (i, res.p1[0], opt.p1)
     with pytest.raises(deltaph.InvalidInputError, match="dynamics"):
         _core.plan_batch(cfg.robot, picks, places, t.clearance_z, t.transition, 40.0, 60.0, method="optimize", limits=cfg.limits)
+
+
+def test_time_optimal_batch_with_torque_limits_equals_the_single_planner():
+    cfg = deltaph.paper.cell("autonox_rl5")
+    t = cfg.task
+    rng = np.random.default_rng(11)
+    n = 4
+    picks = np.column_stack([rng.uniform(-0.3, -0.1, n), rng.uniform(-0.1, 0.1, n), np.full(n, t.pick[2])])
+    places = np.column_stack([rng.uniform(0.1, 0.3, n), rng.uniform(-0.1, 0.1, n), np.full(n, t.place[2])])
+    lim = deltaph.JointLimits(cfg.limits.position, cfg.limits.velocity, cfg.limits.acceleration, torque=200.0)
+    res = _core.plan_batch(
+        cfg.robot, picks, places, t.clearance_z, t.transition, t.vertical_accel, t.horizontal_accel,
+        method="time-optimal", limits=lim, dynamics=cfg.dynamics,
+    )  # fmt: skip
+    for i in range(n):
+        task = deltaph.PickPlace(**{**t.to_dict(), "pick": tuple(picks[i]), "place": tuple(places[i])})
+        one = deltaph.plan_time_optimal(task, cfg.robot, lim, dynamics=cfg.dynamics)
+        assert res.feasible[i] and abs(res.duration[i] - one.duration) <= 1e-12 * one.duration
+        assert one.binding.quantity == "torque" and res.used[i] <= 1.0 + 1e-9
+    with pytest.raises(deltaph.InvalidInputError, match="dynamics"):
+        _core.plan_batch(cfg.robot, picks, places, t.clearance_z, t.transition, 40.0, 60.0, method="time-optimal", limits=lim)

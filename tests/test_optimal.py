@@ -20,7 +20,7 @@ def _toppra_duration(task: deltaph.PickPlace, robot: deltaph.DeltaRobot, v: floa
 
     logging.getLogger("toppra").setLevel(logging.ERROR)
     # The door path as joint waypoints at uniform arc length (points from a no-jerk plan's samples).
-    ref = _core._plan_time_optimal(task, robot, 1e3, 1e5, nodes=200)
+    ref = _core._plan_time_optimal(task, robot, deltaph.JointLimits(position=3.0, velocity=1e3, acceleration=1e5), nodes=200)
     smp = ref.sample(np.linspace(0.0, ref.duration, 20001))
     s_all, p_all = np.asarray(smp.s), np.asarray(smp.p)
     keep = np.concatenate([[True], np.diff(s_all) > 1e-12])
@@ -40,7 +40,7 @@ def _toppra_duration(task: deltaph.PickPlace, robot: deltaph.DeltaRobot, v: floa
 def test_no_jerk_matches_toppra(config: str, v: float, a: float) -> None:
     pytest.importorskip("toppra")
     cfg = deltaph.load_config(ROOT / "examples" / config)
-    ours = _core._plan_time_optimal(cfg.task, cfg.robot, v, a)
+    ours = _core._plan_time_optimal(cfg.task, cfg.robot, deltaph.JointLimits(position=3.0, velocity=v, acceleration=a))
     theirs = _toppra_duration(cfg.task, cfg.robot, v, a)
     assert abs(ours.duration / theirs - 1.0) < 0.01, (ours.duration, theirs)
     assert ours.bound == pytest.approx(ours.duration)
@@ -48,7 +48,9 @@ def test_no_jerk_matches_toppra(config: str, v: float, a: float) -> None:
 
 def test_jerk_limited_plan_samples_and_meets_its_limits() -> None:
     cfg = deltaph.load_config(ROOT / "examples" / "case2.toml")
-    plan = _core._plan_time_optimal(cfg.task, cfg.robot, 3.0, 70.0, jerk=8000.0, nodes=150)
+    plan = _core._plan_time_optimal(
+        cfg.task, cfg.robot, deltaph.JointLimits(position=3.0, velocity=3.0, acceleration=70.0, jerk=8000.0), nodes=150
+    )
     assert plan.jerk_limited and plan.duration >= plan.bound
     ts = np.linspace(0.0, plan.duration, 2001)
     js = plan.joint_sample(ts)

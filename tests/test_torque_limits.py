@@ -61,10 +61,34 @@ def test_torque_limited_optimum_meets_the_torque_limit_on_a_dense_resample(auton
 
 def test_payload_table_slows_down_with_payload(autonox):
     table = payload_table(autonox.task, autonox.robot, autonox.dynamics, autonox.limits, [0.0, 1.5, 3.0])
-    ds = [r.duration for r in table.rows]
-    assert all(r.feasible for r in table.rows) and ds == sorted(ds)
-    assert table.rows[0].picks_per_minute == pytest.approx(picks_per_minute(ds[0]))
-    assert "torque" in table.to_text()
+    for planner in ("paper", "time-optimal"):
+        es = [r.entry(planner) for r in table.rows]
+        ds = [e.duration for e in es]
+        assert all(e.feasible for e in es) and ds == sorted(ds), (planner, ds)
+        assert es[0].picks_per_minute == pytest.approx(picks_per_minute(ds[0]))
+    for r in table.rows:
+        # The same planners called directly, and the time-optimal one is never the slower.
+        dyn = autonox.dynamics.with_payload(r.payload)
+        top = deltaph.plan_time_optimal(autonox.task, autonox.robot, autonox.limits, dynamics=dyn)
+        assert r.entry("time-optimal").duration == pytest.approx(top.duration, rel=1e-12)
+        assert r.entry("time-optimal").duration <= r.entry("paper").duration
+    assert "torque" in table.to_text() and "time-optimal" in table.to_text()
+
+
+def test_payload_table_time_optimal_slows_where_the_paper_plan_gives_up(autonox):
+    """Under a torque limit the paper's fixed-acceleration plan cannot meet at a heavy payload, the
+    time-optimal planner still plans, slower, and keeps the torque limit on a 10 kHz resample."""
+    lim = deltaph.JointLimits(autonox.limits.position, autonox.limits.velocity, autonox.limits.acceleration, torque=150.0)
+    table = payload_table(autonox.task, autonox.robot, autonox.dynamics, lim, [0.0, 6.0])
+    light, heavy = (r.entry("time-optimal") for r in table.rows)
+    assert light.feasible and heavy.feasible and heavy.duration > light.duration
+    assert not table.rows[1].entry("paper").feasible
+    top = deltaph.plan_time_optimal(autonox.task, autonox.robot, lim, dynamics=autonox.dynamics.with_payload(6.0))
+    js = top.trajectory.joint_trajectory(autonox.robot, 10_000.0, dynamics=autonox.dynamics.with_payload(6.0))
+    assert np.abs(js.torque).max() <= 150.0 * (1 + 1e-6)
+    assert top.binding.quantity == "torque" and top.binding.used == pytest.approx(1.0, abs=1e-6)
+    with pytest.raises(deltaph.InvalidInputError, match="planners"):
+        payload_table(autonox.task, autonox.robot, autonox.dynamics, lim, [0.0], planners=("ruckig",))
 
 
 def test_csv_has_torque_columns_with_dynamics(tmp_path, autonox):
@@ -91,3 +115,23 @@ def test_cli_payload_and_torque_check():
         [sys.executable, "-m", "deltaph", "check", str(ROOT / "examples" / "autonox_rl5.toml")], capture_output=True, text=True, timeout=300
     )
     assert "torque" in r.stdout, r.stderr
+
+
+def test_time_optimal_torque_errors_name_the_fix(autonox):
+    lim = deltaph.JointLimits(autonox.limits.position, autonox.limits.velocity, autonox.limits.acceleration, torque=20.0)
+    with pytest.raises(deltaph.InvalidInputError, match="dynamics=DeltaDynamics"):
+        deltaph.plan_time_optimal(autonox.task, autonox.robot, lim)
+    with pytest.raises(deltaph.InvalidTaskError, match=r"joint torque limit of joint \d is broken even at rest.*lighter payload"):
+        deltaph.plan_time_optimal(autonox.task, autonox.robot, lim, dynamics=autonox.dynamics)
+
+
+def test_time_optimal_with_jerk_and_torque_holds_both(autonox):
+    lim = deltaph.JointLimits(autonox.limits.position, autonox.limits.velocity, autonox.limits.acceleration, jerk=20000.0, torque=250.0)
+    res = deltaph.plan_time_optimal(autonox.task, autonox.robot, lim, dynamics=autonox.dynamics)
+    ex = res.trajectory.joint_extremes(autonox.robot, 1000.0, autonox.dynamics, True)
+    assert max(np.abs(ex.max[3]).max(), np.abs(ex.min[3]).max()) <= 20000.0 * (1 + 1e-6)
+    assert max(np.abs(ex.max[4]).max(), np.abs(ex.min[4]).max()) <= 250.0 * (1 + 1e-6)
+    free = deltaph.plan_time_optimal(
+        autonox.task, autonox.robot, deltaph.JointLimits(lim.position, lim.velocity, lim.acceleration, jerk=lim.jerk)
+    )
+    assert res.duration >= free.duration * (1 - 1e-9)

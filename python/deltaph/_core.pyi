@@ -567,12 +567,10 @@ class OptimalPlan:
 def _plan_time_optimal(
     task: PickPlace,
     robot: DeltaRobot,
-    velocity: float | Sequence[float],
-    acceleration: float | Sequence[float],
-    jerk: float | Sequence[float] | None = None,
+    limits: JointLimits,
     tcp_speed: float | None = None,
     tcp_acceleration: float | None = None,
     tcp_jerk: float | None = None,
-    position: tuple[float, float] | None = None,
+    dynamics: DeltaDynamics | None = None,
     nodes: int = 300,
 ) -> OptimalPlan: ...

@@ -315,7 +315,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_payload(args: argparse.Namespace) -> int:
-    from deltaph.study import payload_table
+    from deltaph.study import PAYLOAD_PLANNERS, payload_table
 
     cfg = load_config(args.config)
     if cfg.dynamics is None or cfg.limits is None:
@@ -327,7 +327,8 @@ def cmd_payload(args: argparse.Namespace) -> int:
     if not (np.isfinite(top) and top >= 0 and args.steps >= 1):
         raise CliError("--max must be a finite number >= 0 (kg) and --steps >= 1", EXIT_INVALID)
     payloads = np.linspace(0.0, top, args.steps + 1)
-    print(payload_table(cfg.task, cfg.robot, cfg.dynamics, cfg.limits, payloads, cfg.optimize).to_text())
+    planners = PAYLOAD_PLANNERS if args.planner == "both" else (args.planner,)
+    print(payload_table(cfg.task, cfg.robot, cfg.dynamics, cfg.limits, payloads, cfg.optimize, planners).to_text())
     return EXIT_OK
 
 
@@ -575,14 +576,21 @@ def build_parser() -> argparse.ArgumentParser:
         sub,
         "payload",
         "cycle time and picks per minute against payload (needs [dynamics] and limits.torque)",
-        "Optimises the cell at payloads from 0 to --max kg under its limits, torque included, and prints the cycle time and "
-        "picks per minute (a there-and-back cycle, no dwell) per payload, or why a payload is infeasible.",
+        "Plans the cell at payloads from 0 to --max kg under its limits, torque included, with the paper's optimum and the "
+        "time-optimal planner, and prints each one's cycle time and picks per minute (a there-and-back cycle, no dwell) per "
+        "payload, or why a payload is infeasible for it.",
     )
     pl.add_argument("config", metavar="CONFIG", help=CONFIG_HELP + "; needs [dynamics] and limits.torque")
     pl.add_argument(
         "--max", type=float, default=None, metavar="KG", help="largest payload in kg (default: the config's payload, at least 1)"
     )
     pl.add_argument("--steps", type=int, default=6, metavar="N", help="number of payload steps from 0 to --max (default 6)")
+    pl.add_argument(
+        "--planner",
+        choices=("both", "paper", "time-optimal"),
+        default="both",
+        help="the paper's p1 optimum, the time-optimal planner (jerk-limited with limits.jerk), or both (default)",
+    )
     pl.set_defaults(func=cmd_payload)
     cy = _sub(
         sub,

@@ -36,9 +36,6 @@ from deltaph.optimize import OptimizeOptions, _optimize
 __all__ = ["CYCLE_METHODS", "CycleResult", "CycleSegment", "plan_cycle", "standard_cycle"]
 
 _Point = Sequence[float]
-# method name -> planner of one move (task, robot, limits, dynamics) -> Trajectory. The paper's is
-# below; the time-optimal planner (issue 10) registers itself here once it is merged.
-CYCLE_METHODS: dict[str, Callable[[PickPlace, DeltaRobot, JointLimits | None, DeltaDynamics | None], Trajectory]] = {}
 
 
 def _paper_move(task: PickPlace, robot: DeltaRobot, limits: JointLimits | None, dynamics: DeltaDynamics | None) -> Trajectory:
@@ -46,9 +43,6 @@ def _paper_move(task: PickPlace, robot: DeltaRobot, limits: JointLimits | None, 
     if limits is None:
         return plan(task, 0.5)
     return _optimize(task, robot, limits, OptimizeOptions(method="bracket"), dynamics).trajectory
-
-
-CYCLE_METHODS["paper"] = _paper_move
 
 
 def _time_optimal_move(task: PickPlace, robot: DeltaRobot, limits: JointLimits | None, dynamics: DeltaDynamics | None) -> Trajectory:
@@ -60,7 +54,11 @@ def _time_optimal_move(task: PickPlace, robot: DeltaRobot, limits: JointLimits |
     return plan_time_optimal(task, robot, limits, dynamics=dynamics).trajectory
 
 
-CYCLE_METHODS["time-optimal"] = _time_optimal_move
+# method name -> planner of one move (task, robot, limits, dynamics) -> Trajectory.
+CYCLE_METHODS: dict[str, Callable[[PickPlace, DeltaRobot, JointLimits | None, DeltaDynamics | None], Trajectory]] = {
+    "paper": _paper_move,
+    "time-optimal": _time_optimal_move,
+}
 
 
 @dataclass(frozen=True)
@@ -148,16 +146,12 @@ def plan_cycle(
     ``vertical_accel`` / ``horizontal_accel``; its clearance line is ``cell.task(...)``'s when a
     ``cell`` is given, else ``clearance_z`` (required then). ``method="paper"`` optimises p1 per
     move (bracket) under ``limits`` (and ``dynamics`` for torque limits), or uses p1 = 0.5 without
-    limits; ``method="time-optimal"`` is not available yet (issue 10). A dwell of ``dwell`` s holds
+    limits; ``method="time-optimal"`` plans each move with ``plan_time_optimal`` under ``limits``
+    (required; torque limits with ``dynamics``, jerk-limited with ``limits.jerk``). A dwell of ``dwell`` s holds
     each pick and place point. The cycle is checked for reachability at ``rate_hz`` and, with a
     cell, for clearance (``CollisionError``).
     """
     if method not in CYCLE_METHODS:
-        if method == "time-optimal":
-            raise InvalidInputError(
-                'method="time-optimal" is not yet available in plan_cycle: the time-optimal planner (issue 10) is being merged; '
-                'use method="paper"'
-            )
         raise InvalidInputError(f'method must be "paper" or "time-optimal", got {method!r}')
     if not isinstance(robot, DeltaRobot):
         raise TypeError(f"robot must be a deltaph.DeltaRobot, got {type(robot).__name__}")

@@ -585,13 +585,15 @@ def plan_time_optimal(
     tightened (or, last, stretched in time) until every limit holds between the grid nodes.
 
     Asymmetric velocity/acceleration/jerk ranges are used by their smaller side (the planner's
-    rows are symmetric); joint position limits by the intersection over the joints. Torque limits
-    (``dynamics``) are not available in this planner yet and raise ``InvalidInputError``.
+    rows are symmetric); position and torque ranges as they are. With ``limits.torque`` and
+    ``dynamics`` (a ``DeltaDynamics``, payload included) the motor torques of the lumped model are
+    rows of the planner too: ``τ = A(s)·s̈ + B(s)·ṡ² + C(s)`` is exact at each node, and the
+    result holds the torque limits on its exact extremes like every other limit.
 
     Raises:
-        InvalidTaskError: a limit the path breaks even at rest (a position limit), naming the
-            joint and the place along the path.
-        InvalidInputError: malformed limits or options.
+        InvalidTaskError: a limit the path breaks even at rest (a position limit, or a torque limit
+            that gravity alone reaches), naming the joint and the place along the path.
+        InvalidInputError: malformed limits or options, or ``limits.torque`` without ``dynamics``.
 
     Examples:
         >>> cfg = deltaph.paper.cell("case2")
@@ -603,28 +605,9 @@ def plan_time_optimal(
 
     if not isinstance(limits, JointLimits):
         raise TypeError(f"limits must be a deltaph.JointLimits, got {type(limits).__name__}")
-    if limits.torque is not None and dynamics is not None:
-        raise InvalidInputError("torque limits are not available in the time-optimal planner yet; use optimize_p1(..., dynamics=...)")
     tcp = tcp or CartesianLimits()
-
-    def symmetric(pairs: tuple | None) -> list[float] | None:
-        return None if pairs is None else [min(-lo, hi) for lo, hi in pairs]
-
-    pos = limits.position
-    position = (max(lo for lo, _ in pos), min(hi for _, hi in pos))
     start = time.perf_counter()
-    plan = _plan_time_optimal(
-        task,
-        robot,
-        symmetric(limits.velocity),
-        symmetric(limits.acceleration),
-        symmetric(limits.jerk),
-        tcp.speed,
-        tcp.acceleration,
-        tcp.jerk,
-        position,
-        nodes,
-    )
+    plan = _plan_time_optimal(task, robot, limits, tcp.speed, tcp.acceleration, tcp.jerk, dynamics, nodes)
     traj, duration, planner = plan.trajectory, plan.duration, "time-optimal"
     if limits.jerk is not None:
         # The jerk stage can settle on a slow profile (tight corners, low jerk): never return

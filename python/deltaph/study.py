@@ -9,6 +9,7 @@ duration (the 25/305/25 mm cycle goes there and back), with no dwell: ``60 / (2�
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -17,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from deltaph._core import DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, JointLimits, PickPlace, plan_batch
+from deltaph._core import DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, InvalidTaskError, JointLimits, PickPlace, plan_batch
 from deltaph.cycle import standard_cycle
 from deltaph.optimize import InfeasibleError, OptimizeOptions, _optimize
 
@@ -25,6 +26,8 @@ __all__ = [
     "CycleTimeMap",
     "DesignRow",
     "DesignSweep",
+    "PAYLOAD_PLANNERS",
+    "PayloadEntry",
     "PayloadRow",
     "PayloadTable",
     "cycle_time_map",
@@ -42,11 +45,16 @@ def picks_per_minute(move_duration: float) -> float:
     return 60.0 / (2.0 * move_duration)
 
 
-@dataclass(frozen=True)
-class PayloadRow:
-    """One payload: the paper planner's optimum under the limits (torque included), or why not."""
+PAYLOAD_PLANNERS = ("paper", "time-optimal")
 
-    payload: float
+
+@dataclass(frozen=True)
+class PayloadEntry:
+    """One planner at one payload: its move time and picks per minute under the limits (torque
+    included), the paper planner's p1 (None for the time-optimal one), the binding limit, or why
+    the payload is infeasible."""
+
+    planner: str
     duration: float | None
     picks_per_minute: float | None
     p1: float | None
@@ -55,19 +63,38 @@ class PayloadRow:
 
 
 @dataclass(frozen=True)
+class PayloadRow:
+    """One payload (kg) and each planner's result there (``entries``, in the order asked for)."""
+
+    payload: float
+    entries: list[PayloadEntry]
+
+    def entry(self, planner: str) -> PayloadEntry:
+        """The entry of ``planner`` (``"paper"`` or ``"time-optimal"``)."""
+        for e in self.entries:
+            if e.planner == planner:
+                return e
+        raise KeyError(f"no {planner!r} entry in this row; planners: {', '.join(e.planner for e in self.entries)}")
+
+
+@dataclass(frozen=True)
 class PayloadTable:
-    """Cycle time and picks per minute against payload."""
+    """Cycle time and picks per minute against payload, per planner."""
 
     rows: list[PayloadRow]
 
     def to_text(self) -> str:
-        """The table as text."""
-        lines = [f"{'payload [kg]':>12} {'T_move [s]':>10} {'picks/min':>9} {'p1':>7}  binding limit"]
+        """The table as text: per payload, each planner's move time, picks per minute and binding
+        limit (the paper planner's p1 too)."""
+        lines = [f"{'payload [kg]':>12} {'planner':>12} {'T_move [s]':>10} {'picks/min':>9} {'p1':>7}  binding limit"]
         for r in self.rows:
-            if r.feasible:
-                lines.append(f"{r.payload:12.3f} {r.duration:10.5f} {r.picks_per_minute:9.1f} {r.p1:7.4f}  {r.binding}")
-            else:
-                lines.append(f"{r.payload:12.3f} {'—':>10} {'—':>9} {'—':>7}  infeasible: {r.binding}")
+            for k, e in enumerate(r.entries):
+                head = f"{r.payload:12.3f}" if k == 0 else " " * 12
+                if e.feasible:
+                    p1 = f"{e.p1:7.4f}" if e.p1 is not None else f"{'—':>7}"
+                    lines.append(f"{head} {e.planner:>12} {e.duration:10.5f} {e.picks_per_minute:9.1f} {p1}  {e.binding}")
+                else:
+                    lines.append(f"{head} {e.planner:>12} {'—':>10} {'—':>9} {'—':>7}  infeasible: {e.binding}")
         return "\n".join(lines)
 
 
@@ -78,19 +105,48 @@ def payload_table(
     limits: JointLimits,
     payloads: Sequence[float],
     options: OptimizeOptions | None = None,
+    planners: Sequence[str] = PAYLOAD_PLANNERS,
 ) -> PayloadTable:
-    """The paper's optimum (``optimize_p1`` with ``dynamics``) at each payload (kg): the heavier the
-    part, the sooner the motor torque binds and the slower the cycle."""
+    """Each planner's fastest move at each payload (kg), under ``limits`` with the motor torques of
+    ``dynamics`` at that payload: the heavier the part, the sooner the torque binds and the slower
+    the cycle.
+
+    ``"paper"`` is the paper's optimum (``optimize_p1`` with ``options``, bracket by default; the
+    task's accelerations are fixed, so it becomes infeasible once they need more torque than the
+    limit); ``"time-optimal"`` is ``plan_time_optimal`` with the torque rows (jerk-limited when
+    ``limits.jerk`` is set), which slows down instead.
+
+    Raises:
+        InvalidInputError: an unknown planner name.
+    """
+    from deltaph.optimize import plan_time_optimal
+
+    unknown = [p for p in planners if p not in PAYLOAD_PLANNERS]
+    if unknown or not planners:
+        raise InvalidInputError(
+            f"planners must be a non-empty selection of {', '.join(map(repr, PAYLOAD_PLANNERS))}, got {list(planners)!r}"
+        )
     opt = options or OptimizeOptions(method="bracket")
+    if opt.method == "time-optimal":
+        # The config's choice of planner; the paper entry still needs one of the paper's optimisers.
+        opt = dataclasses.replace(opt, method="bracket")
     rows = []
     for m in payloads:
         dyn = dynamics.with_payload(float(m))
-        try:
-            res = _optimize(task, robot, limits, opt, dyn)
-        except InfeasibleError as e:
-            rows.append(PayloadRow(float(m), None, None, None, str(e), False))
-            continue
-        rows.append(PayloadRow(float(m), res.duration, picks_per_minute(res.duration), res.p1, res.binding.describe(), True))
+        entries = []
+        for planner in planners:
+            try:
+                if planner == "paper":
+                    res = _optimize(task, robot, limits, opt, dyn)
+                    entries.append(
+                        PayloadEntry(planner, res.duration, picks_per_minute(res.duration), res.p1, res.binding.describe(), True)
+                    )
+                else:
+                    top = plan_time_optimal(task, robot, limits, dynamics=dyn)
+                    entries.append(PayloadEntry(planner, top.duration, picks_per_minute(top.duration), None, top.binding.describe(), True))
+            except (InfeasibleError, InvalidTaskError) as e:
+                entries.append(PayloadEntry(planner, None, None, None, str(e), False))
+        rows.append(PayloadRow(float(m), entries))
     return PayloadTable(rows)
 
 

@@ -12,13 +12,17 @@
 //! - joint jerk `θ⃛ = √x(θ'u' + 3θ''u + θ'''x)` and TCP jerk `p⃛ = √x(p'u' + 3p''u + p'''x)` (the
 //!   latter through the inscribed polygon of its plane): [`JerkRow`]s, handled by the jerk stage.
 //!
-//! A new kind of row (the joint torque of the dynamics issue, `τ = A(s)u + B(s)x + C(s)`) is one
-//! more [`RowSource`] implementation pushing `Row { a: A, b: B, lo: lo − C, hi: hi − C, .. }`.
+//! - joint torque of the lumped dynamics (issue 11), `τ = A(s)u + B(s)x + C(s)` exactly
+//!   ([`crate::dynamics::DeltaDynamics::torque_rows`], `C` the gravity torque at rest):
+//!   `lo − C ≤ A·u + B·x ≤ hi − C`.
+//!
+//! A new kind of row is one more [`RowSource`] implementation.
 
 // Solver internals: every type is documented, its plain numeric fields (rows, coefficients) are not.
 #![allow(missing_docs)]
 
 use crate::door::PathPoint;
+use crate::dynamics::{DeltaDynamics, TorqueRows};
 use crate::kinematics::JointDerivatives;
 use nalgebra::Vector3;
 
@@ -29,6 +33,8 @@ pub enum Quantity {
     JointVelocity,
     JointAcceleration,
     JointJerk,
+    /// Motor torque (N·m): an affine function of `(x, u)`, not a pure power of the time scale.
+    JointTorque,
     TcpSpeed,
     TcpAcceleration,
     TcpJerk,
@@ -42,17 +48,19 @@ impl Quantity {
             Quantity::JointVelocity => "joint velocity",
             Quantity::JointAcceleration => "joint acceleration",
             Quantity::JointJerk => "joint jerk",
+            Quantity::JointTorque => "joint torque",
             Quantity::TcpSpeed => "TCP speed",
             Quantity::TcpAcceleration => "TCP acceleration",
             Quantity::TcpJerk => "TCP jerk",
         }
     }
-    /// The power of the time scale: a uniform stretch `t → k·t` divides this quantity by `k^order`.
+    /// The power of the time scale: a uniform stretch `t → k·t` divides this quantity by `k^order`
+    /// (for torque, its part beyond the gravity torque at rest, which is a function of `s` alone).
     pub fn order(self) -> i32 {
         match self {
             Quantity::JointPosition => 0,
             Quantity::JointVelocity | Quantity::TcpSpeed => 1,
-            Quantity::JointAcceleration | Quantity::TcpAcceleration => 2,
+            Quantity::JointAcceleration | Quantity::TcpAcceleration | Quantity::JointTorque => 2,
             Quantity::JointJerk | Quantity::TcpJerk => 3,
         }
     }
@@ -106,17 +114,39 @@ pub struct OptimalLimits {
     pub tcp_acceleration: Option<f64>,
     /// Bound on the TCP jerk `|p⃛|` (needs a joint jerk limit too: it is a jerk-stage row).
     pub tcp_jerk: Option<f64>,
+    /// Per-joint motor torque ranges (N·m) under a dynamic model.
+    pub torque: Option<TorqueLimit>,
+}
+
+/// Motor torque limits and the model that computes the torques.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorqueLimit {
+    /// Per-joint torque range (N·m), `lo < hi` (gravity makes it asymmetric in use; the range may be too).
+    pub range: [Bounds; 3],
+    /// The lumped rigid-body model (payload included).
+    pub dynamics: DeltaDynamics,
 }
 
 impl OptimalLimits {
     /// The planner's limits from the public [`crate::limits::JointLimits`]: velocity,
     /// acceleration and jerk ranges by their smaller side (the planner's rows are symmetric about
-    /// zero, so this is conservative), the position ranges as they are; torque is not a row of this
-    /// planner yet and is ignored here (callers refuse it).
-    pub fn from_joint_limits(l: &crate::limits::JointLimits) -> Self {
+    /// zero, so this is conservative), the position and torque ranges as they are.
+    ///
+    /// Errors: `InvalidInput` when `l` has a torque limit and `dynamics` is `None` (the torques
+    /// cannot be computed without the model).
+    pub fn from_joint_limits(l: &crate::limits::JointLimits, dynamics: Option<&DeltaDynamics>) -> crate::error::Result<Self> {
         use crate::limits::Quantity;
         let sym = |q: Quantity| l.get(q).map(|r| r.map(|x| Bounds::symmetric((-x.lo).min(x.hi))));
-        OptimalLimits {
+        let torque = match (l.get(Quantity::Torque), dynamics) {
+            (None, _) => None,
+            (Some(r), Some(d)) => Some(TorqueLimit { range: r.map(|x| Bounds { lo: x.lo, hi: x.hi }), dynamics: *d }),
+            (Some(_), None) => {
+                return Err(crate::error::Error::InvalidInput(
+                    "limits.torque is set: pass dynamics=DeltaDynamics(...) so that the torques can be computed".into(),
+                ))
+            }
+        };
+        Ok(OptimalLimits {
             velocity: sym(Quantity::Velocity).unwrap_or([Bounds::symmetric(f64::INFINITY); 3]),
             acceleration: sym(Quantity::Acceleration).unwrap_or([Bounds::symmetric(f64::INFINITY); 3]),
             jerk: sym(Quantity::Jerk).map(|b| b.map(|x| x.hi)),
@@ -124,7 +154,8 @@ impl OptimalLimits {
             tcp_speed: None,
             tcp_acceleration: None,
             tcp_jerk: None,
-        }
+            torque,
+        })
     }
 
     /// The same symmetric velocity, acceleration and (optional) jerk limit on every joint, no
@@ -138,6 +169,7 @@ impl OptimalLimits {
             tcp_speed: None,
             tcp_acceleration: None,
             tcp_jerk: None,
+            torque: None,
         }
     }
 }
@@ -154,6 +186,8 @@ pub struct Node {
     pub d3_left: Vector3<f64>,
     /// θ''' from the left.
     pub joint_d3_left: Vector3<f64>,
+    /// The torque rows `τ = a·u + b·x + c` at the node, when the limits include torque.
+    pub torque: Option<TorqueRows>,
 }
 
 /// One row `lo ≤ a·u + b·x ≤ hi` at a node (`x = ṡ²`, `u = s̈`); either side may be infinite.
@@ -191,6 +225,8 @@ pub struct JointVelocity(pub [Bounds; 3]);
 pub struct JointAcceleration(pub [Bounds; 3]);
 /// Joint jerk: `|√x(θ'u' + 3θ''u + θ'''x)| ≤ j`.
 pub struct JointJerk(pub [f64; 3]);
+/// Joint torque: `lo − c ≤ a·u + b·x ≤ hi − c` from the node's [`TorqueRows`].
+pub struct JointTorque(pub [Bounds; 3]);
 /// TCP speed: `x ≤ v²`.
 pub struct TcpSpeed(pub f64);
 /// TCP acceleration, the inscribed polygon of `|p'u + p''x| ≤ A` with `sides` sides.
@@ -231,6 +267,16 @@ impl RowSource for JointJerk {
         for j in 0..3 {
             let id = LimitId { quantity: Quantity::JointJerk, joint: Some(j) };
             out.push(JerkRow { c_du: node.joint.d1[j], c_u: 3.0 * node.joint.d2[j], c_x: d3[j], limit: self.0[j], id });
+        }
+    }
+}
+
+impl RowSource for JointTorque {
+    fn rows(&self, node: &Node, out: &mut Vec<Row>) {
+        let Some(t) = node.torque else { return };
+        for j in 0..3 {
+            let limit = LimitId { quantity: Quantity::JointTorque, joint: Some(j) };
+            out.push(Row { a: t.a[j], b: t.b[j], lo: self.0[j].lo - t.c[j], hi: self.0[j].hi - t.c[j], limit });
         }
     }
 }
@@ -302,6 +348,9 @@ impl ConstraintSet {
     pub fn new(limits: &OptimalLimits) -> Self {
         let mut sources: Vec<Box<dyn RowSource>> =
             vec![Box::new(JointVelocity(limits.velocity)), Box::new(JointAcceleration(limits.acceleration))];
+        if let Some(t) = limits.torque {
+            sources.push(Box::new(JointTorque(t.range)));
+        }
         if let Some(v) = limits.tcp_speed {
             sources.push(Box::new(TcpSpeed(v)));
         }

@@ -24,7 +24,7 @@ use crate::door::{DoorCursor, DoorPath};
 use crate::error::{Error, Result};
 use crate::kinematics::DeltaRobot;
 use crate::path::PickPlace;
-pub use constraints::{Bounds, ConstraintSet, JerkRow, LimitId, Node, OptimalLimits, Quantity, Row, RowSource};
+pub use constraints::{Bounds, ConstraintSet, JerkRow, LimitId, Node, OptimalLimits, Quantity, Row, RowSource, TorqueLimit};
 pub use profile::{MotionState, OptimalMotion, PathTime, ProfileCursor, TimingLaw};
 
 /// Solver settings.
@@ -103,23 +103,49 @@ pub fn plan_time_optimal(task: &PickPlace, robot: &DeltaRobot, limits: &OptimalL
 /// dense verification grid: where a limit is still exceeded (by the verification's tolerance,
 /// typically 1e-5 relative), the law is stretched uniformly in time by the smallest factor that
 /// meets every one (velocity scales 1/k, acceleration 1/k², jerk 1/k³).
+///
+/// Torque `τ = c(s) + g` (gravity at rest `c`, the rest `g`) is not a power of the time scale: a
+/// stretch by `k` turns it into `c + g/k²`, so a broken torque extreme needs `k² ≥ g/(limit − c)`,
+/// and since the extreme can move along the path the fit is repeated until every limit holds.
 fn exact_fit(mut plan: OptimalPlan, robot: &DeltaRobot, limits: &OptimalLimits) -> Result<OptimalPlan> {
     use crate::limits::Quantity;
     let jerk = limits.jerk.is_some();
-    let ex = crate::extremes::joint_extremes_for(&plan.motion, robot, None, jerk, 1000.0)?;
-    let used = |q: Quantity, j: usize, lo: f64, hi: f64| -> f64 {
-        let (mx, mn) = (ex.max(q, j).map(|e| e.value).unwrap_or(0.0), ex.min(q, j).map(|e| e.value).unwrap_or(0.0));
-        (mx / hi).max(mn / lo).max(0.0)
-    };
-    let mut k: f64 = 1.0;
-    for j in 0..3 {
-        k = k.max(used(Quantity::Velocity, j, limits.velocity[j].lo, limits.velocity[j].hi));
-        k = k.max(used(Quantity::Acceleration, j, limits.acceleration[j].lo, limits.acceleration[j].hi).sqrt());
-        if let Some(jl) = limits.jerk {
-            k = k.max(used(Quantity::Jerk, j, -jl[j], jl[j]).cbrt());
+    let dynamics = limits.torque.map(|t| t.dynamics);
+    for _ in 0..8 {
+        let ex = crate::extremes::joint_extremes_for(&plan.motion, robot, dynamics.as_ref(), jerk, 1000.0)?;
+        let used = |q: Quantity, j: usize, lo: f64, hi: f64| -> f64 {
+            let (mx, mn) = (ex.max(q, j).map(|e| e.value).unwrap_or(0.0), ex.min(q, j).map(|e| e.value).unwrap_or(0.0));
+            (mx / hi).max(mn / lo).max(0.0)
+        };
+        let mut k: f64 = 1.0;
+        for j in 0..3 {
+            k = k.max(used(Quantity::Velocity, j, limits.velocity[j].lo, limits.velocity[j].hi));
+            k = k.max(used(Quantity::Acceleration, j, limits.acceleration[j].lo, limits.acceleration[j].hi).sqrt());
+            if let Some(jl) = limits.jerk {
+                k = k.max(used(Quantity::Jerk, j, -jl[j], jl[j]).cbrt());
+            }
         }
-    }
-    if k > 1.0 {
+        if let Some(t) = limits.torque {
+            let mut cur = crate::motion::Cursor::default();
+            for j in 0..3 {
+                let (Some(mx), Some(mn)) = (ex.max(Quantity::Torque, j), ex.min(Quantity::Torque, j)) else { continue };
+                for (e, limit) in [(mx, t.range[j].hi), (mn, t.range[j].lo)] {
+                    let beyond = if limit == t.range[j].hi { e.value > limit } else { e.value < limit };
+                    if beyond {
+                        let st = crate::motion::Motion::at_time_with(&plan.motion, e.time, &mut cur)?;
+                        let rest = t.dynamics.static_torques(robot, &st.p, &robot.inverse(&st.p)?)?[j];
+                        let need = (e.value - rest) / (limit - rest);
+                        if !(need.is_finite() && need > 0.0) {
+                            return Err(torque_at_rest(j, rest, t.range[j], &format!("t = {:.6} s", e.time), &t.dynamics));
+                        }
+                        k = k.max(need.sqrt());
+                    }
+                }
+            }
+        }
+        if k <= 1.0 {
+            return Ok(plan);
+        }
         let k = k * (1.0 + 1e-12);
         let law = plan.motion.law().stretched(k);
         plan.motion = OptimalMotion::new(*crate::motion::Motion::task(&plan.motion), *plan.motion.path(), law);
@@ -129,8 +155,29 @@ fn exact_fit(mut plan: OptimalPlan, robot: &DeltaRobot, limits: &OptimalLimits) 
             // Without a jerk limit this profile is the bound itself.
             plan.bound = plan.duration;
         }
+        if limits.torque.is_none() {
+            // Every kinematic limit scales as a power of k: one stretch meets them all.
+            return Ok(plan);
+        }
     }
-    Ok(plan)
+    Err(Error::InvalidTask(
+        "the time-optimal profile could not be fitted to the torque limits by a time stretch (the gravity torque is too close \
+         to a limit somewhere on the path): use a lighter payload or a stronger motor"
+            .into(),
+    ))
+}
+
+/// The error for a torque limit that gravity alone reaches: no timing can help.
+fn torque_at_rest(j: usize, rest: f64, range: Bounds, place: &str, dynamics: &crate::dynamics::DeltaDynamics) -> Error {
+    Error::InvalidTask(format!(
+        "the joint torque limit of joint {} is broken even at rest: holding the robot against gravity at {place} needs \
+         {rest:.4} N·m, outside [{}, {}] N·m; no timing can fix this: use a lighter payload (now {} kg), a stronger motor or a \
+         higher gear ratio, or move the task",
+        j + 1,
+        range.lo,
+        range.hi,
+        dynamics.payload()
+    ))
 }
 
 /// The plan verified (and tightened) on the dense resample of `options.verify_rate_hz`.
@@ -156,7 +203,7 @@ fn plan_verified_on_grid(task: &PickPlace, robot: &DeltaRobot, limits: &OptimalL
     let mut refinements = 0;
     let (topp, topp_law, topp_check) = loop {
         let rows = node_rows(&set_topp, &nodes, &tight);
-        let topp = reachability::reachability(&s, &rows).ok_or_else(|| infeasible_at(&door, &s, &rows))?;
+        let topp = reachability::reachability(&s, &rows).ok_or_else(|| infeasible_at(&door, &s, &rows, limits))?;
         let law = TimingLaw::bang_bang(&s, &topp.x)?;
         let check = verify(&OptimalMotion::new(*task, door, law.clone()), robot, &no_jerk, options.verify_rate_hz)?;
         if check.stretch_cost() <= STRETCH_ACCEPT || refinements >= options.max_refinements {
@@ -262,6 +309,18 @@ fn check_limits(l: &OptimalLimits) -> Result<()> {
             }
         }
     }
+    if let Some(t) = l.torque {
+        for (j, b) in t.range.iter().enumerate() {
+            if !(b.lo.is_finite() && b.hi.is_finite() && b.lo < b.hi) {
+                return Err(Error::InvalidInput(format!(
+                    "joint {} torque limits must be finite with lo < hi, got ({}, {})",
+                    j + 1,
+                    b.lo,
+                    b.hi
+                )));
+            }
+        }
+    }
     for (name, v) in [("tcp_speed", l.tcp_speed), ("tcp_acceleration", l.tcp_acceleration), ("tcp_jerk", l.tcp_jerk)] {
         if let Some(v) = v {
             if !(v.is_finite() && v > 0.0) {
@@ -334,7 +393,11 @@ fn nodes(door: &DoorPath, robot: &DeltaRobot, s: &[f64], limits: &OptimalLimits)
         if let Some(pos) = limits.position {
             check_position(&pos, &jd.theta, si, door)?;
         }
-        out.push(Node { s: si, point: q, joint: jd, d3_left: d3l, joint_d3_left: jd3l });
+        let torque = match limits.torque {
+            Some(t) => Some(t.dynamics.torque_rows(robot, &q.p, &q.d1, &q.d2).map_err(place)?),
+            None => None,
+        };
+        out.push(Node { s: si, point: q, joint: jd, d3_left: d3l, joint_d3_left: jd3l, torque });
     }
     Ok(out)
 }
@@ -357,10 +420,15 @@ fn check_position(pos: &[Bounds; 3], theta: &nalgebra::Vector3<f64>, s: f64, doo
 }
 
 /// The error for a TOPP-RA pass that found no feasible profile (rest broke a row).
-fn infeasible_at(door: &DoorPath, s: &[f64], rows: &[Vec<Row>]) -> Error {
+fn infeasible_at(door: &DoorPath, s: &[f64], rows: &[Vec<Row>], limits: &OptimalLimits) -> Error {
     for (i, rs) in rows.iter().enumerate() {
         for r in rs {
             if !(r.lo <= 0.0 && r.hi >= 0.0) {
+                if let (Quantity::JointTorque, Some(j), Some(t)) = (r.limit.quantity, r.limit.joint, limits.torque) {
+                    // The row is lo − c ≤ a·u + b·x ≤ hi − c, so the gravity torque is c = lo − row.lo.
+                    let at = format!("s = {:.6} m (segment {})", s[i], door.name_at(s[i]));
+                    return torque_at_rest(j, t.range[j].lo - r.lo, t.range[j], &at, &t.dynamics);
+                }
                 return Error::InvalidTask(format!(
                     "the {} is broken even at rest at s = {:.6} m (segment {})",
                     r.limit,
@@ -459,6 +527,9 @@ fn jerk_rows(set: &ConstraintSet, nodes: &[Node], tight: &Tightening) -> (Vec<Ve
 struct Check {
     /// Extreme use of each limit.
     usage: Vec<LimitUsage>,
+    /// For each entry of `usage`, the use of the same limit at rest at the same place (the gravity
+    /// torque's; 0 for the kinematic limits): the part a time stretch leaves unchanged.
+    rest: Vec<f64>,
     /// Per piece, the worst use of the limits of order 1, 2, 3 (velocity, acceleration, jerk).
     piece: Vec<[f64; 3]>,
     /// Per order, the worst use over the cycle.
@@ -491,6 +562,9 @@ fn verify(motion: &OptimalMotion, robot: &DeltaRobot, limits: &OptimalLimits, ra
         if limits.jerk.is_some() {
             ids.push(LimitId { quantity: Quantity::JointJerk, joint: Some(j) });
         }
+        if limits.torque.is_some() {
+            ids.push(LimitId { quantity: Quantity::JointTorque, joint: Some(j) });
+        }
     }
     for (q, on) in
         [(Quantity::TcpSpeed, limits.tcp_speed), (Quantity::TcpAcceleration, limits.tcp_acceleration), (Quantity::TcpJerk, limits.tcp_jerk)]
@@ -500,11 +574,14 @@ fn verify(motion: &OptimalMotion, robot: &DeltaRobot, limits: &OptimalLimits, ra
         }
     }
     let mut usage: Vec<LimitUsage> = ids.iter().map(|&limit| LimitUsage { limit, used: 0.0, time: 0.0, s: 0.0, segment: "" }).collect();
+    let mut rest_use = vec![0.0; ids.len()];
     let mut piece = vec![[0.0f64; 3]; law.pieces()];
     let mut order = [0.0f64; 3];
     let mut cur = DoorCursor::default();
     let ratio = |v: f64, b: Bounds| if v >= 0.0 { v / b.hi } else { v / b.lo };
-    let mut vals = vec![0.0; ids.len()];
+    // Per limit at a sample: its use, its use at rest, and the ratio a stretch by k divides by
+    // k^order (the use itself for the kinematic limits; (τ − c)/(limit − c) for torque).
+    let (mut vals, mut rests, mut scaled) = (vec![0.0; ids.len()], vec![0.0; ids.len()], vec![0.0; ids.len()]);
     if !(law.duration() * rate_hz < 2e7) {
         return Err(Error::InvalidTask(format!(
             "the time-optimal profile degenerated (duration {} s): a limit holds the speed near zero somewhere on the path",
@@ -525,6 +602,17 @@ fn verify(motion: &OptimalMotion, robot: &DeltaRobot, limits: &OptimalLimits, ra
             if let Some(pos) = limits.position {
                 check_position(&pos, &jd.theta, st.s, door)?;
             }
+            let torque = match limits.torque {
+                Some(tl) => {
+                    let joints = crate::kinematics::JointState { theta: jd.theta, omega: jd.d1, alpha: jd.d2 };
+                    let at = |e: Error| e.context(format_args!("at t = {t:.6} s, s = {:.6} m", st.s));
+                    let tau = tl.dynamics.torques_with_joints(robot, &ms.p, &ms.a, &joints).map_err(at)?;
+                    let rest = tl.dynamics.static_torques(robot, &ms.p, &jd.theta).map_err(at)?;
+                    Some((tl.range, tau, rest))
+                }
+                None => None,
+            };
+            rests.fill(0.0);
             let mut n = 0;
             for j in 0..3 {
                 vals[n] = ratio(jd.d1[j], limits.velocity[j]);
@@ -534,6 +622,15 @@ fn verify(motion: &OptimalMotion, robot: &DeltaRobot, limits: &OptimalLimits, ra
                     vals[n] = jd.d3[j].abs() / jk[j];
                     n += 1;
                 }
+                if let Some((range, tau, rest)) = torque {
+                    let r = crate::limits::Range { lo: range[j].lo, hi: range[j].hi };
+                    let upper = tau[j] >= r.mid();
+                    vals[n] = r.usage(tau[j], upper);
+                    rests[n] = r.usage(rest[j], upper);
+                    let side = if tau[j] >= rest[j] { r.hi } else { r.lo };
+                    scaled[n] = (tau[j] - rest[j]) / (side - rest[j]);
+                    n += 1;
+                }
             }
             for (v, lim) in [(ms.v.norm(), limits.tcp_speed), (ms.a.norm(), limits.tcp_acceleration), (ms.j.norm(), limits.tcp_jerk)] {
                 if let Some(l) = lim {
@@ -541,21 +638,25 @@ fn verify(motion: &OptimalMotion, robot: &DeltaRobot, limits: &OptimalLimits, ra
                     n += 1;
                 }
             }
-            for (u, &v) in usage.iter_mut().zip(&vals) {
-                let o = (u.limit.quantity.order() - 1) as usize;
-                piece[k][o] = piece[k][o].max(v);
-                order[o] = order[o].max(v);
+            for (i, u) in usage.iter_mut().enumerate() {
+                let (v, q) = (vals[i], u.limit.quantity);
+                let r = if q == Quantity::JointTorque { scaled[i] } else { v };
+                let o = (q.order() - 1) as usize;
+                piece[k][o] = piece[k][o].max(r);
+                order[o] = order[o].max(r);
                 if v > u.used {
                     *u = LimitUsage { limit: u.limit, used: v, time: t, s: st.s, segment: door.name_at(st.s) };
+                    rest_use[i] = rests[i];
                 }
             }
         }
     }
-    Ok(Check { usage, piece, order, stretch: 1.0 })
+    Ok(Check { usage, rest: rest_use, piece, order, stretch: 1.0 })
 }
 
 /// The last resort: a uniform time stretch `t → k·t` that brings every measured use to ≤ 1
-/// (velocity scales by 1/k, acceleration by 1/k², jerk by 1/k³).
+/// (velocity scales by 1/k, acceleration by 1/k², jerk by 1/k³, torque beyond its gravity part
+/// by 1/k²).
 fn stretch_to_limits(law: TimingLaw, check: &Check) -> (TimingLaw, Check) {
     let mut k = 1.0f64;
     for (o, &r) in check.order.iter().enumerate() {
@@ -568,8 +669,8 @@ fn stretch_to_limits(law: TimingLaw, check: &Check) -> (TimingLaw, Check) {
     }
     let mut out = check.clone();
     out.stretch = k;
-    for u in out.usage.iter_mut() {
-        u.used /= k.powi(u.limit.quantity.order());
+    for (u, &rest) in out.usage.iter_mut().zip(&check.rest) {
+        u.used = rest + (u.used - rest) / k.powi(u.limit.quantity.order());
         u.time *= k;
     }
     for o in 0..3 {

@@ -3,34 +3,16 @@
 //! plans: sampling, streaming, exact extremes, export). `deltaph.plan_time_optimal` (Python) wraps
 //! it with `JointLimits` and `CartesianLimits`.
 
-use super::convert::{fill, float_array, write_row};
+use super::convert::{fill, float_array, robot_arg, write_row};
+use super::dynamics::dynamics_arg;
 use super::error::err;
-use super::robot::PyDeltaRobot;
-use super::task::PyPickPlace;
+use super::limits::limits_arg;
+use super::task::task_arg;
 use super::trajectory::{AnyMotion, PyTrajectory};
-use crate::optimal::{plan_time_optimal, Bounds, LimitUsage, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
+use crate::optimal::{plan_time_optimal, LimitUsage, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-/// A per-joint limit given as one number (the same symmetric limit on every joint) or three.
-#[derive(FromPyObject)]
-enum PerJoint {
-    One(f64),
-    Three([f64; 3]),
-}
-
-impl PerJoint {
-    fn values(&self) -> [f64; 3] {
-        match self {
-            PerJoint::One(v) => [*v; 3],
-            PerJoint::Three(v) => *v,
-        }
-    }
-    fn bounds(&self) -> [Bounds; 3] {
-        self.values().map(Bounds::symmetric)
-    }
-}
 
 /// Samples of an `OptimalPlan` at given times: path state (s, ṡ, s̈, s⃛), shape (N,), and TCP state
 /// (p, v, a, j), shape (N, 3).
@@ -234,37 +216,33 @@ impl PyOptimalPlan {
     }
 }
 
-/// Plans the fastest motion of `task` along its door path on `robot`: joint `velocity` and
-/// `acceleration` limits (one number for all joints or three, symmetric), optional joint `jerk`,
-/// joint `position` (lo, hi) and TCP `tcp_speed`, `tcp_acceleration`, `tcp_jerk` limits; `nodes`
-/// grid nodes. Without jerk the profile is the bang-bang TOPP-RA one.
+/// Plans the fastest motion of `task` along its door path on `robot` under `limits` (a
+/// `JointLimits`: velocity and acceleration, optional jerk, position and torque; torque needs
+/// `dynamics`) and the optional TCP limits `tcp_speed`, `tcp_acceleration`, `tcp_jerk`, on a grid
+/// of `nodes` nodes. Without jerk the profile is the bang-bang TOPP-RA one.
 #[pyfunction]
-#[pyo3(signature = (task, robot, velocity, acceleration, jerk=None, tcp_speed=None, tcp_acceleration=None, tcp_jerk=None, position=None, nodes=300))]
+#[pyo3(signature = (task, robot, limits, tcp_speed=None, tcp_acceleration=None, tcp_jerk=None, dynamics=None, nodes=300))]
 #[allow(clippy::too_many_arguments)]
 fn _plan_time_optimal(
     py: Python<'_>,
-    task: &PyPickPlace,
-    robot: &PyDeltaRobot,
-    velocity: PerJoint,
-    acceleration: PerJoint,
-    jerk: Option<PerJoint>,
+    task: &Bound<'_, PyAny>,
+    robot: &Bound<'_, PyAny>,
+    limits: &Bound<'_, PyAny>,
     tcp_speed: Option<f64>,
     tcp_acceleration: Option<f64>,
     tcp_jerk: Option<f64>,
-    position: Option<(f64, f64)>,
+    dynamics: Option<&Bound<'_, PyAny>>,
     nodes: usize,
 ) -> PyResult<PyOptimalPlan> {
+    let (t, r) = (task_arg(task, "task")?, robot_arg(robot, "robot")?);
+    let dynamics = dynamics_arg(dynamics, "dynamics")?;
     let limits = OptimalLimits {
-        velocity: velocity.bounds(),
-        acceleration: acceleration.bounds(),
-        jerk: jerk.map(|j| j.values()),
-        position: position.map(|(lo, hi)| [Bounds { lo, hi }; 3]),
         tcp_speed,
         tcp_acceleration,
         tcp_jerk,
+        ..OptimalLimits::from_joint_limits(&limits_arg(limits, "limits")?, dynamics.as_ref()).map_err(err)?
     };
     let options = OptimalOptions { nodes, ..Default::default() };
-    let (t, r) = (task.inner, robot.inner);
     let (plan, wall) = py.detach(|| {
         let start = std::time::Instant::now();
         let plan = plan_time_optimal(&t, &r, &limits, &options);
