@@ -1,4 +1,4 @@
-"""The ``deltaph`` command: demo, init, plan, check, sweep, payload, cycle, compare, map.
+"""The ``deltaph`` command: demo, init, plan, check, sweep, payload, cycle, compare, map, sim.
 
 Exit codes: 0 ok, 2 invalid input (bad config, bad task, unreachable path, missing matplotlib,
 unwritable output), 3 infeasible (no p1 meets the joint limits, the planned cycle breaks them, or
@@ -14,6 +14,7 @@ import sys
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -472,6 +473,146 @@ def cmd_map(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+#: The default joint loop of ``deltaph sim``: critically damped at this bandwidth (Hz) on the lumped
+#: arm inertia, as in ``examples/07_physics_check.py`` and the sim tests (kp = I·ω², kd = 2·I·ω).
+SIM_BANDWIDTH_HZ = 10.0
+
+SIM_MISSING = (
+    "the physics check needs mujoco, which is not installed: "
+    'pip install mujoco (the [sim] extra: pip install ".[sim]" in a deltaph checkout)'
+)
+
+
+def sim_gains(robot: DeltaRobot, dyn: DeltaDynamics, bandwidth_hz: float = SIM_BANDWIDTH_HZ) -> tuple[float, float]:
+    """PD gains (kp in N·m/rad, kd in N·m·s/rad) of a critically damped joint loop at ``bandwidth_hz``
+    on the lumped arm inertia I_b of ``dyn``: kp = I_b·ω², kd = 2·I_b·ω with ω = 2π·bandwidth_hz."""
+    w = 2 * np.pi * bandwidth_hz
+    inertia = dyn.arm_lumped_inertia(robot)
+    return inertia * w * w, 2 * inertia * w
+
+
+def _track_summary(r: Any) -> dict[str, Any]:
+    """One ``deltaph.sim.TrackResult``'s errors as plain data (m, rad)."""
+    return {
+        "tcp_error_max": r.tcp_error_max,
+        "tcp_error_rms": r.tcp_error_rms,
+        "joint_error_max": [float(x) for x in r.joint_error_max],
+        "joint_error_rms": [float(x) for x in r.joint_error_rms],
+        "loop_violation_max": r.loop_violation_max,
+    }
+
+
+def sim_summary(cfg: Config, traj: Trajectory, ff: Any, pd: Any) -> dict[str, Any]:
+    """The physics check as plain data: the plan, the gains, both runs' errors and the torque agreement."""
+    ag = ff.agreement
+    return {
+        "config": str(cfg.path),
+        "planner": traj.kind,
+        "p1": traj.p1,
+        "duration": traj.duration,
+        "rate_hz": ff.rate_hz,
+        "kp": [float(x) for x in ff.kp],
+        "kd": [float(x) for x in ff.kd],
+        "feedforward": _track_summary(ff),
+        "pd_only": _track_summary(pd),
+        "tcp_error_ratio": pd.tcp_error_max / ff.tcp_error_max if ff.tcp_error_max > 0 else None,
+        "torque_agreement": {"peak_torque": ag.peak_torque, "rms_error": ag.rms_error, "peak_error": ag.peak_error},
+        "units": "m, rad, N·m; rms_error and peak_error are shares of peak_torque",
+    }
+
+
+def sim_table(s: dict[str, Any]) -> str:
+    """The physics check of :func:`sim_summary` as a readable table (mm, mrad)."""
+    ff, pd = s["feedforward"], s["pd_only"]
+    ratio = s["tcp_error_ratio"]
+
+    def row(label: str, a: float, b: float, scale: float, r: str = "") -> str:
+        return f"  {label:<24} {a * scale:12.4f} {b * scale:12.4f} {r:>8}"
+
+    ag = s["torque_agreement"]
+    lines = [
+        f"  {'':<24} {'FF + PD':>12} {'PD only':>12} {'PD/FF':>8}",
+        row("TCP error max [mm]", ff["tcp_error_max"], pd["tcp_error_max"], 1e3, "-" if ratio is None else f"{ratio:.1f}x"),
+        row("TCP error RMS [mm]", ff["tcp_error_rms"], pd["tcp_error_rms"], 1e3, _ratio(pd["tcp_error_rms"], ff["tcp_error_rms"])),
+    ]
+    a, b = max(ff["joint_error_max"]), max(pd["joint_error_max"])
+    lines.append(row("joint error max [mrad]", a, b, 1e3, _ratio(b, a)))
+    a, b = _rms(ff["joint_error_rms"]), _rms(pd["joint_error_rms"])
+    lines.append(row("joint error RMS [mrad]", a, b, 1e3, _ratio(b, a)))
+    lines.append(row("loop closure max [µm]", ff["loop_violation_max"], pd["loop_violation_max"], 1e6))
+    lines.append(
+        f"torque, lumped model against the simulator's inverse dynamics: RMS error {100 * ag['rms_error']:.2f}%, "
+        f"peak error {100 * ag['peak_error']:.2f}% of the peak torque {ag['peak_torque']:.4f} N·m"
+    )
+    return "\n".join(lines)
+
+
+def _rms(per_joint: list[float]) -> float:
+    """The RMS over the joints and ticks from the per-joint RMS values."""
+    return float(np.sqrt(np.mean(np.square(per_joint))))
+
+
+def _ratio(num: float, den: float) -> str:
+    return f"{num / den:.1f}x" if den > 0 else "-"
+
+
+def cmd_sim(args: argparse.Namespace) -> int:
+    cfg = load_config(args.config)
+    if cfg.dynamics is None:
+        raise CliError(
+            f"{cfg.path}: the physics check needs a [dynamics] table (the robot's masses); add one, see deltaph init", EXIT_INVALID
+        )
+    try:
+        from deltaph import sim
+    except ImportError:
+        raise CliError(SIM_MISSING, EXIT_INVALID) from None
+    rate = args.rate if args.rate is not None else cfg.optimize.rate_hz
+    if not (np.isfinite(args.bandwidth) and args.bandwidth > 0):
+        raise CliError(f"--bandwidth must be a finite number > 0 (Hz), got {args.bandwidth}", EXIT_INVALID)
+    kp0, kd0 = sim_gains(cfg.robot, cfg.dynamics, args.bandwidth)
+    kp = args.kp if args.kp is not None else kp0
+    kd = args.kd if args.kd is not None else kd0
+    if not (np.isfinite(kp) and np.isfinite(kd) and kp >= 0 and kd >= 0):
+        raise CliError(f"--kp and --kd must be finite numbers >= 0, got kp = {kp}, kd = {kd}", EXIT_INVALID)
+    for path, flag in ((args.plot, "--plot"), (args.json, "--json")):
+        _writable(path, flag)
+    traj, res = planned(cfg, args.p1)
+    if res is not None:
+        print(describe_result(res))
+    bad = broken(config_margins(cfg, traj, rate))
+    if bad:
+        print(f"warning: the plan breaks {len(bad)} limit(s) of [limits], worst {bad[0].describe()}; simulating it anyway", file=sys.stderr)
+    try:
+        ff = sim.track(traj, cfg.robot, cfg.dynamics, kp, kd, rate)
+        pd = sim.track(traj, cfg.robot, cfg.dynamics, kp, kd, rate, feedforward=False)
+    except ValueError as e:
+        raise CliError(f"simulation: {e}", EXIT_INVALID) from None
+    s = sim_summary(cfg, traj, ff, pd)
+    at = f"p1 = {traj.p1:.6g}" if traj.p1 is not None else traj.kind
+    print(
+        f"MuJoCo physics check: {cfg.path.name}, {at}, T = {traj.duration:.6f} s, {cfg.dynamics.payload:g} kg payload, "
+        f"servo {rate:g} Hz, kp = {kp:.4g} N·m/rad, kd = {kd:.4g} N·m·s/rad"
+        + (f" ({args.bandwidth:g} Hz loop)" if args.kp is None and args.kd is None else "")
+    )
+    print(sim_table(s))
+    if args.json is not None:
+        import json
+
+        args.json.write_text(json.dumps(s, indent=2) + "\n")
+        print(f"wrote {args.json}")
+    if args.plot is not None:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            from deltaph.plots import MISSING
+
+            raise CliError(MISSING, EXIT_INVALID) from None
+        pd_path = args.plot.with_name(f"{args.plot.stem}_pd{args.plot.suffix or '.png'}")
+        print(f"wrote {sim.plot_tracking(ff, args.plot)}")
+        print(f"wrote {sim.plot_tracking(pd, pd_path)}")
+    return EXIT_OK
+
+
 def _sub(sub: argparse._SubParsersAction, name: str, help: str, description: str, epilog: str | None = None) -> argparse.ArgumentParser:
     """A subcommand whose description is wrapped here and whose epilog (examples) is kept as written."""
     return sub.add_parser(
@@ -631,12 +772,47 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--out", type=Path, default=None, metavar="MAP.npz|MAP.csv", help="write the map")
     mp.add_argument("--plot", type=Path, default=None, metavar="MAP.png", help="write the heatmap (needs matplotlib)")
     mp.set_defaults(func=cmd_map)
+    sm = _sub(
+        sub,
+        "sim",
+        "physics check on MuJoCo: play the plan with feed-forward + PD and with PD only (needs [dynamics], mujoco)",
+        "Plans the cell as `deltaph plan` does, builds a MuJoCo rigid-body model of the robot from [robot] and [dynamics] "
+        "(real upper arms and forearm rods, nothing lumped), plays the plan on it at the servo rate with the lumped model's "
+        "torques as feed-forward plus joint PD, and again with PD only at the same gains, and prints the TCP and joint "
+        "tracking errors of both, their ratio, and how well the lumped model's torques match the simulator's inverse "
+        "dynamics (RMS and peak error as a share of the peak torque). Default gains: a critically damped joint loop at "
+        "--bandwidth on the lumped arm inertia.",
+        epilog="example:\n  deltaph sim examples/autonox_rl5.toml --plot out/autonox_sim.png --json out/autonox_sim.json",
+    )
+    sm.add_argument("config", metavar="CONFIG", help=CONFIG_HELP + "; needs [dynamics]")
+    sm.add_argument(
+        "--p1", default=None, metavar="auto|VALUE", help="as for `deltaph plan`: 'auto' or a value; default optimize.p1 of the config"
+    )
+    sm.add_argument("--rate", type=float, default=None, metavar="HZ", help="servo rate in Hz, in (0, 1e6] (default optimize.rate_hz, 1000)")
+    sm.add_argument("--kp", type=float, default=None, metavar="N·m/rad", help="joint PD stiffness (default from --bandwidth)")
+    sm.add_argument("--kd", type=float, default=None, metavar="N·m·s/rad", help="joint PD damping (default from --bandwidth)")
+    sm.add_argument(
+        "--bandwidth",
+        type=float,
+        default=SIM_BANDWIDTH_HZ,
+        metavar="HZ",
+        help=f"bandwidth of the default gains: kp = I·ω², kd = 2·I·ω, ω = 2π·HZ, I the lumped arm inertia (default {SIM_BANDWIDTH_HZ:g})",
+    )
+    sm.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="OUT.png",
+        help="plot planned against simulated (TCP and joint errors, torques) with feed-forward; PD only goes to OUT_pd.png",
+    )
+    sm.add_argument("--json", type=Path, default=None, metavar="OUT.json", help="write the figures of the table (SI units)")
+    sm.set_defaults(func=cmd_sim)
     return ap
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.command in ("plan", "cycle") and args.rate is not None and not (np.isfinite(args.rate) and 0 < args.rate <= 1e6):
+    if args.command in ("plan", "cycle", "sim") and args.rate is not None and not (np.isfinite(args.rate) and 0 < args.rate <= 1e6):
         print(f"deltaph: error: --rate must be a number in (0, 1e6] Hz, got {args.rate}", file=sys.stderr)
         return EXIT_INVALID
     try:
