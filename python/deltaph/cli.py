@@ -13,6 +13,7 @@ import argparse
 import sys
 import textwrap
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -144,6 +145,73 @@ def outputs(
     return written
 
 
+#: The joint jerk limit (rad/s³, every joint) of the demo's jerk-limited time-optimal plan.
+DEMO_JERK = 8000.0
+
+
+@dataclass(frozen=True)
+class PlannerRow:
+    """One planner's motion on a demo cell: ``duration`` (s), ``picks_per_minute`` (there and back,
+    no dwell: ``deltaph.study.picks_per_minute``), ``peak_jerk`` the largest |θ⃛| over the joints
+    inside the motion's smooth pieces (exact extremes, ``joint_extremes(..., jerk=True)``) and
+    ``peak_tick_jerk`` the largest |Δθ̈/Δt| between neighbouring servo ticks (which also sees the
+    steps of θ̈ a planner without a jerk limit makes); ``error`` why the planner gave no motion."""
+
+    label: str
+    trajectory: Trajectory | None
+    duration: float = float("nan")
+    picks_per_minute: float = float("nan")
+    peak_jerk: float = float("nan")
+    peak_tick_jerk: float = float("nan")
+    error: str | None = None
+
+
+def planner_row(label: str, traj: Trajectory, robot: DeltaRobot, rate: float) -> PlannerRow:
+    """The figures of :class:`PlannerRow` for ``traj``."""
+    from deltaph.plots import joint_jerk_samples
+    from deltaph.study import picks_per_minute
+
+    ex = traj.joint_extremes(robot, rate, None, True)
+    peak = float(np.maximum(np.abs(ex.max[3]), np.abs(ex.min[3])).max())
+    _, tick = joint_jerk_samples(traj, robot, rate)
+    return PlannerRow(label, traj, traj.duration, picks_per_minute(traj.duration), peak, float(np.abs(tick).max()))
+
+
+def planner_rows(
+    paper_traj: Trajectory, paper_label: str, task: Any, robot: DeltaRobot, limits: JointLimits, rate: float, jerk: float = DEMO_JERK
+) -> list[PlannerRow]:
+    """The paper's plan and ``plan_time_optimal`` without a jerk limit and with ``jerk`` (rad/s³)
+    on the same task and velocity/acceleration limits, side by side."""
+    free = JointLimits(limits.position, limits.velocity, limits.acceleration, torque=limits.torque)
+    capped = JointLimits(limits.position, limits.velocity, limits.acceleration, jerk=jerk, torque=limits.torque)
+    rows = [planner_row(paper_label, paper_traj, robot, rate)]
+    for label, lim in (("time-optimal, no jerk limit", free), (f"time-optimal, jerk <= {jerk:g}", capped)):
+        try:
+            opt = plan_time_optimal(task, robot, lim)
+        except DeltaphError as e:
+            rows.append(PlannerRow(label, None, error=f"{type(e).__name__}: {e}"))
+            continue
+        if opt.planner != "time-optimal":
+            label = f"{label} ({opt.planner})"
+        rows.append(planner_row(label, opt.trajectory, robot, rate))
+    return rows
+
+
+def planner_table(rows: list[PlannerRow], rate: float) -> str:
+    """The rows of :func:`planner_rows` as a table."""
+    w = max(len(r.label) for r in rows)
+    lines = [
+        f"{'planner':<{w}} {'T [s]':>9} {'picks/min':>10} {'peak |θ⃛| [rad/s³]':>19} {f'peak |Δθ̈/Δt| @ {rate:g} Hz':>24}",
+    ]
+    for r in rows:
+        if r.error is not None:
+            lines.append(f"{r.label:<{w}} no plan: {r.error}")
+        else:
+            lines.append(f"{r.label:<{w}} {r.duration:9.5f} {r.picks_per_minute:10.1f} {r.peak_jerk:19.0f} {r.peak_tick_jerk:24.0f}")
+    lines.append("(picks/min: there and back, no dwell, 60/(2·T); peak |θ⃛| inside the smooth pieces, |Δθ̈/Δt| also sees θ̈ steps)")
+    return "\n".join(lines)
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -170,6 +238,17 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
             plot_trajectory(traj, robot, out / f"{name}.png", limits, rate)
             files.append(f"  wrote {out / (name + '.png')}")
+        except ModuleNotFoundError as e:
+            files.append(f"  no plot: {e}")
+        label = f"paper, optimal p1 = {traj.p1:.4f}" if res is not None else f"paper, p1 = {traj.p1:g} (breaks the limits)"
+        rows = planner_rows(traj, label, task, robot, limits, rate)
+        print(planner_table(rows, rate))
+        try:
+            from deltaph.plots import plot_planners
+
+            motions = {r.label: r.trajectory for r in rows if r.trajectory is not None}
+            title = f"{name}: the paper's plan and the time-optimal plans"
+            files.append(f"  wrote {plot_planners(motions, robot, out / f'{name}_planners.png', rate, DEMO_JERK, title)}")
         except ModuleNotFoundError as e:
             files.append(f"  no plot: {e}")
         print("\n".join(files))

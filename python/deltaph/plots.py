@@ -360,3 +360,64 @@ def plot_cycle_time_map(result: Any, robot: DeltaRobot | None, path: str | Path,
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def path_speed(traj: Trajectory, samples: int = 2001) -> tuple[Any, Any]:
+    """The path speed ṡ = |ṗ| (m/s) against the arc length s (m) at ``samples`` equally spaced times
+    of ``traj``; s is the trapezoidal integral of ṡ from the start (it ends at ``traj.path_length``
+    to the integration error). Works for every planner: the path is the same geometric curve, so ṡ
+    is the TCP speed."""
+    t = np.linspace(0.0, traj.duration, max(int(samples), 2))
+    _, v, _ = traj.sample(t)
+    sd = np.linalg.norm(v, axis=1)
+    s = np.concatenate([[0.0], np.cumsum(0.5 * (sd[1:] + sd[:-1]) * np.diff(t))])
+    return s, sd
+
+
+def joint_jerk_samples(traj: Trajectory, robot: DeltaRobot, rate_hz: float = 1000.0) -> tuple[Any, Any]:
+    """The joint jerk a drive at ``rate_hz`` sees: (Δθ̈/Δt) between neighbouring ticks, (N − 1, 3)
+    in rad/s³, at the tick midpoints (N − 1,). Inside smooth pieces this is the jerk to O(Δt²); a
+    step in θ̈ (the bang-bang switches of a planner without a jerk limit) shows as a spike of
+    height step·rate_hz, not as the infinity it is."""
+    js = traj.joint_trajectory(robot, rate_hz)
+    t, alpha = np.asarray(js.t), np.asarray(js.alpha)
+    return 0.5 * (t[1:] + t[:-1]), np.diff(alpha, axis=0) / np.diff(t)[:, None]
+
+
+def plot_planners(
+    trajectories: dict[str, Trajectory],
+    robot: DeltaRobot,
+    path: str | Path,
+    rate_hz: float = 1000.0,
+    jerk_limit: float | None = None,
+    title: str = "",
+) -> Path:
+    """Writes a PNG comparing planners on one task: the path speed ṡ against the arc length s
+    (:func:`path_speed`), and the largest joint jerk over the three joints against time
+    (:func:`joint_jerk_samples` at ``rate_hz``, log scale; ``jerk_limit`` in rad/s³ drawn dashed).
+    ``trajectories`` maps each planner's label (legend, with its cycle time) to its motion.
+    Returns the path written."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(2, 1, figsize=(10, 8))
+    for label, traj in trajectories.items():
+        s, sd = path_speed(traj)
+        ax[0].plot(s * 1e3, sd, label=f"{label}: T = {traj.duration:.4f} s")
+        tm, jerk = joint_jerk_samples(traj, robot, rate_hz)
+        ax[1].semilogy(tm, np.maximum(np.abs(jerk).max(axis=1), 1e-3), label=label)
+    ax[0].set_xlabel("arc length s [mm]")
+    ax[0].set_ylabel("path speed ṡ [m/s]")
+    ax[0].legend(loc="upper right", fontsize=9)
+    ax[0].grid(alpha=0.3)
+    if jerk_limit is not None:
+        ax[1].axhline(jerk_limit, color="r", ls="--", lw=1.0, label=f"jerk limit {jerk_limit:g} rad/s³")
+    ax[1].set_xlabel("t [s]")
+    ax[1].set_ylabel(f"max over joints |Δθ̈/Δt| at {rate_hz:g} Hz [rad/s³]")
+    ax[1].legend(loc="upper right", fontsize=9)
+    ax[1].grid(alpha=0.3, which="both")
+    if title:
+        ax[0].set_title(title)
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
