@@ -606,7 +606,7 @@ def sim_table(s: dict[str, Any]) -> str:
     ratio = s["tcp_error_ratio"]
 
     def row(label: str, a: float, b: float, scale: float, r: str = "") -> str:
-        return f"  {label:<24} {a * scale:12.4f} {b * scale:12.4f} {r:>8}"
+        return f"  {label:<24} {a * scale:12.4f} {b * scale:12.4f} {r:>8}".rstrip()
 
     ag = s["torque_agreement"]
     lines = [
