@@ -711,10 +711,12 @@ def build_parser() -> argparse.ArgumentParser:
     d = _sub(
         sub,
         "demo",
-        "the paper's Case 1 and Case 2 cells: optimise, print, write CSV/JSON/plots",
+        "the paper's Case 1 and Case 2 cells: optimise, print, write CSV/JSON/plots; the paper vs the time-optimal planner",
         "Plans the paper's cells (deltaph/cells/case1.toml, case1_eq2_mounting.toml, case2.toml): optimises p1 under "
         "their limits, prints the phase table, T_all, F_joint and the joint peaks, and writes <cell>.csv, <cell>.json "
-        "and <cell>.png (with matplotlib) into --out.",
+        "and <cell>.png (with matplotlib) into --out. Then puts the paper's optimum side by side with the time-optimal "
+        f"planner without and with a joint jerk limit of {DEMO_JERK:g} rad/s³ (cycle time, picks per minute, peak joint jerk) "
+        "and writes <cell>_planners.png: the path speed along the path and the joint jerk against time.",
     )
     d.add_argument("--out", default="deltaph-demo", metavar="DIR", help="output folder, created if missing (default ./deltaph-demo)")
     d.set_defaults(func=cmd_demo)
