@@ -1,10 +1,10 @@
 """Physics check of the lumped dynamics on MuJoCo (needs mujoco: ``pip install mujoco``, or ``pip install ".[sim]"`` in a checkout).
 
-For the paper's two cells (robot ``DeltaRobot.paper()`` with INVENTED masses, see PAPER_DYN) and the
+For the paper's two cells (robot ``DeltaRobot.paper()`` with INVENTED masses, ``deltaph.paper.assumed_dynamics``) and the
 Autonox RL5-1450 example (``examples/autonox_rl5.toml``, public dynamic parameters), this plans the
 cell, plays it on the MuJoCo rod model with feed-forward + PD and with PD alone at the same gains,
 and compares the lumped model's torques with the simulator's inverse dynamics for forearm splits
-0.5, 2/3 and 1. Run: ``python examples/06_physics_check.py [PLOT_DIR]``; without mujoco it says so
+0.5, 2/3 and 1. Run: ``python examples/07_physics_check.py [PLOT_DIR]``; without mujoco it says so
 and exits 0.
 """
 
@@ -24,13 +24,7 @@ except ImportError:  # pragma: no cover - the optional extra is missing
     print("07_physics_check: mujoco is not installed (the [sim] extra); skipping")
     sys.exit(0)
 
-#: Invented but plausible masses for the paper's robot (r_f = 0.325 m, r_e = 0.800 m): a 0.5 kg
-#: aluminium upper arm with its centre of mass at 0.14 m, a motor rotor of 1.6e-5 kg·m² behind a
-#: 20:1 gearbox (20²·1.6e-5 = 0.0064 kg·m²) plus the arm's own m·L²/3 = 0.0176 kg·m², rounded to
-#: 0.025 kg·m²; 0.05 kg elbow joints; two 0.1 kg carbon rods per leg; a 0.3 kg platform, 0.1 kg part.
-PAPER_DYN = deltaph.DeltaDynamics(
-    arm_inertia=0.025, arm_mass=0.5, arm_com=0.14, elbow_mass=0.05, forearm_mass=0.2, platform_mass=0.3, payload=0.1
-)
+PAPER_DYN = paper.assumed_dynamics()
 
 
 def autonox() -> tuple[deltaph.DeltaRobot, deltaph.DeltaDynamics, deltaph.PickPlace]:

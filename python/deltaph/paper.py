@@ -6,12 +6,17 @@ from ``examples/``).
 - ``case1_eq2_mounting``: the same with eq. (2)'s arm angles (arm 1 along the motion): infeasible,
   the example of the infeasibility diagnosis.
 - ``case2``: Case 2 under eq. (50).
+
+The paper gives no masses. ``assumed_dynamics`` and ``ASSUMED_TORQUE`` are invented but plausible
+ones for its robot (stated below), so that the dynamics, the payload study and the physics check
+can run on the paper's cells; figures from them are illustrations, not the paper's.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from deltaph._core import DeltaDynamics
 from deltaph.config import Config, load_config
 
 CELLS_DIR = Path(__file__).with_name("cells")
@@ -36,3 +41,20 @@ def cell(name: str) -> Config:
 def cells() -> dict[str, Config]:
     """Every paper cell (``NAMES``) by name."""
     return {n: cell(n) for n in NAMES}
+
+
+#: An ASSUMED motor torque limit for the paper's robot (N·m at the arm, per joint, symmetric): a
+#: 200 W class servo with 0.64 N·m peak torque through a 20:1 gearbox at 90 % efficiency,
+#: 0.64 × 20 × 0.9 = 11.5 N·m.
+ASSUMED_TORQUE = 11.5
+
+
+def assumed_dynamics(payload: float = 0.1) -> DeltaDynamics:
+    """INVENTED but plausible masses for the paper's robot (r_f = 0.325 m, r_e = 0.800 m): a 0.5 kg
+    aluminium upper arm with its centre of mass at 0.14 m, a motor rotor of 1.6e-5 kg·m² behind a
+    20:1 gearbox (20²·1.6e-5 = 0.0064 kg·m²) plus the arm's own m·L²/3 = 0.0176 kg·m², rounded to
+    0.025 kg·m²; 0.05 kg elbow joints; two 0.1 kg carbon rods per leg; a 0.3 kg platform; and
+    ``payload`` kg (0.1 by default)."""
+    return DeltaDynamics(
+        arm_inertia=0.025, arm_mass=0.5, arm_com=0.14, elbow_mass=0.05, forearm_mass=0.2, platform_mass=0.3, payload=payload
+    )
