@@ -51,6 +51,7 @@ nav:
       - Dynamics: concepts/dynamics.md
       - Cells: concepts/cells.md
       - Studies: concepts/studies.md
+      - Studies on a Dask cluster: cluster.md
   - Joint conventions: conventions.md
   - Reference:
       - Python API: api.md

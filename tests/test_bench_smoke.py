@@ -92,3 +92,18 @@ def test_compare_quick(tmp_path):
     text = out.read_text()
     for needle in ("## Machine", "ruckig", "TOPP-RA", "NumPy baseline", "## Scaling"):
         assert needle in text
+
+
+def test_dynamics_study_runs_and_the_time_optimal_planner_keeps_up():
+    """benches/dynamics_study.py runs; in every payload row the time-optimal move is at most the
+    paper's, and with mujoco the feed-forward beats PD alone by the issue's 5x."""
+    r = subprocess.run([sys.executable, str(BENCHES / "dynamics_study.py")], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    rows = [line.split("|")[1:-1] for line in r.stdout.splitlines() if line.startswith("| ") and "payload" not in line]
+    payload_rows = [c for c in rows if len(c) == 7]
+    assert len(payload_rows) == 17
+    for c in payload_rows:
+        if c[1].strip() != "infeasible":
+            assert float(c[4]) <= float(c[1])
+    for c in (c for c in rows if len(c) == 10 and c[0].strip() != "cell"):
+        assert float(c[5].strip().rstrip("×")) >= 5.0
