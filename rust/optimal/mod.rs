@@ -104,7 +104,7 @@ pub fn plan_time_optimal(task: &PickPlace, robot: &DeltaRobot, limits: &OptimalL
 /// typically 1e-5 relative), the law is stretched uniformly in time by the smallest factor that
 /// meets every one (velocity scales 1/k, acceleration 1/k², jerk 1/k³).
 ///
-/// Torque `τ = c(s) + g` (gravity at rest `c`, the rest `g`) is not a power of the time scale: a
+/// Torque `τ = c(s) + g` (`c` the gravity torque at rest, `g` the inertial part) is not a power of the time scale: a
 /// stretch by `k` turns it into `c + g/k²`, so a broken torque extreme needs `k² ≥ g/(limit − c)`,
 /// and since the extreme can move along the path the fit is repeated until every limit holds.
 fn exact_fit(mut plan: OptimalPlan, robot: &DeltaRobot, limits: &OptimalLimits) -> Result<OptimalPlan> {
@@ -129,9 +129,8 @@ fn exact_fit(mut plan: OptimalPlan, robot: &DeltaRobot, limits: &OptimalLimits) 
             let mut cur = crate::motion::Cursor::default();
             for j in 0..3 {
                 let (Some(mx), Some(mn)) = (ex.max(Quantity::Torque, j), ex.min(Quantity::Torque, j)) else { continue };
-                for (e, limit) in [(mx, t.range[j].hi), (mn, t.range[j].lo)] {
-                    let beyond = if limit == t.range[j].hi { e.value > limit } else { e.value < limit };
-                    if beyond {
+                for (e, limit, upper) in [(mx, t.range[j].hi, true), (mn, t.range[j].lo, false)] {
+                    if (upper && e.value > limit) || (!upper && e.value < limit) {
                         let st = crate::motion::Motion::at_time_with(&plan.motion, e.time, &mut cur)?;
                         let rest = t.dynamics.static_torques(robot, &st.p, &robot.inverse(&st.p)?)?[j];
                         let need = (e.value - rest) / (limit - rest);
