@@ -144,6 +144,21 @@ def test_time_optimal_config(config, tmp_path):
     assert s["duration"] == pytest.approx(deltaph.plan_time_optimal(cfg.task, cfg.robot, cfg.limits).duration, rel=1e-9)
 
 
+def test_time_optimal_under_torque_limits(tmp_path):
+    """The Autonox example with method = "time-optimal": the plan binds on its 360 N·m torque
+    limit and the simulator needs no more than the model says (within the 5 % agreement)."""
+    path = tmp_path / "ax.toml"
+    path.write_text((EXAMPLES / "autonox_rl5.toml").read_text() + '\n[optimize]\nmethod = "time-optimal"\n')
+    r = run("sim", path, "--json", tmp_path / "s.json")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((tmp_path / "s.json").read_text())
+    cfg = deltaph.paper.cell("autonox_rl5")
+    top = deltaph.plan_time_optimal(cfg.task, cfg.robot, cfg.limits, dynamics=cfg.dynamics)
+    assert top.binding.quantity == "torque"
+    assert s["duration"] == pytest.approx(top.duration, rel=1e-9)
+    assert s["torque_agreement"]["peak_error"] < 0.05 and s["tcp_error_ratio"] >= 5.0
+
+
 def test_missing_dynamics_exits_2():
     r = run("sim", EXAMPLES / "case2.toml")
     assert r.returncode == 2 and "[dynamics]" in r.stderr and r.stderr.count("\n") == 1 and r.stdout == ""
