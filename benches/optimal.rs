@@ -33,7 +33,18 @@ fn bench(c: &mut Criterion) {
     let mut k = 0usize;
     let mut cur = ProfileCursor::default();
     g.sample_size(100);
+    // What streams and exports call (the `Motion` interface: p, v, a), then the state with jerk.
+    let mut mcur = Cursor::default();
     g.bench_function("at_time_servo_tick", |b| {
+        b.iter(|| {
+            k = (k + 1) % ticks;
+            if k == 0 {
+                mcur = Cursor::default();
+            }
+            black_box(Motion::at_time_with(&motion, black_box(k as f64 * dt), &mut mcur))
+        })
+    });
+    g.bench_function("state_with_jerk_servo_tick", |b| {
         b.iter(|| {
             k = (k + 1) % ticks;
             if k == 0 {

@@ -195,6 +195,18 @@ impl DoorPath {
     /// from `cursor` and updating it. No allocation.
     #[inline]
     pub fn eval(&self, s: f64, cursor: &mut DoorCursor) -> PathPoint {
+        self.eval_to::<true>(s, cursor)
+    }
+
+    /// As [`eval`](Self::eval) without the third derivative (`d3` is zero): what sampling the
+    /// position, velocity and acceleration of a motion needs, a few flops cheaper per tick.
+    #[inline]
+    pub fn eval_no_d3(&self, s: f64, cursor: &mut DoorCursor) -> PathPoint {
+        self.eval_to::<false>(s, cursor)
+    }
+
+    #[inline(always)]
+    fn eval_to<const D3: bool>(&self, s: f64, cursor: &mut DoorCursor) -> PathPoint {
         let s = if s > 0.0 { s.min(self.length()) } else { 0.0 };
         let mut i = cursor.segment.min(self.count - 1);
         if self.starts[i] > s {
@@ -214,12 +226,12 @@ impl DoorPath {
             Piece::Ph(c) => {
                 let g = c.curve.inv_arclen(local, cursor.gamma);
                 cursor.gamma = g;
-                let (d1, d2, d3) = c.derivatives(g);
+                let (d1, d2, d3) = c.derivatives::<D3>(g);
                 (c.curve.eval(g), d1, d2, d3)
             }
         };
         let f = &self.frame;
-        PathPoint { p: f.point(q), d1: f.vector(d1), d2: f.vector(d2), d3: f.vector(d3) }
+        PathPoint { p: f.point(q), d1: f.vector(d1), d2: f.vector(d2), d3: if D3 { f.vector(d3) } else { Vector3::zeros() } }
     }
 }
 
@@ -241,8 +253,9 @@ impl PhPiece {
     /// `σ = u² + v²`, the derivatives of `γ(s)` are `γ' = 1/σ`, `γ'' = −σ_γ/σ³`,
     /// `γ''' = 3σ_γ²/σ⁵ − σ_γγ/σ⁴`, and `p' = P'γ'`, `p'' = P''γ'² + P'γ''`,
     /// `p''' = P'''γ'³ + 3P''γ'γ'' + P'γ'''`.
-    #[inline]
-    fn derivatives(&self, g: f64) -> (Vec2, Vec2, Vec2) {
+    /// The third derivative is zero unless `D3`.
+    #[inline(always)]
+    fn derivatives<const D3: bool>(&self, g: f64) -> (Vec2, Vec2, Vec2) {
         let (mu0, mu2, v2) = (self.mu0, self.mu2, self.v2);
         let h = 1.0 - g;
         let (u, u1, u2) = (mu0 * h * h + mu2 * g * g, -2.0 * mu0 * h + 2.0 * mu2 * g, 2.0 * (mu0 + mu2));
@@ -250,14 +263,19 @@ impl PhPiece {
         let local = |x: f64, y: f64| x * self.turn_dir + y * self.start_dir;
         let p1 = local(2.0 * u * v, u * u - v * v);
         let p2 = local(2.0 * (u1 * v + u * v1), 2.0 * (u * u1 - v * v1));
-        let p3 = local(2.0 * (u2 * v + 2.0 * u1 * v1 + u * v2d), 2.0 * (u1 * u1 + u * u2 - v1 * v1 - v * v2d));
         let sigma = u * u + v * v;
         let sg = 2.0 * (u * u1 + v * v1);
-        let sgg = 2.0 * (u1 * u1 + u * u2 + v1 * v1 + v * v2d);
         let g1 = 1.0 / sigma;
         let g2 = -sg * g1 * g1 * g1;
-        let g3 = 3.0 * sg * sg * g1.powi(5) - sgg * g1.powi(4);
-        (p1 * g1, p2 * (g1 * g1) + p1 * g2, p3 * (g1 * g1 * g1) + p2 * (3.0 * g1 * g2) + p1 * g3)
+        let d3 = if D3 {
+            let p3 = local(2.0 * (u2 * v + 2.0 * u1 * v1 + u * v2d), 2.0 * (u1 * u1 + u * u2 - v1 * v1 - v * v2d));
+            let sgg = 2.0 * (u1 * u1 + u * u2 + v1 * v1 + v * v2d);
+            let g3 = 3.0 * sg * sg * g1.powi(5) - sgg * g1.powi(4);
+            p3 * (g1 * g1 * g1) + p2 * (3.0 * g1 * g2) + p1 * g3
+        } else {
+            Vec2::zeros()
+        };
+        (p1 * g1, p2 * (g1 * g1) + p1 * g2, d3)
     }
 }
 

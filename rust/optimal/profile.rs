@@ -402,16 +402,51 @@ impl Motion for OptimalMotion {
         8
     }
     #[inline]
+    /// The sampling path of streams and exports: position, velocity and acceleration only (no
+    /// third path derivative, no jerk).
     fn at_time_with(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
-        let mut pc = ProfileCursor { piece: cursor.piece, door: DoorCursor::new(cursor.segment, cursor.gamma) };
-        let s = OptimalMotion::at_time_with(self, t, &mut pc)?;
-        cursor.piece = pc.piece;
-        (cursor.segment, cursor.gamma) = pc.door.parts();
-        Ok(CartesianState { p: s.p, v: s.v, a: s.a })
+        if t.is_nan() {
+            return Err(Error::InvalidInput("time must not be NaN".to_string()));
+        }
+        let st = self.law.at(t, &mut cursor.piece);
+        let mut door = DoorCursor::new(cursor.segment, cursor.gamma);
+        let q = self.path.eval_no_d3(st.s, &mut door);
+        (cursor.segment, cursor.gamma) = door.parts();
+        Ok(CartesianState { p: q.p, v: q.d1 * st.sd, a: q.d2 * (st.sd * st.sd) + q.d1 * st.sdd })
     }
     fn jerk_at(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
         let mut pc = ProfileCursor { piece: cursor.piece, door: DoorCursor::new(cursor.segment, cursor.gamma) };
         let s = OptimalMotion::at_time_with(self, t, &mut pc)?;
         Ok(Some(s.j))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optimal::{plan_time_optimal, OptimalLimits, OptimalOptions};
+    use crate::DeltaRobot;
+
+    /// The `Motion` sampling path (p, v, a without the third derivative) is the full state's p, v,
+    /// a, forwards with a resumed cursor and backwards.
+    #[test]
+    fn motion_sampling_equals_the_full_state() {
+        let task = PickPlace::new(Vector3::new(-0.12, 0.03, -0.78), Vector3::new(0.1, -0.02, -0.775), -0.75, 0.02, 15.0, 30.0).unwrap();
+        let lim = OptimalLimits::symmetric(4.0, 70.0, Some(8000.0));
+        let m = plan_time_optimal(&task, &DeltaRobot::paper(), &lim, &OptimalOptions { nodes: 120, ..Default::default() }).unwrap().motion;
+        let n = 2000;
+        let times: Vec<f64> = (0..=n)
+            .map(|k| m.duration() * k as f64 / n as f64)
+            .chain((0..=n).rev().map(|k| m.duration() * k as f64 / n as f64 * 0.999))
+            .collect();
+        let mut cur = Cursor::default();
+        for &t in &times {
+            let a = Motion::at_time_with(&m, t, &mut cur).unwrap();
+            let b = m.at_time(t).unwrap();
+            for (x, y) in [(a.p, b.p), (a.v, b.v), (a.a, b.a)] {
+                assert!((x - y).norm() <= 1e-12 * (1.0 + y.norm()), "t = {t}: {x} vs {y}");
+            }
+        }
+        assert!(Motion::at_time_with(&m, f64::NAN, &mut cur).is_err());
     }
 }
