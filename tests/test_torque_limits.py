@@ -135,3 +135,16 @@ def test_time_optimal_with_jerk_and_torque_holds_both(autonox):
         autonox.task, autonox.robot, deltaph.JointLimits(lim.position, lim.velocity, lim.acceleration, jerk=lim.jerk)
     )
     assert res.duration >= free.duration * (1 - 1e-9)
+
+
+def test_plot_has_a_torque_panel_with_dynamics(tmp_path, autonox):
+    pytest.importorskip("matplotlib")
+    from deltaph.plots import plot_trajectory
+    from PIL import Image
+
+    traj = deltaph.plan(autonox.task, 0.3)
+    plain = plot_trajectory(traj, autonox.robot, tmp_path / "a.png", autonox.limits)
+    torque = plot_trajectory(traj, autonox.robot, tmp_path / "b.png", autonox.limits, dynamics=autonox.dynamics)
+    # One more row of panels: the torque panel makes the figure 4/3 as tall.
+    (w0, h0), (w1, h1) = Image.open(plain).size, Image.open(torque).size
+    assert w0 == w1 and h1 == pytest.approx(h0 * 4 / 3, rel=0.01)

@@ -138,7 +138,7 @@ def outputs(
         from deltaph.plots import plot_trajectory
 
         try:
-            plot_trajectory(traj, robot, png, limits, rate)
+            plot_trajectory(traj, robot, png, limits, rate, dynamics=dynamics)
         except ModuleNotFoundError as e:
             raise CliError(str(e), EXIT_INVALID) from None
         written.append(f"wrote {png}")

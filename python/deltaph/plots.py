@@ -25,33 +25,46 @@ def _pyplot() -> Any:
 
 
 def plot_trajectory(
-    traj: Trajectory, robot: DeltaRobot, path: str | Path, limits: Any = None, rate_hz: float = 1000.0, title: str = ""
+    traj: Trajectory,
+    robot: DeltaRobot,
+    path: str | Path,
+    limits: Any = None,
+    rate_hz: float = 1000.0,
+    title: str = "",
+    dynamics: Any = None,
 ) -> Path:
     """Writes a PNG with Cartesian position and velocity, joint position and velocity against time
     (phase boundaries dashed and each phase labelled A-B, B-C, ..., joint limits drawn and the
-    samples that break them marked in red), joint acceleration, and the path in its vertical plane
-    at equal axis scales with the clearance line HL and the pick and place points. Returns the path
-    written."""
+    samples that break them marked in red), joint acceleration, the motor torques with
+    ``dynamics`` (a ``DeltaDynamics``; its limits drawn when ``limits.torque`` is set), and the path
+    in its vertical plane at equal axis scales with the clearance line HL and the pick and place
+    points. Returns the path written."""
     plt = _pyplot()
-    js = traj.joint_trajectory(robot, rate_hz)
+    js = traj.joint_trajectory(robot, rate_hz, dynamics=dynamics)
     t = np.asarray(js.t)
     p, v, _ = traj.sample(t)
-    fig, ax = plt.subplots(3, 2, figsize=(12, 11))
+    rows = 3 if dynamics is None else 4
+    fig, ax = plt.subplots(rows, 2, figsize=(12, 11 * rows / 3))
     bounds = [ph.start_time for ph in traj.phases[1:]]
+    limited = list(limits.quantities) if limits is not None else []
+    row = {q: limited.index(q) if q in limited else None for q in ("position", "velocity", "acceleration", "torque")}
     series = [
         (ax[0, 0], p, "Cartesian position [m]", ("x", "y", "z"), None),
         (ax[0, 1], v, "Cartesian velocity [m/s]", ("vx", "vy", "vz"), None),
-        (ax[1, 0], np.asarray(js.theta), "joint position [rad]", ("θ1", "θ2", "θ3"), 0),
-        (ax[1, 1], np.asarray(js.omega), "joint velocity [rad/s]", ("θ̇1", "θ̇2", "θ̇3"), 1),
-        (ax[2, 0], np.asarray(js.alpha), "joint acceleration [rad/s²]", ("θ̈1", "θ̈2", "θ̈3"), 2),
+        (ax[1, 0], np.asarray(js.theta), "joint position [rad]", ("θ1", "θ2", "θ3"), row["position"]),
+        (ax[1, 1], np.asarray(js.omega), "joint velocity [rad/s]", ("θ̇1", "θ̇2", "θ̇3"), row["velocity"]),
+        (ax[2, 0], np.asarray(js.alpha), "joint acceleration [rad/s²]", ("θ̈1", "θ̈2", "θ̈3"), row["acceleration"]),
     ]
+    if dynamics is not None:
+        series.append((ax[3, 0], np.asarray(js.torque), "motor torque [N·m]", ("τ1", "τ2", "τ3"), row["torque"]))
+        ax[3, 1].axis("off")
     for a, data, label, names, q in series:
         for k in range(3):
             a.plot(t, data[:, k], label=names[k])
         for b in bounds:
             a.axvline(b, color="0.7", ls="--", lw=0.8)
         if limits is not None and q is not None:
-            lo, hi = limits.bounds()  # rows: position, velocity, acceleration[, jerk, torque]
+            lo, hi = limits.bounds()  # rows: the limited quantities in the order of limits.quantities
             for val in sorted(set(lo[q]) | set(hi[q])):
                 a.axhline(val, color="r", ls=":", lw=1.0)
             _mark_broken(a, t, data, np.asarray(lo[q], float), np.asarray(hi[q], float))
