@@ -124,10 +124,14 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
     let (mut rounds, mut lp_iterations) = (0, 0);
     let (mut accepted, mut retries) = (0, 0);
     let mut ineq: Vec<SparseRow> = Vec::with_capacity(n * 24);
+    // A normalised row (largest coefficient 1) whose right-hand side exceeds this cannot bind for
+    // any plausible x, u (e.g. the velocity row of a joint with θ' ≈ 1e-16 on a plane of symmetry);
+    // left in, its slack of 1e30 would ruin the interior point's scaling.
+    let slack = 1e12 * (1.0 + xscale);
     while rounds < max_rounds {
         ineq.clear();
         let mut push = |entries: &[(usize, f64)], rhs: f64| {
-            if let Some(r) = SparseRow::new(entries, rhs).normalised() {
+            if let Some(r) = SparseRow::new(entries, rhs).normalised().filter(|r| r.rhs < slack) {
                 ineq.push(r);
             }
         };
@@ -156,7 +160,7 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
                 }
             }
             for e in [up, dn] {
-                if let Some(r) = SparseRow::new(&e, level).normalised() {
+                if let Some(r) = SparseRow::new(&e, level).normalised().filter(|r| r.rhs < slack) {
                     ineq.push(r);
                 }
             }
