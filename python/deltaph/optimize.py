@@ -550,15 +550,23 @@ class TimeOptimalResult:
 
 
 def _paper_fallback(
-    task: PickPlace, robot: DeltaRobot, limits: JointLimits, dynamics: DeltaDynamics | None
+    task: PickPlace, robot: DeltaRobot, limits: JointLimits, dynamics: DeltaDynamics | None, beat: float = float("inf")
 ) -> tuple[float, Trajectory] | None:
     """The paper's optimum under the velocity/acceleration limits, slowed uniformly in time until
     its joint jerk meets ``limits.jerk``: a time stretch by k is the same plan with both task
     accelerations divided by k² (velocity scales 1/k, acceleration 1/k², jerk 1/k³). None when the
-    paper's method finds no plan."""
+    paper's method finds no plan, or when it provably cannot be faster than ``beat`` (s).
+
+    The proof is a lower bound that needs no optimisation: the paper's cycle time falls strictly
+    with p1 (= p2; only the PH phases depend on it, each lasting ``l_ph/((7 + 8 p1) V/15)``,
+    the quartic law of eqs. 37/39), the optimiser's p1 lies within its bounds, and the jerk stretch k ≥ 1 only
+    lengthens the plan; so the fallback lasts at least the paper's plan at the upper p1 bound."""
+    opts = OptimizeOptions(method="bracket")
     base = JointLimits(limits.position, limits.velocity, limits.acceleration, torque=limits.torque)
     try:
-        res = _optimize(task, robot, base, OptimizeOptions(method="bracket"), dynamics if limits.torque is not None else None)
+        if plan(task, opts.bounds[1]).duration >= beat:
+            return None
+        res = _optimize(task, robot, base, opts, dynamics if limits.torque is not None else None)
     except DeltaphError:
         return None
     ex = res.trajectory.joint_extremes(robot, 1000.0, None, True)
@@ -629,7 +637,7 @@ def plan_time_optimal(
     if limits.jerk is not None:
         # The jerk stage can settle on a slow profile (tight corners, low jerk): never return
         # anything slower than the paper's own optimum slowed to the jerk limit.
-        fallback = _paper_fallback(task, robot, limits, dynamics)
+        fallback = _paper_fallback(task, robot, limits, dynamics, beat=duration)
         if fallback is not None and fallback[0] < duration:
             duration, traj, planner = fallback[0], fallback[1], "paper, time-scaled to the jerk limit"
     wall = time.perf_counter() - start

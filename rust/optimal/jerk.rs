@@ -57,6 +57,9 @@ pub struct JerkProblem<'a> {
 /// linearised duration).
 pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max_rounds: usize, tol: f64) -> JerkSolution {
     let JerkProblem { s, rows, right, left } = *problem;
+    // The end arcs (s ∝ t³) take 3Δ/ṡ where a constant-acceleration stage takes 2Δ/ṡ
+    // ([`super::profile::TimingLaw::hermite`]): the duration and its gradient weigh them 3/2.
+    let end_w = 1.5;
     let n = s.len() - 1;
     assert!(n >= 3, "the jerk stage needs at least 4 nodes");
     // Variables: x_i = 2(i−1), u_i = 2(i−1)+1 for i = 1 … N−1. Slots: [y_{i−1}, x_i, u_i] per node,
@@ -96,7 +99,8 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
             let mut g = 0.0;
             for (a, b) in [(i - 1, i), (i, i + 1)] {
                 let v = x[a].max(0.0).sqrt() + x[b].max(0.0).sqrt();
-                g += (s[b] - s[a]) / (v * v).max(floor);
+                let w = if a == 0 || b == n { end_w } else { 1.0 };
+                g += w * (s[b] - s[a]) / (v * v).max(floor);
             }
             c[xv(i)] = -g / xi.sqrt();
         }
@@ -235,7 +239,8 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
             for i in 1..n {
                 xx[i] = sol.z[xv(i)].max(0.0);
             }
-            super::reachability::stage_times(s, &xx).iter().sum()
+            let st = super::reachability::stage_times(s, &xx);
+            st.iter().sum::<f64>() + (end_w - 1.0) * (st[0] + st[n - 1])
         };
         let _ = obj;
         if !(tnew < best * (1.0 - 5e-4)) && rounds > 1 {

@@ -173,7 +173,10 @@ fn plan_verified_on_grid(task: &PickPlace, robot: &DeltaRobot, limits: &OptimalL
         return Ok(finish(task, door, bound_law, bound_check, bound, 0, lp_iterations, refinements, stretch, false));
     }
 
-    // The jerk stage, seeded by the TOPP-RA profile.
+    // The jerk stage, seeded by the TOPP-RA profile. A verified profile that needs at most a
+    // 0.1% uniform stretch is stretched rather than re-solved (each re-solve is an LP of ~25
+    // interior-point iterations; the stretch costs at most 0.1% of the cycle).
+    const JERK_ACCEPT: f64 = 1.001;
     let mut tight = Tightening::new(n + 1);
     let mut rounds = 0;
     let mut jrefine = 0;
@@ -194,10 +197,20 @@ fn plan_verified_on_grid(task: &PickPlace, robot: &DeltaRobot, limits: &OptimalL
         last = Some(sol.x.clone());
         let law = TimingLaw::hermite(&s, &sol.x, &sol.u)?;
         let check = verify(&OptimalMotion::new(*task, door, law.clone()), robot, limits, options.verify_rate_hz)?;
-        if check.stretch_cost() <= 1.0 + 1e-5 || jrefine >= options.max_refinements {
+        if check.stretch_cost() <= JERK_ACCEPT || jrefine >= options.max_refinements {
             break (law, check);
         }
+        let before = tight.f.clone();
         tight.tighten(&check);
+        // Overshoot each new tightening by half (in log terms): the re-solve moves the profile,
+        // and a node tightened just to its measured excess tends to fail again next round.
+        for (f, b) in tight.f.iter_mut().zip(&before) {
+            for q in 0..3 {
+                if f[q] < b[q] {
+                    f[q] = b[q] * (f[q] / b[q]).powf(1.5);
+                }
+            }
+        }
         jrefine += 1;
     };
     let (law, check) = stretch_to_limits(law, &check);
