@@ -19,11 +19,11 @@ fn task() -> impl Strategy<Value = PickPlace> {
         .prop_filter("a horizontal move of at least 1 cm", |t| t.horizontal_distance() > 0.01)
 }
 
-/// Tasks for the jerk-limited properties: corner legs of at least 1 cm. Known limitation: with
-/// 5 mm corners and a 1500 rad/s³ jerk limit the SLP has been seen to collapse to a near-stop
-/// (durations of minutes); see the report of the `topp` branch.
+/// Tasks for the jerk-limited properties: every task of [`task`], corners from 5 mm. (The SLP's
+/// collapses to near-stops on 5 mm corners came from LP rows that could not bind, with slacks of
+/// 1e30, and from rejecting converged LP points a few 1e-6 outside single rows: both fixed.)
 fn jerk_task() -> impl Strategy<Value = PickPlace> {
-    task().prop_filter("corner legs of at least 1 cm", |t| t.transition >= 0.01)
+    task()
 }
 
 fn options(nodes: usize) -> OptimalOptions {
@@ -317,11 +317,9 @@ fn infeasible_and_malformed_limits_are_errors() {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
 
-    /// A tighter limit never shortens the cycle. KNOWN FAILURE (ignored): the SLP of the jerk stage
-    /// sometimes ends on a solution far from the optimum (seen: 0.65 s where the tighter limits give
-    /// 0.40 s), so this monotonicity does not hold yet. Run with `cargo test -- --ignored`.
+    /// A tighter limit never shortens the cycle (within 0.2%: the SLP's local optimum, the
+    /// tightening between nodes and the ≤ 0.1% acceptance stretch all move the result slightly).
     #[test]
-    #[ignore = "known failure of the jerk-stage SLP: see the doc comment"]
     fn tighter_limit_never_shortens_the_cycle(task in jerk_task(), v in 2.5f64..5.0, a in 40.0f64..100.0, jk in 2000.0f64..12000.0, which in 0usize..3) {
         let robot = DeltaRobot::paper();
         let lim = OptimalLimits::symmetric(v, a, Some(jk));

@@ -207,14 +207,18 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
         let sol = solve(&lp, &z, tol, 200);
         rounds += 1;
         lp_iterations += sol.iterations;
-        // Accept only a feasible point: every row within 1e-6 of its own scale, nothing NaN.
+        // Accept only a feasible point: every row within 1e-4 of its own scale, nothing NaN. (A
+        // converged LP is within ~1e-8 of the largest right-hand side, which leaves single rows
+        // at a few 1e-6 of their own: rejecting those made the re-solves restart from a quarter
+        // of the speed² and end on profiles 3× too slow. The dense verification and the exact
+        // fit catch what such a point exceeds.)
         let rel = |r: &SparseRow, v: f64| v / (1.0 + r.rhs.abs());
         let violation = ineq
             .iter()
             .map(|r| rel(r, r.violation(&sol.z)))
             .chain(eq.iter().map(|r| rel(r, r.violation(&sol.z)).abs()))
             .fold(0.0f64, |a, v| if v.is_nan() || a.is_nan() { f64::NAN } else { a.max(v) });
-        if !(violation <= 1e-6) {
+        if !(violation <= 1e-4) {
             if accepted == 0 && retries < 3 {
                 // No feasible iterate yet: linearise lower (the tangents at a lower point are
                 // looser at low speed) and start again.

@@ -1,0 +1,51 @@
+"""The lower bound that lets plan_time_optimal skip the paper fallback (issue 10): the paper's plan
+at the upper p1 bound is never slower than the paper's optimum slowed to the jerk limit, and the
+fallback is skipped only when that bound proves it cannot win."""
+
+import deltaph
+import numpy as np
+import pytest
+from deltaph import paper
+from deltaph.optimize import OptimizeOptions, _paper_fallback
+
+HI = OptimizeOptions(method="bracket").bounds[1]
+
+
+def limits_with(cfg, jerk):
+    lim = cfg.limits
+    return deltaph.JointLimits(lim.position, lim.velocity, lim.acceleration, jerk=jerk)
+
+
+@pytest.fixture(scope="module", params=["case1", "case2"])
+def cell(request):
+    return paper.cell(request.param)
+
+
+def test_the_paper_cycle_time_falls_with_p1(cell):
+    lo, hi = OptimizeOptions(method="bracket").bounds
+    d = np.array([deltaph.plan(cell.task, p).duration for p in np.linspace(lo, hi, 97)])
+    assert np.all(np.diff(d) < 0.0)
+
+
+@pytest.mark.parametrize("jerk", [8000.0, 2000.0, 500.0])
+def test_the_fallback_is_never_faster_than_the_bound(cell, jerk):
+    fb = _paper_fallback(cell.task, cell.robot, limits_with(cell, jerk), None)
+    assert fb is not None
+    assert fb[0] >= deltaph.plan(cell.task, HI).duration * (1.0 - 1e-12)
+    # The same plan as the paper's own optimiser, only slower (the jerk stretch is ≥ 1).
+    assert fb[0] >= deltaph.optimize_p1(cell.task, cell.robot, cell.limits, method="bracket").duration * (1.0 - 1e-9)
+
+
+def test_the_fallback_is_skipped_only_when_it_cannot_win(cell):
+    lim = limits_with(cell, 8000.0)
+    bound = deltaph.plan(cell.task, HI).duration
+    assert _paper_fallback(cell.task, cell.robot, lim, None, beat=bound) is None
+    assert _paper_fallback(cell.task, cell.robot, lim, None, beat=bound * 1.5) is not None
+
+
+def test_plan_time_optimal_is_never_slower_than_the_fallback(cell):
+    for jerk in (8000.0, 2000.0):
+        lim = limits_with(cell, jerk)
+        opt = deltaph.plan_time_optimal(cell.task, cell.robot, lim)
+        fb = _paper_fallback(cell.task, cell.robot, lim, None)
+        assert fb is not None and opt.duration <= fb[0] * (1.0 + 1e-12)
