@@ -39,6 +39,9 @@ pub struct JerkSolution {
     pub rounds: usize,
     /// Interior-point iterations over all rounds.
     pub lp_iterations: usize,
+    /// True when at least one round gave a feasible LP point (else `x` is the last
+    /// linearisation point and `u` zero: not a consistent profile).
+    pub feasible: bool,
 }
 
 /// The grid and the rows of the jerk stage: `rows[i]` are node `i`'s `(x, u)` rows; `right[i]`
@@ -261,5 +264,5 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
     x[n] = 0.0;
     u[0] = 0.0;
     u[n] = 0.0;
-    JerkSolution { x, u, rounds, lp_iterations }
+    JerkSolution { x, u, rounds, lp_iterations, feasible: accepted > 0 }
 }

@@ -13,8 +13,11 @@
 // Solver internals: every type is documented, its plain numeric fields (rows, coefficients) are not.
 #![allow(missing_docs)]
 
-/// Iterative-refinement passes per Newton solve (against the unregularised matrix).
+/// Most iterative-refinement passes per Newton solve (against the unregularised matrix); a pass
+/// runs only while the residual exceeds `REFINE_TOL` of the right-hand side (usually none does:
+/// the regularisation is 1e-9 of the diagonal).
 const REFINE: usize = 3;
+const REFINE_TOL: f64 = 1e-9;
 
 /// A sparse row with up to 6 entries: `Σ c[k]·z[idx[k]]` (≤ or = `rhs`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -205,6 +208,25 @@ pub fn solve(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize) -> LpSolution
     let mut rc = vec![0.0; m];
     let mut kkt = Band::new(slots, bw);
     let mut exact = Band::new(slots, bw);
+    // Where each pair (a, b ≤ a) of an inequality row's entries lands in the band (fixed over
+    // the iterations: the assembly of GᵀDG is the hot loop).
+    let positions: Vec<[usize; 21]> = lp
+        .ineq
+        .iter()
+        .map(|r| {
+            let mut pos = [0usize; 21];
+            let mut q = 0;
+            for a in 0..r.len {
+                for b in 0..=a {
+                    let (i, j) = (lp.var_slot[r.idx[a]], lp.var_slot[r.idx[b]]);
+                    let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
+                    pos[q] = hi * (bw + 1) + (hi - lo);
+                    q += 1;
+                }
+            }
+            pos
+        })
+        .collect();
     let mut rhs = vec![0.0; slots];
     let (mut sol, mut res) = (vec![0.0; slots], vec![0.0; slots]);
     let (mut dz, mut dy, mut ds, mut dl) = (vec![0.0; n], vec![0.0; p], vec![0.0; m], vec![0.0; m]);
@@ -246,9 +268,13 @@ pub fn solve(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize) -> LpSolution
         let mut dmax = 0.0f64;
         for (k, r) in lp.ineq.iter().enumerate() {
             let d = lam[k] / s[k];
+            let pos = &positions[k];
+            let mut q = 0;
             for a in 0..r.len {
+                let da = d * r.c[a];
                 for b in 0..=a {
-                    *kkt.at(lp.var_slot[r.idx[a]], lp.var_slot[r.idx[b]]) += d * r.c[a] * r.c[b];
+                    kkt.a[pos[q]] += da * r.c[b];
+                    q += 1;
                 }
             }
         }
@@ -286,10 +312,16 @@ pub fn solve(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize) -> LpSolution
             // Solve with the regularised factors, then refine against the exact matrix.
             sol.copy_from_slice(&rhs);
             kkt.solve(&mut sol);
+            let rmax = rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             for _ in 0..REFINE {
                 exact.mul(&sol, &mut res);
+                let mut worst = 0.0f64;
                 for i in 0..slots {
                     res[i] = rhs[i] - res[i];
+                    worst = worst.max(res[i].abs());
+                }
+                if !(worst > REFINE_TOL * rmax) {
+                    break;
                 }
                 kkt.solve(&mut res);
                 for i in 0..slots {

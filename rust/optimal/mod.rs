@@ -173,45 +173,73 @@ fn plan_verified_on_grid(task: &PickPlace, robot: &DeltaRobot, limits: &OptimalL
         return Ok(finish(task, door, bound_law, bound_check, bound, 0, lp_iterations, refinements, stretch, false));
     }
 
-    // The jerk stage, seeded by the TOPP-RA profile. A verified profile that needs at most a
-    // 0.1% uniform stretch is stretched rather than re-solved (each re-solve is an LP of ~25
-    // interior-point iterations; the stretch costs at most 0.1% of the cycle).
+    // The jerk stage, seeded by the TOPP-RA profile: one SLP round at a time, each followed by the
+    // dense verification. A round whose profile breaks a limit between the nodes tightens those
+    // nodes before the next round, so the re-solve after a tightening is also the next SLP round
+    // (one LP fewer than converging first and re-solving after). The stage ends when a verified
+    // round no longer shortens the cycle by 5e-4, or after `max_rounds + max_refinements` rounds.
+    // A verified profile that needs at most a 0.1% uniform stretch is stretched rather than
+    // re-solved (each re-solve is an LP of ~25 interior-point iterations; the stretch costs at
+    // most 0.1% of the cycle).
     const JERK_ACCEPT: f64 = 1.001;
     let mut tight = Tightening::new(n + 1);
-    let mut rounds = 0;
-    let mut jrefine = 0;
-    let mut last: Option<Vec<f64>> = None;
+    let (mut rounds, mut jrefine) = (0, 0);
+    let mut seed = start_seed(&s, &topp.x, &nodes, limits);
+    let mut best: Option<(TimingLaw, Check)> = None;
+    let mut prev = f64::INFINITY;
     let (law, check) = loop {
         let rows = node_rows(&set, &nodes, &tight);
         let (right, left) = jerk_rows(&set, &nodes, &tight);
-        // The first solve starts from the TOPP-RA envelope; a re-solve after a slight tightening
-        // re-linearises at the previous solution, where one round suffices.
-        let (seed, area_first, max_rounds) = match &last {
-            Some(x) => (x.clone(), false, 1),
-            None => (start_seed(&s, &topp.x, &nodes, limits), true, options.max_rounds),
-        };
         let problem = jerk::JerkProblem { s: &s, rows: &rows, right: &right, left: &left };
-        let sol = jerk::jerk_limited(&problem, &seed, area_first, max_rounds, options.lp_tolerance);
-        rounds += sol.rounds;
+        let sol = jerk::jerk_limited(&problem, &seed, rounds == 0, 1, options.lp_tolerance);
+        rounds += 1;
         lp_iterations += sol.lp_iterations;
-        last = Some(sol.x.clone());
-        let law = TimingLaw::hermite(&s, &sol.x, &sol.u)?;
-        let check = verify(&OptimalMotion::new(*task, door, law.clone()), robot, limits, options.verify_rate_hz)?;
-        if check.stretch_cost() <= JERK_ACCEPT || jrefine >= options.max_refinements {
-            break (law, check);
-        }
-        let before = tight.f.clone();
-        tight.tighten(&check);
-        // Overshoot each new tightening by half (in log terms): the re-solve moves the profile,
-        // and a node tightened just to its measured excess tends to fail again next round.
-        for (f, b) in tight.f.iter_mut().zip(&before) {
-            for q in 0..3 {
-                if f[q] < b[q] {
-                    f[q] = b[q] * (f[q] / b[q]).powf(1.5);
+        let last_round = rounds >= options.max_rounds + options.max_refinements;
+        if !sol.feasible {
+            // No usable LP point this round: keep the last verified profile (or, in the first
+            // round, the start seed's profile, which the verification and stretch make safe).
+            match best.take() {
+                Some(b) => break b,
+                None if last_round => {
+                    let law = TimingLaw::hermite(&s, &sol.x, &sol.u)?;
+                    let check = verify(&OptimalMotion::new(*task, door, law.clone()), robot, limits, options.verify_rate_hz)?;
+                    break (law, check);
+                }
+                None => {
+                    seed = sol.x;
+                    continue;
                 }
             }
         }
-        jrefine += 1;
+        let law = TimingLaw::hermite(&s, &sol.x, &sol.u)?;
+        let check = verify(&OptimalMotion::new(*task, door, law.clone()), robot, limits, options.verify_rate_hz)?;
+        let t = law.duration() * check.stretch_cost();
+        let ok = check.stretch_cost() <= JERK_ACCEPT;
+        let converged = !(law.duration() < prev * (1.0 - 5e-4));
+        prev = prev.min(law.duration());
+        seed = sol.x;
+        // Keep the fastest profile after its stretch (a tightened round may be slower).
+        let better = best.as_ref().is_none_or(|(bl, bc)| t < bl.duration() * bc.stretch_cost());
+        if better {
+            best = Some((law, check.clone()));
+        }
+        if (ok && converged) || last_round || (!ok && jrefine >= options.max_refinements) {
+            break best.take().expect("a verified round was kept");
+        }
+        if !ok {
+            let before = tight.f.clone();
+            tight.tighten(&check);
+            // Overshoot each new tightening by half (in log terms): the re-solve moves the
+            // profile, and a node tightened just to its measured excess tends to fail again.
+            for (f, b) in tight.f.iter_mut().zip(&before) {
+                for q in 0..3 {
+                    if f[q] < b[q] {
+                        f[q] = b[q] * (f[q] / b[q]).powf(1.5);
+                    }
+                }
+            }
+            jrefine += 1;
+        }
     };
     let (law, check) = stretch_to_limits(law, &check);
     let stretch = check.stretch;
