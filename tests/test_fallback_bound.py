@@ -6,7 +6,7 @@ import deltaph
 import numpy as np
 import pytest
 from deltaph import paper
-from deltaph.optimize import OptimizeOptions, _paper_fallback
+from deltaph.optimize import OptimizeOptions, _line_phase_jerk_floor, _paper_fallback
 
 HI = OptimizeOptions(method="bracket").bounds[1]
 
@@ -27,20 +27,39 @@ def test_the_paper_cycle_time_falls_with_p1(cell):
     assert np.all(np.diff(d) < 0.0)
 
 
+def floor_bound(cell, jerk):
+    top = deltaph.plan(cell.task, HI)
+    return max(1.0, float(np.max(_line_phase_jerk_floor(top, cell.robot) / jerk)) ** (1.0 / 3.0)) * top.duration
+
+
+def test_the_line_phase_jerk_floor_is_below_the_exact_peak(cell):
+    for p1 in (0.1, 0.46, 1.0, HI):
+        traj = deltaph.plan(cell.task, p1)
+        ex = traj.joint_extremes(cell.robot, 1000.0, None, True)
+        peak = np.maximum(np.abs(ex.max[3]), np.abs(ex.min[3]))
+        floor = _line_phase_jerk_floor(traj, cell.robot)
+        assert np.all(floor > 0.0) and np.all(floor <= peak * (1.0 + 1e-9))
+        # The line phases do not depend on p1: the same floor for every p1.
+        np.testing.assert_allclose(floor, _line_phase_jerk_floor(deltaph.plan(cell.task, HI), cell.robot), rtol=1e-9)
+
+
 @pytest.mark.parametrize("jerk", [8000.0, 2000.0, 500.0])
 def test_the_fallback_is_never_faster_than_the_bound(cell, jerk):
     fb = _paper_fallback(cell.task, cell.robot, limits_with(cell, jerk), None)
     assert fb is not None
     assert fb[0] >= deltaph.plan(cell.task, HI).duration * (1.0 - 1e-12)
+    assert fb[0] >= floor_bound(cell, jerk) * (1.0 - 1e-9)
     # The same plan as the paper's own optimiser, only slower (the jerk stretch is ≥ 1).
     assert fb[0] >= deltaph.optimize_p1(cell.task, cell.robot, cell.limits, method="bracket").duration * (1.0 - 1e-9)
 
 
-def test_the_fallback_is_skipped_only_when_it_cannot_win(cell):
-    lim = limits_with(cell, 8000.0)
-    bound = deltaph.plan(cell.task, HI).duration
-    assert _paper_fallback(cell.task, cell.robot, lim, None, beat=bound) is None
-    assert _paper_fallback(cell.task, cell.robot, lim, None, beat=bound * 1.5) is not None
+@pytest.mark.parametrize("jerk", [8000.0, 500.0])
+def test_the_fallback_is_skipped_only_when_it_cannot_win(cell, jerk):
+    lim = limits_with(cell, jerk)
+    bound = floor_bound(cell, jerk)
+    assert _paper_fallback(cell.task, cell.robot, lim, None, beat=bound * (1.0 - 1e-5)) is None
+    fb = _paper_fallback(cell.task, cell.robot, lim, None, beat=bound * 1.001)
+    assert fb is None or fb[0] >= bound * (1.0 - 1e-9)
 
 
 def test_plan_time_optimal_is_never_slower_than_the_fallback(cell):

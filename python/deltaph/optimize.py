@@ -549,6 +549,21 @@ class TimeOptimalResult:
     planner: str = "time-optimal"
 
 
+def _line_phase_jerk_floor(traj: Trajectory, robot: DeltaRobot, samples: int = 129) -> np.ndarray:
+    """A lower bound on the peak |joint jerk| of ``traj`` per joint, from its straight-line phases
+    only: the largest ``|Δθ̈|/Δt`` between exact samples of θ̈ (by the mean value theorem never
+    above the peak |jerk| in between)."""
+    floor = np.zeros(3)
+    for ph in traj.phases:
+        if ph.kind != "line" or not (ph.duration > 0.0):
+            continue
+        ts = np.linspace(ph.start_time, ph.start_time + ph.duration, samples)
+        p, v, a = traj.sample(ts)
+        alpha = robot.joint_motion(p, v, a)[2]
+        floor = np.maximum(floor, np.max(np.abs(np.diff(alpha, axis=0)) / np.diff(ts)[:, None], axis=0))
+    return floor
+
+
 def _paper_fallback(
     task: PickPlace, robot: DeltaRobot, limits: JointLimits, dynamics: DeltaDynamics | None, beat: float = float("inf")
 ) -> tuple[float, Trajectory] | None:
@@ -557,21 +572,25 @@ def _paper_fallback(
     accelerations divided by k² (velocity scales 1/k, acceleration 1/k², jerk 1/k³). None when the
     paper's method finds no plan, or when it provably cannot be faster than ``beat`` (s).
 
-    The proof is a lower bound that needs no optimisation: the paper's cycle time falls strictly
-    with p1 (= p2; only the PH phases depend on it, each lasting ``l_ph/((7 + 8 p1) V/15)``,
-    the quartic law of eqs. 37/39), the optimiser's p1 lies within its bounds, and the jerk stretch k ≥ 1 only
-    lengthens the plan; so the fallback lasts at least the paper's plan at the upper p1 bound."""
+    The proof is a lower bound that needs no optimisation. Only the PH phases depend on p1 (= p2),
+    each lasting ``l_ph/((7 + 8 p1) V/15)`` (the quartic law of eqs. 37/39), so the paper's cycle
+    time falls strictly with p1 and the optimiser's p1 (within its bounds) gives a plan at least
+    as long as the plan at the upper bound; the straight-line phases are the same for every p1,
+    so their peak joint jerk (bounded below from samples) bounds the jerk stretch k from below."""
     opts = OptimizeOptions(method="bracket")
     base = JointLimits(limits.position, limits.velocity, limits.acceleration, torque=limits.torque)
+    jl = np.array([min(-lo, hi) for lo, hi in limits.jerk])  # type: ignore[union-attr]
     try:
-        if plan(task, opts.bounds[1]).duration >= beat:
-            return None
+        if np.isfinite(beat):
+            top = plan(task, opts.bounds[1])
+            k_floor = max(1.0, float(np.max(_line_phase_jerk_floor(top, robot) / jl)) ** (1.0 / 3.0))
+            if k_floor * top.duration * (1.0 - 1e-6) >= beat:
+                return None
         res = _optimize(task, robot, base, opts, dynamics if limits.torque is not None else None)
     except DeltaphError:
         return None
     ex = res.trajectory.joint_extremes(robot, 1000.0, None, True)
     jerk = np.maximum(np.abs(ex.max[3]), np.abs(ex.min[3]))
-    jl = np.array([min(-lo, hi) for lo, hi in limits.jerk])  # type: ignore[union-attr]
     k = max(1.0, float(np.max(jerk / jl)) ** (1.0 / 3.0)) * (1 + 1e-9)
     slow = PickPlace(**(task.to_dict() | {"vertical_accel": task.vertical_accel / k**2, "horizontal_accel": task.horizontal_accel / k**2}))
     traj = plan(slow, res.p1)
