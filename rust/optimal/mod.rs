@@ -314,14 +314,17 @@ fn check_limits(l: &OptimalLimits) -> Result<()> {
 }
 
 /// The grid: every segment joint is a node; nodes are spread by a density that is 4× higher on
-/// the PH corners and up to 5× higher near both ends of the path (where the speed is low).
+/// the PH corners and up to 15× higher near both ends of the path (5× over the last 5% of the
+/// length, where the speed is low, and 10× more over the last 1%, where the jerk-limited start
+/// from rest ramps the acceleration up: a coarse first stage forces its constant-jerk arc
+/// `s ∝ t³` over too long a distance, which cost Case 1 0.6% of its cycle at 8000 rad/s³).
 pub fn grid(door: &DoorPath, nodes: usize) -> Vec<f64> {
     let len = door.length();
     let joints = door.joints();
     let nseg = door.segment_count();
     let density = |s: f64, curved: bool| {
         let d = s.min(len - s).max(0.0) / (0.05 * len);
-        (if curved { 4.0 } else { 1.0 }) + 4.0 * (-d).exp()
+        (if curved { 4.0 } else { 1.0 }) + 4.0 * (-d).exp() + 10.0 * (-5.0 * d).exp()
     };
     // Mass of each segment by a fine trapezoid rule.
     const FINE: usize = 256;
