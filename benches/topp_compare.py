@@ -4,7 +4,8 @@
     python benches/topp_compare.py --repeats 3 --plot /tmp/p.png
 
 On the paper's Case 1 (examples/case1.toml, eq. 49: velocity 4, acceleration 70)
-and Case 2 (examples/case2.toml, eq. 50: velocity 3, acceleration 70): TOPP-RA (toppra from
+and Case 2 (examples/case2.toml, eq. 50: velocity 3, acceleration 70), and the move of the
+25/305/25 mm cycle (5 mm vertical strokes) on the Case 1 robot and limits: TOPP-RA (toppra from
 PyPI) on the same geometric path, given as joint waypoints (robot.inverse of door-path points
 at uniform arc length, a cubic spline in s), and this planner without jerk and with 8000 and
 2000 rad/s³. Duration, compute time (median of repeats, from Python), peak joint jerk (central
@@ -16,6 +17,7 @@ resample (TOPP-RA only constrains its grid points). Needs numpy, toppra, matplot
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 import statistics
 import sys
@@ -34,6 +36,24 @@ import deltaph  # noqa: E402
 from deltaph import _core  # noqa: E402
 
 CELLS = [("Case 1 (eq. 49)", ROOT / "examples" / "case1.toml"), ("Case 2 (eq. 50)", ROOT / "examples" / "case2.toml")]
+#: The move of the 25/305/25 mm cycle (`deltaph.cycle.standard_cycle`: up 25, across 305, down 25 mm
+#: at z = -0.8 m, 20 mm corners, so 5 mm vertical strokes) on the Case 1 robot under eq. (49).
+STANDARD_MOVE = ("25/305/25 move", ROOT / "examples" / "case1.toml")
+
+
+def standard_move() -> Any:
+    """The pick-to-place move of the 25/305/25 mm cycle."""
+    z, height, transition, width = -0.8, 0.025, 0.02, 0.305
+    return deltaph.PickPlace(
+        pick=(-width / 2, 0.0, z),
+        place=(width / 2, 0.0, z),
+        clearance_z=z + height - transition,
+        transition=transition,
+        vertical_accel=15.0,
+        horizontal_accel=30.0,
+    )
+
+
 JERKS: list[float | None] = [None, 8000.0, 2000.0]
 
 
@@ -139,8 +159,10 @@ def main(argv: list[str] | None = None) -> int:
 
     rows: list[Row] = []
     curves: dict[str, list[tuple[str, np.ndarray, np.ndarray]]] = {}
-    for cell, path in CELLS:
+    for cell, path in [*CELLS, STANDARD_MOVE]:
         cfg = deltaph.load_config(path)
+        if cell == STANDARD_MOVE[0]:
+            cfg = dataclasses.replace(cfg, task=standard_move())
         v, a = float(cfg.limits.bounds()[1][1][0]), float(cfg.limits.bounds()[1][2][0])
         cur: list[tuple[str, np.ndarray, np.ndarray]] = []
         try:
