@@ -32,7 +32,8 @@ pub use profile::{MotionState, OptimalMotion, PathTime, ProfileCursor, TimingLaw
 pub struct OptimalOptions {
     /// Grid nodes along the path (≥ 8).
     pub nodes: usize,
-    /// Most SLP rounds of the jerk stage.
+    /// Most SLP rounds of the jerk stage; each round that fails the dense verification may add
+    /// one more, up to `max_refinements` in all.
     pub max_rounds: usize,
     /// Rate of the dense verification resample (Hz; every piece gets at least 4 samples).
     pub verify_rate_hz: f64,
