@@ -39,6 +39,9 @@ pub struct JerkSolution {
     pub rounds: usize,
     /// Interior-point iterations over all rounds.
     pub lp_iterations: usize,
+    /// True when at least one round gave a feasible LP point (else `x` is the last
+    /// linearisation point and `u` zero: not a consistent profile).
+    pub feasible: bool,
 }
 
 /// The grid and the rows of the jerk stage: `rows[i]` are node `i`'s `(x, u)` rows; `right[i]`
@@ -57,6 +60,9 @@ pub struct JerkProblem<'a> {
 /// linearised duration).
 pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max_rounds: usize, tol: f64) -> JerkSolution {
     let JerkProblem { s, rows, right, left } = *problem;
+    // The end arcs (s ∝ t³) take 3Δ/ṡ where a constant-acceleration stage takes 2Δ/ṡ
+    // ([`super::profile::TimingLaw::hermite`]): the duration and its gradient weigh them 3/2.
+    let end_w = 1.5;
     let n = s.len() - 1;
     assert!(n >= 3, "the jerk stage needs at least 4 nodes");
     // Variables: x_i = 2(i−1), u_i = 2(i−1)+1 for i = 1 … N−1. Slots: [y_{i−1}, x_i, u_i] per node,
@@ -96,7 +102,8 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
             let mut g = 0.0;
             for (a, b) in [(i - 1, i), (i, i + 1)] {
                 let v = x[a].max(0.0).sqrt() + x[b].max(0.0).sqrt();
-                g += (s[b] - s[a]) / (v * v).max(floor);
+                let w = if a == 0 || b == n { end_w } else { 1.0 };
+                g += w * (s[b] - s[a]) / (v * v).max(floor);
             }
             c[xv(i)] = -g / xi.sqrt();
         }
@@ -124,10 +131,14 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
     let (mut rounds, mut lp_iterations) = (0, 0);
     let (mut accepted, mut retries) = (0, 0);
     let mut ineq: Vec<SparseRow> = Vec::with_capacity(n * 24);
+    // A normalised row (largest coefficient 1) whose right-hand side exceeds this cannot bind for
+    // any plausible x, u (e.g. the velocity row of a joint with θ' ≈ 1e-16 on a plane of symmetry);
+    // left in, its slack of 1e30 would ruin the interior point's scaling.
+    let slack = 1e12 * (1.0 + xscale);
     while rounds < max_rounds {
         ineq.clear();
         let mut push = |entries: &[(usize, f64)], rhs: f64| {
-            if let Some(r) = SparseRow::new(entries, rhs).normalised() {
+            if let Some(r) = SparseRow::new(entries, rhs).normalised().filter(|r| r.rhs < slack) {
                 ineq.push(r);
             }
         };
@@ -156,7 +167,7 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
                 }
             }
             for e in [up, dn] {
-                if let Some(r) = SparseRow::new(&e, level).normalised() {
+                if let Some(r) = SparseRow::new(&e, level).normalised().filter(|r| r.rhs < slack) {
                     ineq.push(r);
                 }
             }
@@ -199,14 +210,18 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
         let sol = solve(&lp, &z, tol, 200);
         rounds += 1;
         lp_iterations += sol.iterations;
-        // Accept only a feasible point: every row within 1e-6 of its own scale, nothing NaN.
+        // Accept only a feasible point: every row within 1e-4 of its own scale, nothing NaN. (A
+        // converged LP is within ~1e-8 of the largest right-hand side, which leaves single rows
+        // at a few 1e-6 of their own: rejecting those made the re-solves restart from a quarter
+        // of the speed² and end on profiles 3× too slow. The dense verification and the exact
+        // fit catch what such a point exceeds.)
         let rel = |r: &SparseRow, v: f64| v / (1.0 + r.rhs.abs());
         let violation = ineq
             .iter()
             .map(|r| rel(r, r.violation(&sol.z)))
             .chain(eq.iter().map(|r| rel(r, r.violation(&sol.z)).abs()))
             .fold(0.0f64, |a, v| if v.is_nan() || a.is_nan() { f64::NAN } else { a.max(v) });
-        if !(violation <= 1e-6) {
+        if !(violation <= 1e-4) {
             if accepted == 0 && retries < 3 {
                 // No feasible iterate yet: linearise lower (the tangents at a lower point are
                 // looser at low speed) and start again.
@@ -231,7 +246,8 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
             for i in 1..n {
                 xx[i] = sol.z[xv(i)].max(0.0);
             }
-            super::reachability::stage_times(s, &xx).iter().sum()
+            let st = super::reachability::stage_times(s, &xx);
+            st.iter().sum::<f64>() + (end_w - 1.0) * (st[0] + st[n - 1])
         };
         let _ = obj;
         if !(tnew < best * (1.0 - 5e-4)) && rounds > 1 {
@@ -248,5 +264,5 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
     x[n] = 0.0;
     u[0] = 0.0;
     u[n] = 0.0;
-    JerkSolution { x, u, rounds, lp_iterations }
+    JerkSolution { x, u, rounds, lp_iterations, feasible: accepted > 0 }
 }
