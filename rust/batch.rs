@@ -349,7 +349,7 @@ pub fn plan_batch(tasks: &BatchTasks<'_>, planner: &BatchPlanner<'_>, eval: &Eva
                 return Err(Error::InvalidInput("TimeOptimal needs a robot and limits: pass both".into()));
             };
             let ol = crate::optimal::OptimalLimits::from_joint_limits(limits, eval.dynamics)?;
-            (0..n).into_par_iter().map(|i| time_optimal_task(tasks, i, robot, limits, &ol, eval)).collect()
+            (0..n).into_par_iter().map(|i| time_optimal_task(tasks, i, robot, limits, &ol)).collect()
         }
     };
     Ok(BatchResult { tasks: tasks_out })
@@ -391,12 +391,13 @@ fn time_optimal_task(
     robot: &DeltaRobot,
     limits: &JointLimits,
     ol: &crate::optimal::OptimalLimits,
-    eval: &Evaluation<'_>,
 ) -> TaskResult {
     let run = || -> Result<TaskResult> {
         let task = tasks.task(i)?;
         let plan = crate::optimal::plan_time_optimal(&task, robot, ol, &crate::optimal::OptimalOptions::default())?;
-        let m = peak_usage_with(&plan.motion, robot, eval.dynamics, limits, eval.rate_hz, true)?;
+        // The planner's final exact extremes (at 1 kHz sampling, whatever `eval.rate_hz`: the
+        // extremes are exact either way).
+        let m = limits.peak(&plan.extremes)?;
         if m.within(USED_TOL) {
             Ok(TaskResult::ok(plan.duration, f64::NAN, Some(m)))
         } else {

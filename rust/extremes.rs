@@ -55,6 +55,27 @@ impl JointExtremes {
     pub fn min(&self, quantity: Quantity, joint: usize) -> Option<Extreme> {
         self.get(quantity).and_then(|(_, mn)| mn.get(joint).copied())
     }
+    /// No quantity computed (a placeholder until the extremes are known).
+    pub fn none() -> Self {
+        let e = Extreme { value: f64::NAN, time: f64::NAN };
+        JointExtremes { max: [[e; 3]; Quantity::COUNT], min: [[e; 3]; Quantity::COUNT], present: [false; Quantity::COUNT] }
+    }
+    /// The extremes of the same motion stretched uniformly in time, `t → k·t` (`k > 0`): θ stays,
+    /// θ̇ scales by 1/k, θ̈ by 1/k², θ⃛ by 1/k³, the times by k. `None` when torque is present
+    /// (its gravity part does not scale) or `k` is not a finite number > 0.
+    pub fn stretched(&self, k: f64) -> Option<Self> {
+        if self.present[Quantity::Torque.index()] || !(k.is_finite() && k > 0.0) {
+            return None;
+        }
+        let mut out = *self;
+        for (q, order) in [(Quantity::Velocity, 1), (Quantity::Acceleration, 2), (Quantity::Jerk, 3), (Quantity::Position, 0)] {
+            let f = k.powi(-order);
+            for e in out.max[q.index()].iter_mut().chain(out.min[q.index()].iter_mut()) {
+                *e = Extreme { value: e.value * f, time: e.time * k };
+            }
+        }
+        Some(out)
+    }
 }
 
 /// The joint position, velocity and acceleration channels of a joint state.

@@ -248,3 +248,42 @@ fn static_torques_are_the_torques_at_rest() {
         assert!((a - b).norm() <= 1e-12 * b.norm().max(1.0), "{a} vs {b}");
     }
 }
+
+/// `OptimalPlan::extremes` are the exact extremes of the returned motion, recomputed here, with
+/// and without jerk and torque (after the final stretch too).
+#[test]
+fn plan_extremes_are_those_of_the_motion() {
+    use deltaph::extremes::joint_extremes_for;
+    use deltaph::limits::Quantity;
+    let robot = DeltaRobot::paper();
+    let dynamics = paper_dyn(1.0);
+    let task = PickPlace::new(Vector3::new(-0.1, 0.04, -0.8), Vector3::new(0.11, -0.02, -0.78), -0.75, 0.02, 15.0, 30.0).unwrap();
+    for jerk in [None, Some(8000.0)] {
+        for tau in [None, Some(25.0)] {
+            let base = OptimalLimits::symmetric(4.0, 70.0, jerk);
+            let lim = match tau {
+                Some(t) => with_torque(base, t, dynamics),
+                None => base,
+            };
+            let plan = plan_time_optimal(&task, &robot, &lim, &options()).unwrap();
+            let d = tau.map(|_| dynamics);
+            let ex = joint_extremes_for(&plan.motion, &robot, d.as_ref(), jerk.is_some(), 1000.0).unwrap();
+            for q in Quantity::ALL {
+                assert_eq!(ex.get(q).is_some(), plan.extremes.get(q).is_some(), "{q:?} ({jerk:?}, {tau:?})");
+                for j in 0..3 {
+                    for (a, b) in [(ex.max(q, j), plan.extremes.max(q, j)), (ex.min(q, j), plan.extremes.min(q, j))] {
+                        if let (Some(a), Some(b)) = (a, b) {
+                            let scale = a.value.abs().max(1e-9);
+                            assert!(
+                                (a.value - b.value).abs() <= 1e-7 * scale,
+                                "{q:?} j{j}: {} vs {} ({jerk:?}, {tau:?})",
+                                a.value,
+                                b.value
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

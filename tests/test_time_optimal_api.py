@@ -107,3 +107,20 @@ def test_never_slower_than_the_papers_optimum_even_on_tight_corners():
     opt = deltaph.plan_time_optimal(task, cfg.robot, limits)
     assert opt.duration <= best.duration * (1 + 1e-9)
     assert all(m.used <= 1.0 + 1e-9 for m in opt.margins), opt.binding.describe()
+
+
+@pytest.mark.parametrize("jerk", [None, 8000.0])
+def test_result_margins_are_the_exact_margins_of_its_trajectory(jerk):
+    """plan_time_optimal takes its margins from the planner's final exact extremes; they equal a
+    fresh deltaph.margins of the returned trajectory."""
+    cfg = deltaph.paper.cell("case2")
+    lim = deltaph.JointLimits(cfg.limits.position, cfg.limits.velocity, cfg.limits.acceleration, jerk=jerk)
+    res = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim)
+    fresh = deltaph.margins(res.trajectory, cfg.robot, lim, 1000.0)
+    assert res.planner == "time-optimal"
+    key = {(m.quantity, m.joint, m.side): m for m in fresh}
+    assert len(res.margins) == len(fresh) == len(key)
+    for a in res.margins:
+        b = key[(a.quantity, a.joint, a.side)]
+        assert a.value == pytest.approx(b.value, rel=1e-7, abs=1e-12) and a.phase == b.phase
+    assert [m.used for m in res.margins] == sorted((m.used for m in res.margins), reverse=True)

@@ -642,6 +642,10 @@ def plan_time_optimal(
         fallback = _paper_fallback(task, robot, limits, dynamics, beat=duration)
         if fallback is not None and fallback[0] < duration:
             duration, traj, planner = fallback[0], fallback[1], "paper, time-scaled to the jerk limit"
+    # The planner's own exact extremes are those of its motion (its final fit checked them); the
+    # fallback's are computed.
+    ms = (
+        sorted(plan.margins(limits), key=lambda m: -m.used) if planner == "time-optimal" else margins(traj, robot, limits, 1000.0, dynamics)
+    )
     wall = time.perf_counter() - start
-    ms = margins(traj, robot, limits, 1000.0, dynamics)
     return TimeOptimalResult(duration, traj, plan.bound, ms[0], ms, plan.iterations, plan.stretch, wall, planner)

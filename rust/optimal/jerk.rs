@@ -26,7 +26,6 @@ use super::lp::{solve, BandedLp, SparseRow};
 
 /// Relative trust region of the rounds that minimise the linearised duration.
 const TRUST: f64 = 0.25;
-const AREA_FIRST: bool = false;
 
 /// The result of the jerk stage.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,10 +54,10 @@ pub struct JerkProblem<'a> {
     pub left: &'a [Vec<JerkRow>],
 }
 
-/// Runs the SLP from the linearisation point `x0`: a TOPP-RA-based envelope (`area_first`, the
-/// first round maximises the area under `x`) or a previous solution (every round minimises the
-/// linearised duration).
-pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max_rounds: usize, tol: f64) -> JerkSolution {
+/// Runs the SLP from the linearisation point `x0`; every round minimises the linearised duration.
+/// `from_seed`: `x0` is the TOPP-RA-based envelope (the first round has no trust region: the seed
+/// is no feasible profile to stay near), else a previous solution.
+pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_rounds: usize, tol: f64) -> JerkSolution {
     let JerkProblem { s, rows, right, left } = *problem;
     // The end arcs (s ∝ t³) take 3Δ/ṡ where a constant-acceleration stage takes 2Δ/ṡ
     // ([`super::profile::TimingLaw::hermite`]): the duration and its gradient weigh them 3/2.
@@ -72,7 +71,6 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
     let uv = |i: usize| 2 * (i - 1) + 1;
     let var_slot: Vec<usize> = (0..nv).map(|v| 3 * (v / 2) + 1 + v % 2).collect();
     let eq_slot: Vec<usize> = (0..n).map(|k| 3 * k).collect();
-    let len = s[n] - s[0];
     let (d_start, d_end) = (s[1] - s[0], s[n] - s[n - 1]);
     let mut eq = Vec::with_capacity(n);
     // Stage 0: u_1 = 2x_1/(3 s_1).
@@ -84,17 +82,9 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
     }
     // Stage N−1: u_{N−1} = −2x_{N−1}/(3(L − s_{N−1})).
     eq.push(SparseRow::new(&[(uv(n - 1), 1.0), (xv(n - 1), 2.0 / (3.0 * d_end))], 0.0));
-    // Round 1 maximises the area Σ w_i x_i (from an infeasible seed there is nothing better to
-    // linearise); later rounds minimise the first-order change of T = Σ 2Δ/(√x_i + √x_{i+1}) at
-    // the current iterate, which weighs the slow places by x^{-3/2} and keeps the LP from trading
-    // a near-stop at one node for speed elsewhere.
-    let area: Vec<f64> = {
-        let mut c = vec![0.0; nv];
-        for i in 1..n {
-            c[xv(i)] = -0.5 * (s[i + 1] - s[i - 1]) / len;
-        }
-        c
-    };
+    // Every round minimises the first-order change of T = Σ 2Δ/(√x_i + √x_{i+1}) at the current
+    // iterate, which weighs the slow places by x^{-3/2} and keeps the LP from trading a near-stop
+    // at one node for speed elsewhere.
     let gradient = |x: &[f64], floor: f64| {
         let mut c = vec![0.0; nv];
         for i in 1..n {
@@ -126,7 +116,6 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
     for i in 1..n {
         z[xv(i)] = 0.5 * x0[i];
     }
-    let _ = &mut u;
     let mut best = f64::INFINITY;
     let (mut rounds, mut lp_iterations) = (0, 0);
     let (mut accepted, mut retries) = (0, 0);
@@ -183,7 +172,7 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
             }
         }
         // The end stages: s⃛ = 2x^{3/2}/(9d²) = √x · (2/(9d²))·x, and ṡ = 0 at the path ends.
-        for (node, rest, d) in [(1, 0, d_start), (n - 1, n, d_end)] {
+        for (node, d) in [(1, d_start), (n - 1, d_end)] {
             let k = 2.0 / (9.0 * d * d);
             let inner = if node == 1 { &left[1] } else { &right[n - 1] };
             for r in inner {
@@ -193,11 +182,9 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
             for r in outer {
                 jerk(node, &[(xv(node), r.c_du * k)], r.limit);
             }
-            let _ = rest;
         }
-        let by_area = rounds == 0 && area_first && AREA_FIRST;
-        let c = if by_area { area.clone() } else { gradient(&x, 1e-6 * xscale) };
-        if rounds > 0 || !area_first {
+        let c = gradient(&x, 1e-6 * xscale);
+        if rounds > 0 || !from_seed {
             // A trust region about the iterate (which is feasible for this LP): the linearised
             // duration is only good nearby.
             for i in 1..n {
@@ -206,7 +193,7 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
                 ineq.push(SparseRow::new(&[(xv(i), 1.0)], x[i] * (1.0 + TRUST) + 1e-9 * xscale));
             }
         }
-        let lp = BandedLp { c: c.clone(), ineq: ineq.clone(), eq: eq.clone(), var_slot: var_slot.clone(), eq_slot: eq_slot.clone() };
+        let lp = BandedLp { c, ineq: ineq.clone(), eq: eq.clone(), var_slot: var_slot.clone(), eq_slot: eq_slot.clone() };
         let sol = solve(&lp, &z, tol, 200);
         rounds += 1;
         lp_iterations += sol.iterations;
@@ -240,7 +227,6 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
             break;
         }
         accepted += 1;
-        let obj: f64 = -c.iter().zip(&sol.z).map(|(a, b)| a * b).sum::<f64>();
         let tnew: f64 = {
             let mut xx = x.clone();
             for i in 1..n {
@@ -249,7 +235,6 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], area_first: bool, max
             let st = super::reachability::stage_times(s, &xx);
             st.iter().sum::<f64>() + (end_w - 1.0) * (st[0] + st[n - 1])
         };
-        let _ = obj;
         if !(tnew < best * (1.0 - 5e-4)) && rounds > 1 {
             break;
         }

@@ -88,6 +88,10 @@ pub struct OptimalPlan {
     pub stretch: f64,
     /// True when the profile is jerk-limited (C² in time).
     pub jerk_limited: bool,
+    /// The exact extremes ([`crate::extremes`], at 1 kHz sampling) of the returned motion: θ, θ̇,
+    /// θ̈, with θ⃛ when the limits have jerk and τ when they have torque. What the last fit
+    /// checked the limits against, so callers can take the margins from it without a second pass.
+    pub extremes: crate::extremes::JointExtremes,
 }
 
 /// Plans the fastest motion of `task` along its door path under `limits` on `robot`.
@@ -144,6 +148,7 @@ fn exact_fit(mut plan: OptimalPlan, robot: &DeltaRobot, limits: &OptimalLimits) 
             }
         }
         if k <= 1.0 {
+            plan.extremes = ex;
             return Ok(plan);
         }
         let k = k * (1.0 + 1e-12);
@@ -155,8 +160,10 @@ fn exact_fit(mut plan: OptimalPlan, robot: &DeltaRobot, limits: &OptimalLimits) 
             // Without a jerk limit this profile is the bound itself.
             plan.bound = plan.duration;
         }
-        if limits.torque.is_none() {
-            // Every kinematic limit scales as a power of k: one stretch meets them all.
+        if let Some(stretched) = ex.stretched(k) {
+            // Every kinematic limit scales as a power of k: one stretch meets them all, and the
+            // extremes of the stretched motion are those scaled (no torque here).
+            plan.extremes = stretched;
             return Ok(plan);
         }
     }
@@ -319,6 +326,7 @@ fn finish(
         refinements,
         stretch,
         jerk_limited,
+        extremes: crate::extremes::JointExtremes::none(),
     }
 }
 
@@ -590,8 +598,7 @@ impl Check {
 }
 
 /// A verified TOPP-RA motion whose limits need at most this uniform stretch (0.1% of the cycle
-/// time) is stretched rather than re-solved. (The jerk stage re-solves down to 1e-5: its SLP
-/// result depends on the tightening, and a coarser acceptance makes it less repeatable.)
+/// time) is stretched rather than re-solved (the jerk stage accepts the same, `JERK_ACCEPT`).
 const STRETCH_ACCEPT: f64 = 1.001;
 
 /// Samples every piece of the motion at `rate_hz` (at least 4 intervals per piece, both piece

@@ -7,8 +7,9 @@ use super::convert::{fill, float_array, robot_arg, write_row};
 use super::dynamics::dynamics_arg;
 use super::error::err;
 use super::limits::limits_arg;
+use super::limits::PyMargin;
 use super::task::task_arg;
-use super::trajectory::{AnyMotion, PyTrajectory};
+use super::trajectory::{margin_list, AnyMotion, PyTrajectory};
 use crate::optimal::{plan_time_optimal, LimitUsage, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -141,6 +142,16 @@ impl PyOptimalPlan {
     #[getter]
     fn breakpoints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.plan.motion.breakpoints())
+    }
+
+    /// Every margin of `limits` (a `JointLimits`, the one planned with) on the plan's exact
+    /// extremes, those its final fit checked: the same list as `deltaph.margins(plan.trajectory,
+    /// robot, limits, 1000.0, dynamics)` without computing the extremes again. A quantity that
+    /// `limits` limits but the plan was not planned with (jerk, torque) raises `InvalidInputError`.
+    fn margins(&self, limits: &Bound<'_, PyAny>) -> PyResult<Vec<PyMargin>> {
+        let l = limits_arg(limits, "limits")?;
+        let ms = l.margins(&self.plan.extremes).map_err(err)?;
+        Ok(margin_list(&self.plan.motion, &ms))
     }
 
     /// Path and TCP state at each of `times`.

@@ -358,7 +358,7 @@ fn motion_phases(m: &AnyMotion, offset: f64, out: &mut Vec<PyPhase>) {
 }
 
 /// Margin records of every limit, in the core's order (quantity, joint, max before min).
-pub(crate) fn margin_list(motion: &AnyMotion, ms: &[crate::limits::Margin]) -> Vec<PyMargin> {
+pub(crate) fn margin_list<M: Motion + ?Sized>(motion: &M, ms: &[crate::limits::Margin]) -> Vec<PyMargin> {
     ms.iter().map(|m| PyMargin::new(m, motion.piece_name(motion.piece_index(m.time)))).collect()
 }
 
