@@ -10,9 +10,10 @@
 //! is smooth in time) is sampled on its own, with at least [`MIN_SAMPLES_PER_PIECE`] points, more at
 //! high controller rates (one per tick, up to [`MAX_SAMPLES_PER_PIECE`]), both piece ends included
 //! (where the jerk of the paper's laws jumps and a quantity can peak at a kink). Every sampled local
-//! extreme of every channel that could still beat the channel's best value (its sample plus eight
-//! times the parabolic bound of its neighbours) is then refined by Brent's method between its
-//! neighbouring samples, inside its piece. Nothing is stored per tick: the samples stream through a
+//! extreme of every channel that could still beat the channel's best value by more than 1e-7 of
+//! the channel's largest magnitude (its sample plus eight times the parabolic bound of its
+//! neighbours) is then refined by Brent's method between its neighbouring samples, inside its
+//! piece. Nothing is stored per tick: the samples stream through a
 //! three-sample window and only the sampled local extremes are kept, so the memory used does not
 //! grow with the rate.
 
@@ -296,16 +297,26 @@ where
             }
         }
     }
-    // Refine, most promising first, while a candidate can still beat its channel's best.
+    // Refine, most promising first, while a candidate can still beat its channel's best by more
+    // than a tenth of the guarantee's tolerance (so an unrefined candidate costs at most that).
     candidates.sort_by(|x, y| (y.value + y.gain).total_cmp(&(x.value + x.gain)));
+    let mut slack = [[0.0f64; 3]; Quantity::COUNT];
+    for (q, row) in slack.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = 1e-7 * best[0][q][j].value.abs().max(best[1][q][j].value.abs()) + 1e-10;
+        }
+    }
     for c in &candidates {
+        let skip = slack[c.q][c.j];
         let slot = &mut best[c.side][c.q][c.j];
-        if c.value + c.gain < slot.value || !(c.hi > c.lo) {
+        if c.value + c.gain < slot.value + skip || !(c.hi > c.lo) {
             continue;
         }
         let sign = if c.side == 0 { 1.0 } else { -1.0 };
-        let f = |t: f64| -> Result<f64> { Ok(sign * eval(t, &mut Cursor::default())?[c.q][c.j]) };
-        let (t, v) = brent_max(&f, c.lo, c.hi)?;
+        // One cursor per candidate: Brent's points all lie in one piece, so it resumes there.
+        let mut cur = Cursor::default();
+        let f = |t: f64| -> Result<f64> { Ok(sign * eval(t, &mut cur)?[c.q][c.j]) };
+        let (t, v) = brent_max(f, c.lo, c.hi)?;
         if v > slot.value {
             *slot = Extreme { value: v, time: t };
         }
@@ -332,7 +343,7 @@ fn before(x: f64) -> f64 {
 /// Maximum of `f` on `[a, b]` by Brent's method (golden section with parabolic steps; Brent,
 /// *Algorithms for Minimization without Derivatives*, 1973, ch. 5), to 1e-10 of the interval, where a
 /// smooth maximum is flat to far below 1e-12 relative; the end points are compared too.
-fn brent_max<F: Fn(f64) -> Result<f64>>(f: &F, a: f64, b: f64) -> Result<(f64, f64)> {
+fn brent_max<F: FnMut(f64) -> Result<f64>>(mut f: F, a: f64, b: f64) -> Result<(f64, f64)> {
     const C: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
     let tol = 1e-10 * (b - a);
     let (mut lo, mut hi) = (a, b);
