@@ -146,6 +146,43 @@ def main() -> None:
         ]
         print(f"| {name} | {' | '.join(cells)} |")
 
+    time_optimal_table()
+
+
+def time_optimal_table(n: int = 24) -> None:
+    """The time-optimal planner in a batch (1 and 2 threads) against the Python loop of the public
+    ``plan_time_optimal``, on ``n`` random Case 1-like moves under the Case 1 limits."""
+    from deltaph import paper
+
+    c = paper.cell("case1")
+    t = c.task
+    rng = np.random.default_rng(3)
+    picks = np.column_stack([rng.uniform(-0.14, -0.06, n), rng.uniform(-0.05, 0.05, n), rng.uniform(-0.80, -0.77, n)])
+    places = np.column_stack([rng.uniform(0.06, 0.14, n), rng.uniform(-0.05, 0.05, n), rng.uniform(-0.80, -0.77, n)])
+    print()
+    print("| planner | per task, 1 thread | per task, 2 threads | 2 vs 1 | Python loop per task |\n|---|---|---|---|---|")
+    for jerk in (None, 8000.0):
+        lim = deltaph.JointLimits(c.limits.position, c.limits.velocity, c.limits.acceleration, jerk=jerk)
+        per = {}
+        for th in (1, 2):
+            per[th] = best(
+                lambda th=th, lim=lim: _core.plan_batch(
+                    c.robot, picks, places, -0.75, t.transition, t.vertical_accel, t.horizontal_accel,
+                    method="time-optimal", limits=lim, threads=th,
+                ),
+                2,
+            ) / n  # fmt: skip
+        tasks = [
+            deltaph.PickPlace(
+                pick=tuple(a), place=tuple(g), clearance_z=-0.75, transition=t.transition,
+                vertical_accel=t.vertical_accel, horizontal_accel=t.horizontal_accel,
+            )
+            for a, g in zip(picks, places, strict=True)
+        ]  # fmt: skip
+        loop = best(lambda lim=lim, tasks=tasks: [deltaph.plan_time_optimal(k, c.robot, lim) for k in tasks], 1) / n
+        name = "no jerk" if jerk is None else "jerk 8000 rad/s³"
+        print(f"| time-optimal, {name} | {per[1] * 1e3:.2f} ms | {per[2] * 1e3:.2f} ms | {per[1] / per[2]:.2f}× | {loop * 1e3:.2f} ms |")
+
 
 if __name__ == "__main__":
     main()

@@ -34,6 +34,7 @@ ROOT = HERE.parent
 
 import deltaph  # noqa: E402
 from deltaph import _core  # noqa: E402
+from deltaph.study import picks_per_minute  # noqa: E402
 
 CELLS = [("Case 1 (eq. 49)", ROOT / "examples" / "case1.toml"), ("Case 2 (eq. 50)", ROOT / "examples" / "case2.toml")]
 #: The move of the 25/305/25 mm cycle (`deltaph.cycle.standard_cycle`: up 25, across 305, down 25 mm
@@ -131,14 +132,20 @@ def run_toppra(task: Any, robot: Any, v: float, a: float, repeats: int, gridpoin
 
 
 def run_ours(task: Any, robot: Any, v: float, a: float, jerk: float | None, repeats: int, nodes: int) -> tuple[Row, Any]:
+    """The public deltaph.plan_time_optimal (the Rust planner, the check against the paper's
+    fallback, the margins): its duration and compute time; the joint statistics from the Rust
+    plan's own samples (the same motion unless the fallback won, which the method name says)."""
     lim = deltaph.JointLimits(position=3.0, velocity=v, acceleration=a, jerk=jerk)
     plan = _core._plan_time_optimal(task, robot, lim, nodes=nodes)
-    wall = median_time(lambda: _core._plan_time_optimal(task, robot, lim, nodes=nodes), repeats)
+    res = deltaph.plan_time_optimal(task, robot, lim, nodes=nodes)
+    wall = median_time(lambda: deltaph.plan_time_optimal(task, robot, lim, nodes=nodes), repeats)
     dt = 1e-4
     js = plan.joint_sample(np.arange(0.0, plan.duration, dt))
     pj, uv, ua = joint_stats(np.asarray(js.alpha), np.asarray(js.omega), dt, v, a)
     name = "this, no jerk" if jerk is None else f"this, jerk {jerk:.0f}"
-    return Row("", name, plan.duration, wall * 1e3, pj, uv, ua), plan
+    if res.planner != "time-optimal":
+        name += " (fallback)"
+    return Row("", name, res.duration, wall * 1e3, pj, uv, ua), plan
 
 
 def run_paper(cfg: Any, v: float, a: float) -> tuple[Row, Any]:
@@ -201,7 +208,7 @@ def main(argv: list[str] | None = None) -> int:
     for r in rows:
         rel = f"{r.duration / ref[r.cell]:.4f}" if r.cell in ref else "n/a"
         print(
-            f"| {r.cell:16} | {r.method:18} | {r.duration:9.4f} | {rel:>10} | {60.0 / r.duration:9.1f} | {r.compute_ms:12.2f} | "
+            f"| {r.cell:16} | {r.method:18} | {r.duration:9.4f} | {rel:>10} | {picks_per_minute(r.duration):9.1f} | {r.compute_ms:12.2f} | "
             f"{r.peak_jerk:18.0f} | {r.usage_v:6.4f} | {r.usage_a:6.4f} |"
         )
     try:
