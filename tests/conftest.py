@@ -18,3 +18,15 @@ def case1():
 def case2():
     """Section 4.1, Case 2 (SI units), from its one source (deltaph/cells/case2.toml)."""
     return paper.cell("case2").task
+
+
+@pytest.fixture(scope="module", params=["case1", "case2"])
+def cell(request):
+    """Each of the paper's two cells (robot, task, limits)."""
+    return paper.cell(request.param)
+
+
+def limits_with(cfg, jerk):
+    """The cell's joint limits with the joint jerk limit ``jerk`` (rad/s³, or None)."""
+    lim = cfg.limits
+    return deltaph.JointLimits(lim.position, lim.velocity, lim.acceleration, jerk=jerk)

@@ -3,11 +3,13 @@
 //! quantities come from `DeltaRobot::joint_jerk`, the path from the paper's `Trajectory`, and the
 //! no-jerk duration is compared with a brute-force forward/backward integration of ṡ(s).
 
-use deltaph::door::{DoorCursor, DoorPath};
 use deltaph::optimal::{plan_time_optimal, Bounds, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
 use deltaph::{Cursor, DeltaRobot, Error, Motion, PickPlace, Trajectory};
 use nalgebra::Vector3;
 use proptest::prelude::*;
+
+mod common;
+use common::brute_force_topp;
 
 /// Tasks in the paper robot's workspace (both cases), any horizontal direction.
 fn task() -> impl Strategy<Value = PickPlace> {
@@ -53,94 +55,6 @@ fn dense_usage(plan: &OptimalPlan, robot: &DeltaRobot, lim: &OptimalLimits, rate
         }
     }
     worst
-}
-
-/// An independent TOPP without jerk, by brute force: on a fine uniform grid, with the path
-/// acceleration `u` constant over each stage and the limits checked at both of its ends, the
-/// largest controllable `ṡ²` of every node is found by bisection (backward from rest at the end),
-/// then the profile greedily forward from rest (bisection on `u`). No closed-form LP, no
-/// verification, no tightening: it shares only the kinematics and the path with the planner.
-fn brute_force_topp(task: &PickPlace, robot: &DeltaRobot, lim: &OptimalLimits, m: usize) -> f64 {
-    let door = DoorPath::new(task).unwrap();
-    let h = door.length() / m as f64;
-    let mut cur = DoorCursor::default();
-    let d: Vec<_> = (0..=m)
-        .map(|k| {
-            let q = door.eval(k as f64 * h, &mut cur);
-            robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).unwrap()
-        })
-        .collect();
-    // The smallest margin of node k's limits (relative to the limit) at speed² x, acceleration u.
-    let margin = |k: usize, x: f64, u: f64| {
-        let mut worst = f64::INFINITY;
-        for j in 0..3 {
-            let (t1, t2) = (d[k].d1[j], d[k].d2[j]);
-            let vel = t1 * x.max(0.0).sqrt();
-            let acc = t1 * u + t2 * x;
-            let (v, a) = (lim.velocity[j], lim.acceleration[j]);
-            worst = worst.min((v.hi - vel) / v.hi).min((vel - v.lo) / -v.lo).min((a.hi - acc) / a.hi).min((acc - a.lo) / -a.lo);
-        }
-        worst
-    };
-    // Stage k from x: the best worst-margin over u (a concave function of u, by ternary search)
-    // with both ends' limits and x_{k+1} = x + 2hu in [0, top]; returns (margin, u).
-    let stage = |k: usize, x: f64, top: f64| -> (f64, f64) {
-        let f = |u: f64| {
-            let next = x + 2.0 * h * u;
-            margin(k, x, u).min(margin(k + 1, next, u)).min(next / (1.0 + top)).min((top - next) / (1.0 + top))
-        };
-        let (mut a, mut b) = (-x / (2.0 * h), (top - x) / (2.0 * h));
-        for _ in 0..80 {
-            let (c1, c2) = (a + (b - a) / 3.0, b - (b - a) / 3.0);
-            if f(c1) < f(c2) {
-                a = c1;
-            } else {
-                b = c2;
-            }
-        }
-        let u = 0.5 * (a + b);
-        (f(u), u)
-    };
-    // The largest u of stage k from x with every margin ≥ 0, by bisection from a feasible u0.
-    let largest_u = |k: usize, x: f64, top: f64, u0: f64| {
-        let ok = |u: f64| {
-            let next = x + 2.0 * h * u;
-            margin(k, x, u) >= -1e-12 && margin(k + 1, next, u) >= -1e-12 && next >= 0.0 && next <= top
-        };
-        let (mut good, mut bad) = (u0, (top - x) / (2.0 * h) + 1e-9);
-        if ok(bad) {
-            return bad;
-        }
-        for _ in 0..80 {
-            let c = 0.5 * (good + bad);
-            if ok(c) {
-                good = c;
-            } else {
-                bad = c;
-            }
-        }
-        good
-    };
-    let mut kmax = vec![0.0; m + 1];
-    for k in (0..m).rev() {
-        let (mut good, mut bad) = (0.0, 1e3);
-        for _ in 0..60 {
-            let c = 0.5 * (good + bad);
-            if stage(k, c, kmax[k + 1]).0 >= -1e-12 {
-                good = c;
-            } else {
-                bad = c;
-            }
-        }
-        kmax[k] = good;
-    }
-    let mut x = vec![0.0; m + 1];
-    for k in 0..m {
-        let (_, u0) = stage(k, x[k], kmax[k + 1]);
-        let u = largest_u(k, x[k], kmax[k + 1], u0);
-        x[k + 1] = (x[k] + 2.0 * h * u).clamp(0.0, kmax[k + 1]);
-    }
-    (0..m).map(|k| 2.0 * h / (x[k].sqrt() + x[k + 1].sqrt())).sum()
 }
 
 /// Distance from `p` to the paper's door path (its `Trajectory` with p1 = p2 = 1), by Newton on

@@ -3,12 +3,14 @@
 //! rows), tightening the torque limit or adding payload never shortens the cycle, and without jerk
 //! the duration agrees with a brute-force TOPP whose torque comes from `DeltaDynamics::torques`.
 
-use deltaph::door::{DoorCursor, DoorPath};
 use deltaph::dynamics::{DeltaDynamics, CODOUREY_SPLIT};
 use deltaph::optimal::{plan_time_optimal, Bounds, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor, TorqueLimit};
 use deltaph::{DeltaRobot, Error, PickPlace};
 use nalgebra::Vector3;
 use proptest::prelude::*;
+
+mod common;
+use common::brute_force_topp;
 
 /// A plausible lumped model of the paper's robot (kg, kg·m², m).
 fn paper_dyn(payload: f64) -> DeltaDynamics {
@@ -53,108 +55,6 @@ fn dense_torque(plan: &OptimalPlan, robot: &DeltaRobot, dynamics: &DeltaDynamics
 
 fn with_torque(lim: OptimalLimits, tau: f64, dynamics: DeltaDynamics) -> OptimalLimits {
     OptimalLimits { torque: Some(TorqueLimit { range: [Bounds::symmetric(tau); 3], dynamics }), ..lim }
-}
-
-/// An independent TOPP without jerk, by brute force (as in `optimal_props.rs`, with torque): on a
-/// fine uniform grid with `u` constant per stage and the limits checked at both stage ends, the
-/// largest controllable `ṡ²` by bisection backward from rest, then greedily forward. The torque at a
-/// node is `DeltaDynamics::torques(p, p'ṡ, p'u + p''ṡ²)`, exactly affine in (ṡ², u), so it is
-/// taken from three evaluations of that function.
-fn brute_force_topp(task: &PickPlace, robot: &DeltaRobot, lim: &OptimalLimits, m: usize) -> f64 {
-    let door = DoorPath::new(task).unwrap();
-    let tl = lim.torque.unwrap();
-    let h = door.length() / m as f64;
-    let mut cur = DoorCursor::default();
-    struct N {
-        d1: Vector3<f64>,
-        d2: Vector3<f64>,
-        c: Vector3<f64>,
-        tb: Vector3<f64>,
-        ta: Vector3<f64>,
-    }
-    let nodes: Vec<N> = (0..=m)
-        .map(|k| {
-            let q = door.eval(k as f64 * h, &mut cur);
-            let jd = robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).unwrap();
-            let tq = |x: f64, u: f64| tl.dynamics.torques(robot, &q.p, &(q.d1 * x.sqrt()), &(q.d1 * u + q.d2 * x)).unwrap();
-            let c = tq(0.0, 0.0);
-            N { d1: jd.d1, d2: jd.d2, c, tb: tq(1.0, 0.0) - c, ta: tq(0.0, 1.0) - c }
-        })
-        .collect();
-    let margin = |k: usize, x: f64, u: f64| {
-        let n = &nodes[k];
-        let mut worst = f64::INFINITY;
-        for j in 0..3 {
-            let vel = n.d1[j] * x.max(0.0).sqrt();
-            let acc = n.d1[j] * u + n.d2[j] * x;
-            let tau = n.c[j] + n.tb[j] * x + n.ta[j] * u;
-            let (v, a, t) = (lim.velocity[j], lim.acceleration[j], tl.range[j]);
-            worst = worst
-                .min((v.hi - vel) / v.hi)
-                .min((vel - v.lo) / -v.lo)
-                .min((a.hi - acc) / a.hi)
-                .min((acc - a.lo) / -a.lo)
-                .min((t.hi - tau) / t.hi)
-                .min((tau - t.lo) / -t.lo);
-        }
-        worst
-    };
-    let stage = |k: usize, x: f64, top: f64| -> (f64, f64) {
-        let f = |u: f64| {
-            let next = x + 2.0 * h * u;
-            margin(k, x, u).min(margin(k + 1, next, u)).min(next / (1.0 + top)).min((top - next) / (1.0 + top))
-        };
-        let (mut a, mut b) = (-x / (2.0 * h), (top - x) / (2.0 * h));
-        for _ in 0..80 {
-            let (c1, c2) = (a + (b - a) / 3.0, b - (b - a) / 3.0);
-            if f(c1) < f(c2) {
-                a = c1;
-            } else {
-                b = c2;
-            }
-        }
-        let u = 0.5 * (a + b);
-        (f(u), u)
-    };
-    let largest_u = |k: usize, x: f64, top: f64, u0: f64| {
-        let ok = |u: f64| {
-            let next = x + 2.0 * h * u;
-            margin(k, x, u) >= -1e-12 && margin(k + 1, next, u) >= -1e-12 && next >= 0.0 && next <= top
-        };
-        let (mut good, mut bad) = (u0, (top - x) / (2.0 * h) + 1e-9);
-        if ok(bad) {
-            return bad;
-        }
-        for _ in 0..80 {
-            let c = 0.5 * (good + bad);
-            if ok(c) {
-                good = c;
-            } else {
-                bad = c;
-            }
-        }
-        good
-    };
-    let mut kmax = vec![0.0; m + 1];
-    for k in (0..m).rev() {
-        let (mut good, mut bad) = (0.0, 1e3);
-        for _ in 0..60 {
-            let c = 0.5 * (good + bad);
-            if stage(k, c, kmax[k + 1]).0 >= -1e-12 {
-                good = c;
-            } else {
-                bad = c;
-            }
-        }
-        kmax[k] = good;
-    }
-    let mut x = vec![0.0; m + 1];
-    for k in 0..m {
-        let (_, u0) = stage(k, x[k], kmax[k + 1]);
-        let u = largest_u(k, x[k], kmax[k + 1], u0);
-        x[k + 1] = (x[k] + 2.0 * h * u).clamp(0.0, kmax[k + 1]);
-    }
-    (0..m).map(|k| 2.0 * h / (x[k].sqrt() + x[k + 1].sqrt())).sum()
 }
 
 proptest! {

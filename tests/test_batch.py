@@ -275,13 +275,19 @@ def test_cell_gives_each_move_its_clearance():
             assert res.duration[i, j] == t.duration
 
 
-def test_optimize_batch_with_torque_limits_equals_optimize_p1():
+def _autonox_moves(n, seed):
+    """The Autonox cell and ``n`` random moves left to right at its task's height."""
     cfg = deltaph.paper.cell("autonox_rl5")
     t = cfg.task
-    rng = np.random.default_rng(7)
-    n = 5
+    rng = np.random.default_rng(seed)
     picks = np.column_stack([rng.uniform(-0.3, -0.1, n), rng.uniform(-0.1, 0.1, n), np.full(n, t.pick[2])])
     places = np.column_stack([rng.uniform(0.1, 0.3, n), rng.uniform(-0.1, 0.1, n), np.full(n, t.place[2])])
+    return cfg, t, picks, places
+
+
+def test_optimize_batch_with_torque_limits_equals_optimize_p1():
+    n = 5
+    cfg, t, picks, places = _autonox_moves(n, 7)
     payload = np.array([0.5, 3.0, 6.0, 12.0, 25.0])
     for i in range(n):
         dyn = cfg.dynamics.with_payload(float(payload[i]))
@@ -301,12 +307,8 @@ def test_optimize_batch_with_torque_limits_equals_optimize_p1():
 
 
 def test_time_optimal_batch_with_torque_limits_equals_the_single_planner():
-    cfg = deltaph.paper.cell("autonox_rl5")
-    t = cfg.task
-    rng = np.random.default_rng(11)
     n = 4
-    picks = np.column_stack([rng.uniform(-0.3, -0.1, n), rng.uniform(-0.1, 0.1, n), np.full(n, t.pick[2])])
-    places = np.column_stack([rng.uniform(0.1, 0.3, n), rng.uniform(-0.1, 0.1, n), np.full(n, t.place[2])])
+    cfg, t, picks, places = _autonox_moves(n, 11)
     lim = deltaph.JointLimits(cfg.limits.position, cfg.limits.velocity, cfg.limits.acceleration, torque=200.0)
     res = _core.plan_batch(
         cfg.robot, picks, places, t.clearance_z, t.transition, t.vertical_accel, t.horizontal_accel,

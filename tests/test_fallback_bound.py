@@ -5,20 +5,10 @@ fallback is skipped only when that bound proves it cannot win."""
 import deltaph
 import numpy as np
 import pytest
-from deltaph import paper
+from conftest import limits_with
 from deltaph.optimize import OptimizeOptions, _line_phase_jerk_floor, _paper_fallback
 
 HI = OptimizeOptions(method="bracket").bounds[1]
-
-
-def limits_with(cfg, jerk):
-    lim = cfg.limits
-    return deltaph.JointLimits(lim.position, lim.velocity, lim.acceleration, jerk=jerk)
-
-
-@pytest.fixture(scope="module", params=["case1", "case2"])
-def cell(request):
-    return paper.cell(request.param)
 
 
 def test_the_paper_cycle_time_falls_with_p1(cell):

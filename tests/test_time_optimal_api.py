@@ -7,19 +7,10 @@ from pathlib import Path
 import deltaph
 import numpy as np
 import pytest
+from conftest import limits_with
 from deltaph import paper
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-def limits_with(cfg, jerk):
-    lim = cfg.limits
-    return deltaph.JointLimits(lim.position, lim.velocity, lim.acceleration, jerk=jerk)
-
-
-@pytest.fixture(scope="module", params=["case1", "case2"])
-def cell(request):
-    return paper.cell(request.param)
 
 
 @pytest.fixture(scope="module")

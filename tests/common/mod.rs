@@ -1,0 +1,114 @@
+//! Shared by the integration tests of the time-optimal planner: an independent brute-force TOPP.
+
+use deltaph::door::{DoorCursor, DoorPath};
+use deltaph::optimal::OptimalLimits;
+use deltaph::{DeltaRobot, PickPlace};
+use nalgebra::Vector3;
+
+/// An independent TOPP without jerk, by brute force: on a fine uniform grid, with the path
+/// acceleration `u` constant over each stage and the limits checked at both of its ends, the
+/// largest controllable `ṡ²` of every node is found by bisection (backward from rest at the end),
+/// then the profile greedily forward from rest (bisection on `u`). No closed-form LP, no
+/// verification, no tightening: it shares only the kinematics, the path and the dynamic model with
+/// the planner. With `lim.torque` the torque at a node is `DeltaDynamics::torques(p, p'ṡ,
+/// p'u + p''ṡ²)`, exactly affine in (ṡ², u), so it is taken from three evaluations of that function
+/// (not from the planner's torque rows).
+pub fn brute_force_topp(task: &PickPlace, robot: &DeltaRobot, lim: &OptimalLimits, m: usize) -> f64 {
+    let door = DoorPath::new(task).unwrap();
+    let h = door.length() / m as f64;
+    let mut cur = DoorCursor::default();
+    struct N {
+        d1: Vector3<f64>,
+        d2: Vector3<f64>,
+        c: Vector3<f64>,
+        tb: Vector3<f64>,
+        ta: Vector3<f64>,
+    }
+    let nodes: Vec<N> = (0..=m)
+        .map(|k| {
+            let q = door.eval(k as f64 * h, &mut cur);
+            let jd = robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).unwrap();
+            let (c, tb, ta) = match lim.torque {
+                Some(tl) => {
+                    let tq = |x: f64, u: f64| tl.dynamics.torques(robot, &q.p, &(q.d1 * x.sqrt()), &(q.d1 * u + q.d2 * x)).unwrap();
+                    let c = tq(0.0, 0.0);
+                    (c, tq(1.0, 0.0) - c, tq(0.0, 1.0) - c)
+                }
+                None => (Vector3::zeros(), Vector3::zeros(), Vector3::zeros()),
+            };
+            N { d1: jd.d1, d2: jd.d2, c, tb, ta }
+        })
+        .collect();
+    let margin = |k: usize, x: f64, u: f64| {
+        let n = &nodes[k];
+        let mut worst = f64::INFINITY;
+        for j in 0..3 {
+            let vel = n.d1[j] * x.max(0.0).sqrt();
+            let acc = n.d1[j] * u + n.d2[j] * x;
+            let (v, a) = (lim.velocity[j], lim.acceleration[j]);
+            worst = worst.min((v.hi - vel) / v.hi).min((vel - v.lo) / -v.lo).min((a.hi - acc) / a.hi).min((acc - a.lo) / -a.lo);
+            if let Some(tl) = lim.torque {
+                let tau = n.c[j] + n.tb[j] * x + n.ta[j] * u;
+                let t = tl.range[j];
+                worst = worst.min((t.hi - tau) / t.hi).min((tau - t.lo) / -t.lo);
+            }
+        }
+        worst
+    };
+    let stage = |k: usize, x: f64, top: f64| -> (f64, f64) {
+        let f = |u: f64| {
+            let next = x + 2.0 * h * u;
+            margin(k, x, u).min(margin(k + 1, next, u)).min(next / (1.0 + top)).min((top - next) / (1.0 + top))
+        };
+        let (mut a, mut b) = (-x / (2.0 * h), (top - x) / (2.0 * h));
+        for _ in 0..80 {
+            let (c1, c2) = (a + (b - a) / 3.0, b - (b - a) / 3.0);
+            if f(c1) < f(c2) {
+                a = c1;
+            } else {
+                b = c2;
+            }
+        }
+        let u = 0.5 * (a + b);
+        (f(u), u)
+    };
+    let largest_u = |k: usize, x: f64, top: f64, u0: f64| {
+        let ok = |u: f64| {
+            let next = x + 2.0 * h * u;
+            margin(k, x, u) >= -1e-12 && margin(k + 1, next, u) >= -1e-12 && next >= 0.0 && next <= top
+        };
+        let (mut good, mut bad) = (u0, (top - x) / (2.0 * h) + 1e-9);
+        if ok(bad) {
+            return bad;
+        }
+        for _ in 0..80 {
+            let c = 0.5 * (good + bad);
+            if ok(c) {
+                good = c;
+            } else {
+                bad = c;
+            }
+        }
+        good
+    };
+    let mut kmax = vec![0.0; m + 1];
+    for k in (0..m).rev() {
+        let (mut good, mut bad) = (0.0, 1e3);
+        for _ in 0..60 {
+            let c = 0.5 * (good + bad);
+            if stage(k, c, kmax[k + 1]).0 >= -1e-12 {
+                good = c;
+            } else {
+                bad = c;
+            }
+        }
+        kmax[k] = good;
+    }
+    let mut x = vec![0.0; m + 1];
+    for k in 0..m {
+        let (_, u0) = stage(k, x[k], kmax[k + 1]);
+        let u = largest_u(k, x[k], kmax[k + 1], u0);
+        x[k + 1] = (x[k] + 2.0 * h * u).clamp(0.0, kmax[k + 1]);
+    }
+    (0..m).map(|k| 2.0 * h / (x[k].sqrt() + x[k + 1].sqrt())).sum()
+}
