@@ -14,15 +14,11 @@ Run: ``python benches/dynamics_study.py`` (about a minute).
 from __future__ import annotations
 
 import math
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "python"))
-
-import deltaph  # noqa: E402
-from deltaph import paper  # noqa: E402
-from deltaph.config import Config  # noqa: E402
-from deltaph.study import payload_table  # noqa: E402
+import deltaph
+from deltaph import paper
+from deltaph.config import Config
+from deltaph.study import payload_table
 
 
 def with_torque(limits: deltaph.JointLimits, torque: float) -> deltaph.JointLimits:
