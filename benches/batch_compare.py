@@ -162,7 +162,7 @@ def time_optimal_table(n: int = 24) -> None:
     print()
     print("| planner | per task, 1 thread | per task, 2 threads | 2 vs 1 | Python loop per task |\n|---|---|---|---|---|")
     for jerk in (None, 8000.0):
-        lim = deltaph.JointLimits(c.limits.position, c.limits.velocity, c.limits.acceleration, jerk=jerk)
+        lim = c.limits.replace(jerk=jerk)
         per = {}
         for th in (1, 2):
             per[th] = best(

@@ -22,7 +22,7 @@ from deltaph.study import payload_table
 
 
 def with_torque(limits: deltaph.JointLimits, torque: float) -> deltaph.JointLimits:
-    return deltaph.JointLimits(limits.position, limits.velocity, limits.acceleration, jerk=limits.jerk, torque=torque)
+    return limits.replace(torque=torque)
 
 
 def cells() -> list[tuple[str, Config, deltaph.DeltaDynamics, deltaph.JointLimits, list[float]]]:

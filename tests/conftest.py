@@ -29,4 +29,4 @@ def cell(request):
 def limits_with(cfg, jerk):
     """The cell's joint limits with the joint jerk limit ``jerk`` (rad/s³, or None)."""
     lim = cfg.limits
-    return deltaph.JointLimits(lim.position, lim.velocity, lim.acceleration, jerk=jerk)
+    return lim.replace(jerk=jerk)

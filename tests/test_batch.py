@@ -309,7 +309,7 @@ def test_optimize_batch_with_torque_limits_equals_optimize_p1():
 def test_time_optimal_batch_with_torque_limits_equals_the_single_planner():
     n = 4
     cfg, t, picks, places = _autonox_moves(n, 11)
-    lim = deltaph.JointLimits(cfg.limits.position, cfg.limits.velocity, cfg.limits.acceleration, torque=200.0)
+    lim = cfg.limits.replace(torque=200.0)
     res = _core.plan_batch(
         cfg.robot, picks, places, t.clearance_z, t.transition, t.vertical_accel, t.horizontal_accel,
         method="time-optimal", limits=lim, dynamics=cfg.dynamics,

@@ -159,3 +159,20 @@ def test_interior_point_options_reach_scipy(cells):
     tuned = deltaph.optimize_p1(task, robot, limits, method="interior-point")
     short = deltaph.optimize_p1(task, robot, limits, method="interior-point", options={"maxiter": 2})
     assert short.details["nit"] <= 2 < tuned.details["nit"]
+
+
+def test_joint_limits_replace_changes_only_what_it_names():
+    base = deltaph.JointLimits(position=(-0.5, 1.4), velocity=[4.0, 3.0, (-2.0, 5.0)], acceleration=70.0)
+    j = base.replace(jerk=8000.0)
+    assert j.jerk == ((-8000.0, 8000.0),) * 3 and base.jerk is None
+    assert (j.position, j.velocity, j.acceleration, j.torque) == (base.position, base.velocity, base.acceleration, None)
+    t = j.replace(torque=(-20.0, 35.0), acceleration=[60.0, 60.0, 50.0])
+    assert t.torque == ((-20.0, 35.0),) * 3 and t.acceleration[2] == (-50.0, 50.0) and t.jerk == j.jerk
+    assert t.replace(jerk=None, torque=None) == base.replace(acceleration=[60.0, 60.0, 50.0])
+    assert base.replace() == base
+    with pytest.raises(TypeError, match="unexpected keyword argument 'speed'"):
+        base.replace(speed=3.0)
+    with pytest.raises(deltaph.InvalidInputError, match="velocity"):
+        base.replace(velocity=None)  # a required limit cannot be removed
+    with pytest.raises(deltaph.InvalidInputError, match="jerk"):
+        base.replace(jerk=-1.0)

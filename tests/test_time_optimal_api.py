@@ -105,7 +105,7 @@ def test_result_margins_are_the_exact_margins_of_its_trajectory(jerk):
     """plan_time_optimal takes its margins from the planner's final exact extremes; they equal a
     fresh deltaph.margins of the returned trajectory."""
     cfg = deltaph.paper.cell("case2")
-    lim = deltaph.JointLimits(cfg.limits.position, cfg.limits.velocity, cfg.limits.acceleration, jerk=jerk)
+    lim = cfg.limits.replace(jerk=jerk)
     res = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim)
     fresh = deltaph.margins(res.trajectory, cfg.robot, lim, 1000.0)
     assert res.planner == "time-optimal"

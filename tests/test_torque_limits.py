@@ -78,7 +78,7 @@ def test_payload_table_slows_down_with_payload(autonox):
 def test_payload_table_time_optimal_slows_where_the_paper_plan_gives_up(autonox):
     """Under a torque limit the paper's fixed-acceleration plan cannot meet at a heavy payload, the
     time-optimal planner still plans, slower, and keeps the torque limit on a 10 kHz resample."""
-    lim = deltaph.JointLimits(autonox.limits.position, autonox.limits.velocity, autonox.limits.acceleration, torque=150.0)
+    lim = autonox.limits.replace(torque=150.0)
     table = payload_table(autonox.task, autonox.robot, autonox.dynamics, lim, [0.0, 6.0])
     light, heavy = (r.entry("time-optimal") for r in table.rows)
     assert light.feasible and heavy.feasible and heavy.duration > light.duration
@@ -118,7 +118,7 @@ def test_cli_payload_and_torque_check():
 
 
 def test_time_optimal_torque_errors_name_the_fix(autonox):
-    lim = deltaph.JointLimits(autonox.limits.position, autonox.limits.velocity, autonox.limits.acceleration, torque=20.0)
+    lim = autonox.limits.replace(torque=20.0)
     with pytest.raises(deltaph.InvalidInputError, match="dynamics=DeltaDynamics"):
         deltaph.plan_time_optimal(autonox.task, autonox.robot, lim)
     with pytest.raises(deltaph.InvalidTaskError, match=r"joint torque limit of joint \d is broken even at rest.*lighter payload"):
@@ -126,14 +126,12 @@ def test_time_optimal_torque_errors_name_the_fix(autonox):
 
 
 def test_time_optimal_with_jerk_and_torque_holds_both(autonox):
-    lim = deltaph.JointLimits(autonox.limits.position, autonox.limits.velocity, autonox.limits.acceleration, jerk=20000.0, torque=250.0)
+    lim = autonox.limits.replace(jerk=20000.0, torque=250.0)
     res = deltaph.plan_time_optimal(autonox.task, autonox.robot, lim, dynamics=autonox.dynamics)
     ex = res.trajectory.joint_extremes(autonox.robot, 1000.0, autonox.dynamics, True)
     assert max(np.abs(ex.max[3]).max(), np.abs(ex.min[3]).max()) <= 20000.0 * (1 + 1e-6)
     assert max(np.abs(ex.max[4]).max(), np.abs(ex.min[4]).max()) <= 250.0 * (1 + 1e-6)
-    free = deltaph.plan_time_optimal(
-        autonox.task, autonox.robot, deltaph.JointLimits(lim.position, lim.velocity, lim.acceleration, jerk=lim.jerk)
-    )
+    free = deltaph.plan_time_optimal(autonox.task, autonox.robot, lim.replace(torque=None))
     assert res.duration >= free.duration * (1 - 1e-9)
 
 

@@ -106,6 +106,15 @@ class JointLimits:
         torque: _LimitSpec | None = None,
     ) -> JointLimits: ...
     def __reduce__(self) -> tuple[type[JointLimits], tuple[_Pairs | None, ...]]: ...
+    def replace(
+        self,
+        *,
+        position: _LimitSpec = ...,
+        velocity: _LimitSpec = ...,
+        acceleration: _LimitSpec = ...,
+        jerk: _LimitSpec | None = ...,
+        torque: _LimitSpec | None = ...,
+    ) -> JointLimits: ...
     @property
     def position(self) -> _Pairs: ...
     @property

@@ -182,8 +182,8 @@ def planner_rows(
 ) -> list[PlannerRow]:
     """The paper's plan and ``plan_time_optimal`` without a jerk limit and with ``jerk`` (rad/s³)
     on the same task and velocity/acceleration limits, side by side."""
-    free = JointLimits(limits.position, limits.velocity, limits.acceleration, torque=limits.torque)
-    capped = JointLimits(limits.position, limits.velocity, limits.acceleration, jerk=jerk, torque=limits.torque)
+    free = limits.replace(jerk=None)
+    capped = limits.replace(jerk=jerk)
     rows = [planner_row(paper_label, paper_traj, robot, rate)]
     for label, lim in (("time-optimal, no jerk limit", free), (f"time-optimal, jerk <= {jerk:g}", capped)):
         try:

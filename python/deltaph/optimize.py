@@ -578,7 +578,7 @@ def _paper_fallback(
     as long as the plan at the upper bound; the straight-line phases are the same for every p1,
     so their peak joint jerk (bounded below from samples) bounds the jerk stretch k from below."""
     opts = OptimizeOptions(method="bracket")
-    base = JointLimits(limits.position, limits.velocity, limits.acceleration, torque=limits.torque)
+    base = limits.replace(jerk=None)
     jl = np.array([min(-lo, hi) for lo, hi in limits.jerk])  # type: ignore[union-attr]
     try:
         if np.isfinite(beat):

@@ -116,6 +116,27 @@ impl PyJointLimits {
         }
         Ok(PyJointLimits { inner })
     }
+    /// A copy with some limits changed, as `dataclasses.replace`: each keyword (`position`,
+    /// `velocity`, `acceleration`, `jerk`, `torque`) takes what the constructor takes; `jerk=None`
+    /// or `torque=None` removes that limit. E.g. `limits.replace(jerk=8000.0)` to try a jerk limit,
+    /// `limits.replace(torque=(-20.0, 35.0))` for a motor.
+    #[pyo3(signature = (**changes))]
+    fn replace(&self, changes: Option<&Bound<'_, pyo3::types::PyDict>>) -> PyResult<Self> {
+        let mut inner = self.inner;
+        if let Some(kw) = changes {
+            for (key, value) in kw.iter() {
+                let name: String = key.extract()?;
+                let q = Quantity::from_name(&name).ok_or_else(|| {
+                    pyo3::exceptions::PyTypeError::new_err(format!(
+                        "JointLimits.replace() got an unexpected keyword argument '{name}'; the limits are position, velocity, acceleration, jerk, torque"
+                    ))
+                })?;
+                let r = if value.is_none() { None } else { Some(ranges(q, &value)?) };
+                inner.set(q, r).map_err(err)?;
+            }
+        }
+        Ok(PyJointLimits { inner })
+    }
     /// Joint angle limits: three (lo, hi) pairs (rad).
     #[getter]
     fn position<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
