@@ -76,7 +76,10 @@ proptest! {
         let plan = plan_time_optimal(&task, &robot, &lim, &options()).unwrap();
         let (used, _) = dense_torque(&plan, &robot, &dynamics);
         prop_assert!(used <= tau * (1.0 + 1e-6), "peak torque {used} N·m over the limit {tau} N·m");
-        prop_assert!(plan.duration >= free.duration * (1.0 - 1e-9), "{} < {}", plan.duration, free.duration);
+        // Without jerk TOPP-RA is exact on its grid: an added limit cannot shorten it. The jerk
+        // stage is a sequential LP (a local method): within 0.2 %, as in `optimal_props.rs`.
+        let tol = if jerk.is_none() { 1e-9 } else { 2e-3 };
+        prop_assert!(plan.duration >= free.duration * (1.0 - tol), "{} < {}", plan.duration, free.duration);
         prop_assert!(plan.duration >= plan.bound * (1.0 - 1e-12));
         // Tighter torque limit, heavier payload: never shorter (to the planner's tolerances).
         let tight_tau = rest + 0.9 * (tau - rest);
@@ -89,10 +92,8 @@ proptest! {
             Err(Error::InvalidTask(m)) if m.contains("at rest") => return Ok(()),
             Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
         };
-        if jerk.is_none() {
-            prop_assert!(tighter.duration >= plan.duration * (1.0 - 2e-3), "tighter: {} < {}", tighter.duration, plan.duration);
-            prop_assert!(heavier.duration >= plan.duration * (1.0 - 2e-3), "heavier: {} < {}", heavier.duration, plan.duration);
-        }
+        prop_assert!(tighter.duration >= plan.duration * (1.0 - 2e-3), "tighter: {} < {}", tighter.duration, plan.duration);
+        prop_assert!(heavier.duration >= plan.duration * (1.0 - 2e-3), "heavier: {} < {}", heavier.duration, plan.duration);
         prop_assert!(dense_torque(&tighter, &robot, &dynamics).0 <= tight_tau * (1.0 + 1e-6));
         prop_assert!(dense_torque(&heavier, &robot, &heavy).0 <= tau * (1.0 + 1e-6));
     }
