@@ -18,6 +18,8 @@
 /// the regularisation is 1e-9 of the diagonal).
 const REFINE: usize = 3;
 const REFINE_TOL: f64 = 1e-9;
+/// A refinement pass must shrink the residual by this factor for the next one to run.
+const REFINE_STALL: f64 = 0.5;
 
 /// A sparse row with up to 6 entries: `Σ c[k]·z[idx[k]]` (≤ or = `rhs`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,12 +46,6 @@ impl SparseRow {
     #[inline]
     fn dot(&self, z: &[f64]) -> f64 {
         (0..self.len).map(|k| self.c[k] * z[self.idx[k]]).sum()
-    }
-    #[inline]
-    fn add_t(&self, y: f64, out: &mut [f64]) {
-        for k in 0..self.len {
-            out[self.idx[k]] += self.c[k] * y;
-        }
     }
     /// `row·z − rhs` (positive when an inequality is violated).
     pub fn violation(&self, z: &[f64]) -> f64 {
@@ -175,8 +171,74 @@ impl Band {
     }
 }
 
+/// The inequality rows in struct-of-arrays form over the slots: row `k`'s entries are
+/// `slot[k*w + a]`, `coef[k*w + a]` for `a < w` (shorter rows padded with zero coefficients on a
+/// slot of their own, which adds nothing), and `pos[k*t + q]` is where the pair `q` of its
+/// entries lands in the band (`t = w(w+1)/2`, pairs `(a, b ≤ a)` in order).
+struct Rows {
+    w: usize,
+    slot: Vec<usize>,
+    coef: Vec<f64>,
+    rhs: Vec<f64>,
+    pos: Vec<usize>,
+}
+
+impl Rows {
+    fn new(lp: &BandedLp, bw: usize) -> Self {
+        let w = lp.ineq.iter().map(|r| r.len).max().unwrap_or(1).max(1);
+        let t = w * (w + 1) / 2;
+        let m = lp.ineq.len();
+        let (mut slot, mut coef, mut pos) = (vec![0usize; m * w], vec![0.0; m * w], vec![0usize; m * t]);
+        for (k, r) in lp.ineq.iter().enumerate() {
+            let pad = if r.len > 0 { lp.var_slot[r.idx[0]] } else { lp.var_slot.first().copied().unwrap_or(0) };
+            for a in 0..w {
+                slot[k * w + a] = if a < r.len { lp.var_slot[r.idx[a]] } else { pad };
+                coef[k * w + a] = if a < r.len { r.c[a] } else { 0.0 };
+            }
+            let mut q = 0;
+            for a in 0..w {
+                for b in 0..=a {
+                    let (i, j) = (slot[k * w + a], slot[k * w + b]);
+                    let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
+                    pos[k * t + q] = hi * (bw + 1) + (hi - lo);
+                    q += 1;
+                }
+            }
+        }
+        Rows { w, slot, coef, rhs: lp.ineq.iter().map(|r| r.rhs).collect(), pos }
+    }
+}
+
 /// Solves `lp` from the primal start `z0`; `tol` is the relative stopping tolerance.
 pub fn solve(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize) -> LpSolution {
+    // The row passes are the hot loops: a fixed row width lets the compiler unroll them.
+    let w = lp.ineq.iter().map(|r| r.len).max().unwrap_or(1).max(1);
+    match w {
+        1 => solve_w::<1>(lp, z0, tol, max_iter),
+        2 => solve_w::<2>(lp, z0, tol, max_iter),
+        3 => solve_w::<3>(lp, z0, tol, max_iter),
+        4 => solve_w::<4>(lp, z0, tol, max_iter),
+        5 => solve_w::<5>(lp, z0, tol, max_iter),
+        _ => solve_w::<6>(lp, z0, tol, max_iter),
+    }
+}
+
+/// The largest step in `(0, 1]` along `dv` that keeps `v + α·dv ≥ 0`, folded one entry at a time.
+#[inline(always)]
+fn ratio(a: f64, v: f64, dv: f64) -> f64 {
+    if dv < 0.0 {
+        a.min(-v / dv)
+    } else {
+        a
+    }
+}
+
+/// [`solve`] for inequality rows of width `W` (in slot space: primal variables and equality
+/// multipliers share one vector, so a Newton solution is the direction without a gather). Every
+/// pass over the rows is fused: residuals; KKT assembly with the predictor's right-hand side;
+/// the predictor's steps with the sums of its complementarity; the corrector's right-hand side;
+/// the corrector's steps.
+fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize) -> LpSolution {
     let n = lp.c.len();
     let (m, p) = (lp.ineq.len(), lp.eq.len());
     let slots = n + p;
@@ -194,63 +256,123 @@ pub fn solve(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize) -> LpSolution
             bw = bw.max(lp.var_slot[r.idx[a]].abs_diff(lp.eq_slot[k]));
         }
     }
-    let mut z = z0.to_vec();
-    let mut s: Vec<f64> = lp.ineq.iter().map(|r| (r.rhs - r.dot(&z)).max(1e-2 * (1.0 + r.rhs.abs()))).collect();
+    let rows = Rows::new(lp, bw);
+    debug_assert_eq!(rows.w, W);
+    let t = W * (W + 1) / 2;
+    let (gs, gc, gh, gp) = (&rows.slot[..], &rows.coef[..], &rows.rhs[..], &rows.pos[..]);
+    let eqs: Vec<SparseRow> = lp
+        .eq
+        .iter()
+        .map(|r| {
+            let mut e = *r;
+            for a in 0..e.len {
+                e.idx[a] = lp.var_slot[e.idx[a]];
+            }
+            e
+        })
+        .collect();
+    // The primal point in slot space (the equality slots hold the multipliers y).
+    let mut zs = vec![0.0; slots];
+    for v in 0..n {
+        zs[lp.var_slot[v]] = z0[v];
+    }
+    let dot = |k: usize, z: &[f64]| {
+        let mut acc = 0.0;
+        for a in 0..W {
+            acc += gc[k * W + a] * z[gs[k * W + a]];
+        }
+        acc
+    };
+    let mut s: Vec<f64> = (0..m).map(|k| (gh[k] - dot(k, &zs)).max(1e-2 * (1.0 + gh[k].abs()))).collect();
     let mut lam = vec![1.0; m];
-    let mut y = vec![0.0; p];
+    for k in 0..p {
+        zs[lp.eq_slot[k]] = 0.0;
+    }
     let hnorm = lp.ineq.iter().chain(lp.eq.iter()).map(|r| r.rhs.abs()).fold(0.0, f64::max);
     // The objective scaled to a unit largest coefficient (the primal solution does not change).
     let cmax = lp.c.iter().map(|v| v.abs()).fold(0.0, f64::max);
     let cscale = if cmax > 0.0 { 1.0 / cmax } else { 1.0 };
-    let cvec: Vec<f64> = lp.c.iter().map(|v| v * cscale).collect();
+    let mut cs = vec![0.0; slots];
+    for v in 0..n {
+        cs[lp.var_slot[v]] = lp.c[v] * cscale;
+    }
     let cnorm = cmax * cscale;
-    let (mut rp, mut re, mut rd) = (vec![0.0; m], vec![0.0; p], vec![0.0; n]);
-    let mut rc = vec![0.0; m];
+    let mut is_var = vec![false; slots];
+    for v in 0..n {
+        is_var[lp.var_slot[v]] = true;
+    }
+    let var_slots: Vec<usize> = lp.var_slot.clone();
+    // Per row: the primal residual, 1/s, λ/s, the predictor's Δs·Δλ, and the directions.
+    let (mut rp, mut inv_s, mut dd, mut cross) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    let (mut ds, mut dl) = (vec![0.0; m], vec![0.0; m]);
+    // The dual and equality residuals in slot space (rd on variable slots, re on equality slots).
+    let mut r_slot = vec![0.0; slots];
     let mut kkt = Band::new(slots, bw);
     let mut exact = Band::new(slots, bw);
-    // Where each pair (a, b ≤ a) of an inequality row's entries lands in the band (fixed over
-    // the iterations: the assembly of GᵀDG is the hot loop).
-    let positions: Vec<[usize; 21]> = lp
-        .ineq
-        .iter()
-        .map(|r| {
-            let mut pos = [0usize; 21];
-            let mut q = 0;
-            for a in 0..r.len {
-                for b in 0..=a {
-                    let (i, j) = (lp.var_slot[r.idx[a]], lp.var_slot[r.idx[b]]);
-                    let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
-                    pos[q] = hi * (bw + 1) + (hi - lo);
-                    q += 1;
-                }
-            }
-            pos
-        })
-        .collect();
-    let mut rhs = vec![0.0; slots];
-    let (mut sol, mut res) = (vec![0.0; slots], vec![0.0; slots]);
-    let (mut dz, mut dy, mut ds, mut dl) = (vec![0.0; n], vec![0.0; p], vec![0.0; m], vec![0.0; m]);
-    let (mut dz_a, mut dy_a, mut ds_a, mut dl_a) = (vec![0.0; n], vec![0.0; p], vec![0.0; m], vec![0.0; m]);
+    let (mut rhs, mut sol, mut res) = (vec![0.0; slots], vec![0.0; slots], vec![0.0; slots]);
     let mut converged = false;
     let mut it = 0;
+    // Solves with the regularised factors, then refines against the exact matrix.
+    let newton = |kkt: &Band, exact: &Band, rhs: &[f64], sol: &mut [f64], res: &mut [f64]| {
+        sol.copy_from_slice(rhs);
+        kkt.solve(sol);
+        let rmax = rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let mut last = f64::INFINITY;
+        for _ in 0..REFINE {
+            exact.mul(sol, res);
+            let mut worst = 0.0f64;
+            for i in 0..slots {
+                res[i] = rhs[i] - res[i];
+                worst = worst.max(res[i].abs());
+            }
+            // Done, or stalled: a pass that did not halve the residual (near the optimum, where
+            // λ/s spans many decades, the refinement contracts slowly) will not be helped by more.
+            if !(worst > REFINE_TOL * rmax) || !(worst < REFINE_STALL * last) {
+                break;
+            }
+            last = worst;
+            kkt.solve(res);
+            for i in 0..slots {
+                sol[i] += res[i];
+            }
+        }
+    };
     while it < max_iter {
-        for (k, r) in lp.ineq.iter().enumerate() {
-            rp[k] = r.dot(&z) + s[k] - r.rhs;
+        // Residuals: rd = c + Gᵀλ + Aᵀy, re = Az − b, rp = Gz + s − h.
+        r_slot.copy_from_slice(&cs);
+        for (k, e) in eqs.iter().enumerate() {
+            let yk = zs[lp.eq_slot[k]];
+            let mut acc = -e.rhs;
+            for a in 0..e.len {
+                acc += e.c[a] * zs[e.idx[a]];
+                r_slot[e.idx[a]] += e.c[a] * yk;
+            }
+            r_slot[lp.eq_slot[k]] = acc;
         }
-        for (k, r) in lp.eq.iter().enumerate() {
-            re[k] = r.dot(&z) - r.rhs;
+        let (mut mu_sum, mut pinf) = (0.0f64, 0.0f64);
+        for k in 0..m {
+            let mut gz = 0.0;
+            for a in 0..W {
+                let j = k * W + a;
+                gz += gc[j] * zs[gs[j]];
+                r_slot[gs[j]] += gc[j] * lam[k];
+            }
+            let r = gz + s[k] - gh[k];
+            rp[k] = r;
+            mu_sum += s[k] * lam[k];
+            pinf = pinf.max(r.abs());
         }
-        rd.copy_from_slice(&cvec);
-        for (k, r) in lp.ineq.iter().enumerate() {
-            r.add_t(lam[k], &mut rd);
+        let mut dinf = 0.0f64;
+        let mut obj = 0.0;
+        for i in 0..slots {
+            if is_var[i] {
+                dinf = dinf.max(r_slot[i].abs());
+                obj += cs[i] * zs[i];
+            } else {
+                pinf = pinf.max(r_slot[i].abs());
+            }
         }
-        for (k, r) in lp.eq.iter().enumerate() {
-            r.add_t(y[k], &mut rd);
-        }
-        let mu = if m > 0 { s.iter().zip(&lam).map(|(a, b)| a * b).sum::<f64>() / m as f64 } else { 0.0 };
-        let pinf = rp.iter().chain(re.iter()).map(|v| v.abs()).fold(0.0, f64::max);
-        let dinf = rd.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        let obj: f64 = cvec.iter().zip(&z).map(|(a, b)| a * b).sum();
+        let mu = if m > 0 { mu_sum / m as f64 } else { 0.0 };
         let gap = mu * m as f64;
         let primal_ok = pinf <= tol * (1.0 + hnorm);
         if primal_ok && dinf <= tol * (1.0 + cnorm) && gap <= tol * (1.0 + obj.abs()) {
@@ -263,119 +385,103 @@ pub fn solve(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize) -> LpSolution
             break;
         }
         it += 1;
-        // KKT matrix: [GᵀDG + δ, Aᵀ; A, −δ].
+        // KKT matrix [GᵀDG + δ, Aᵀ; A, −δ] with D = diag(λ/s), and the predictor's right-hand
+        // side −r + Gᵀ(λ − D rp) (its complementarity target is s·λ, so rc/s = λ).
         kkt.a.iter_mut().for_each(|v| *v = 0.0);
-        let mut dmax = 0.0f64;
-        for (k, r) in lp.ineq.iter().enumerate() {
-            let d = lam[k] / s[k];
-            let pos = &positions[k];
-            let mut q = 0;
-            for a in 0..r.len {
-                let da = d * r.c[a];
+        for i in 0..slots {
+            rhs[i] = -r_slot[i];
+        }
+        for k in 0..m {
+            let is = 1.0 / s[k];
+            let d = lam[k] * is;
+            inv_s[k] = is;
+            dd[k] = d;
+            let wk = lam[k] - d * rp[k];
+            for a in 0..W {
+                let ca = gc[k * W + a];
+                rhs[gs[k * W + a]] += ca * wk;
+                let da = d * ca;
+                let base = k * t + a * (a + 1) / 2;
                 for b in 0..=a {
-                    kkt.a[pos[q]] += da * r.c[b];
-                    q += 1;
+                    kkt.a[gp[base + b]] += da * gc[k * W + b];
                 }
             }
         }
-        for v in 0..n {
-            dmax = dmax.max(*kkt.at(lp.var_slot[v], lp.var_slot[v]));
+        let mut dmax = 0.0f64;
+        for &v in &var_slots {
+            dmax = dmax.max(*kkt.at(v, v));
         }
-        for (k, r) in lp.eq.iter().enumerate() {
-            for a in 0..r.len {
-                *kkt.at(lp.eq_slot[k], lp.var_slot[r.idx[a]]) += r.c[a];
+        for (k, e) in eqs.iter().enumerate() {
+            for a in 0..e.len {
+                *kkt.at(lp.eq_slot[k], e.idx[a]) += e.c[a];
             }
         }
         exact.a.copy_from_slice(&kkt.a);
         let delta = 1e-9 * dmax.max(1.0).sqrt();
-        for v in 0..n {
-            *kkt.at(lp.var_slot[v], lp.var_slot[v]) += delta;
+        for &v in &var_slots {
+            *kkt.at(v, v) += delta;
         }
         for k in 0..p {
             *kkt.at(lp.eq_slot[k], lp.eq_slot[k]) -= delta;
         }
         kkt.factor(1e-14 * dmax.max(1.0));
-        let mut direction = |rc: &[f64], dz: &mut [f64], dy: &mut [f64], ds: &mut [f64], dl: &mut [f64]| {
-            rhs.iter_mut().for_each(|v| *v = 0.0);
-            for v in 0..n {
-                rhs[lp.var_slot[v]] = -rd[v];
-            }
-            for (k, r) in lp.ineq.iter().enumerate() {
-                let w = -(lam[k] / s[k] * rp[k] - rc[k] / s[k]);
-                for a in 0..r.len {
-                    rhs[lp.var_slot[r.idx[a]]] += r.c[a] * w;
-                }
-            }
-            for k in 0..p {
-                rhs[lp.eq_slot[k]] = -re[k];
-            }
-            // Solve with the regularised factors, then refine against the exact matrix.
-            sol.copy_from_slice(&rhs);
-            kkt.solve(&mut sol);
-            let rmax = rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            for _ in 0..REFINE {
-                exact.mul(&sol, &mut res);
-                let mut worst = 0.0f64;
-                for i in 0..slots {
-                    res[i] = rhs[i] - res[i];
-                    worst = worst.max(res[i].abs());
-                }
-                if !(worst > REFINE_TOL * rmax) {
-                    break;
-                }
-                kkt.solve(&mut res);
-                for i in 0..slots {
-                    sol[i] += res[i];
-                }
-            }
-            let rhs = &sol;
-            for v in 0..n {
-                dz[v] = rhs[lp.var_slot[v]];
-            }
-            for k in 0..p {
-                dy[k] = rhs[lp.eq_slot[k]];
-            }
-            for (k, r) in lp.ineq.iter().enumerate() {
-                let g = r.dot(dz);
-                ds[k] = -rp[k] - g;
-                dl[k] = lam[k] / s[k] * (g + rp[k]) - rc[k] / s[k];
-            }
-        };
-        let step = |v: &[f64], dv: &[f64]| {
-            let mut a = 1.0f64;
-            for (vi, dvi) in v.iter().zip(dv) {
-                if *dvi < 0.0 {
-                    a = a.min(-vi / dvi);
-                }
-            }
-            a
-        };
+        // Predictor.
+        newton(&kkt, &exact, &rhs, &mut sol, &mut res);
+        let (mut ap, mut ad) = (1.0f64, 1.0f64);
+        let (mut s_dl, mut ds_lam, mut ds_dl) = (0.0, 0.0, 0.0);
         for k in 0..m {
-            rc[k] = s[k] * lam[k];
+            let g = dot(k, &sol);
+            let dsk = -rp[k] - g;
+            let dlk = dd[k] * (g + rp[k]) - lam[k];
+            ap = ratio(ap, s[k], dsk);
+            ad = ratio(ad, lam[k], dlk);
+            s_dl += s[k] * dlk;
+            ds_lam += dsk * lam[k];
+            let x = dsk * dlk;
+            ds_dl += x;
+            cross[k] = x;
         }
-        direction(&rc, &mut dz_a, &mut dy_a, &mut ds_a, &mut dl_a);
-        let (ap, ad) = (step(&s, &ds_a), step(&lam, &dl_a));
-        let mu_aff = if m > 0 { (0..m).map(|k| (s[k] + ap * ds_a[k]) * (lam[k] + ad * dl_a[k])).sum::<f64>() / m as f64 } else { 0.0 };
+        // Σ (s + αp·Δs)(λ + αd·Δλ) / m, expanded.
+        let mu_aff = if m > 0 { (mu_sum + ad * s_dl + ap * ds_lam + ap * ad * ds_dl) / m as f64 } else { 0.0 };
         let sigma = if mu > 0.0 { (mu_aff / mu).clamp(0.0, 1.0).powi(3) } else { 0.0 };
+        let smu = sigma * mu;
+        // Corrector: the complementarity target s·λ + Δs·Δλ − σμ adds Gᵀ((Δs·Δλ − σμ)/s).
         for k in 0..m {
-            rc[k] = s[k] * lam[k] + ds_a[k] * dl_a[k] - sigma * mu;
+            let wk = (cross[k] - smu) * inv_s[k];
+            cross[k] = wk;
+            for a in 0..W {
+                rhs[gs[k * W + a]] += gc[k * W + a] * wk;
+            }
         }
-        direction(&rc, &mut dz, &mut dy, &mut ds, &mut dl);
-        if !(dz.iter().chain(dl.iter()).chain(ds.iter()).all(|v| v.is_finite())) {
+        newton(&kkt, &exact, &rhs, &mut sol, &mut res);
+        let (mut ap, mut ad) = (1.0f64, 1.0f64);
+        let mut bad = 0.0f64;
+        for k in 0..m {
+            let g = dot(k, &sol);
+            let dsk = -rp[k] - g;
+            let dlk = dd[k] * (g + rp[k]) - lam[k] - cross[k];
+            ap = ratio(ap, s[k], dsk);
+            ad = ratio(ad, lam[k], dlk);
+            bad += dsk * 0.0 + dlk * 0.0;
+            ds[k] = dsk;
+            dl[k] = dlk;
+        }
+        for v in sol.iter() {
+            bad += v * 0.0;
+        }
+        if bad != 0.0 || bad.is_nan() {
             break; // a numerical breakdown: keep the last iterate, unconverged
         }
-        let (ap, ad) = ((0.99 * step(&s, &ds)).min(1.0), (0.99 * step(&lam, &dl)).min(1.0));
-        for v in 0..n {
-            z[v] += ap * dz[v];
+        let (ap, ad) = ((0.99 * ap).min(1.0), (0.99 * ad).min(1.0));
+        for i in 0..slots {
+            zs[i] += if is_var[i] { ap } else { ad } * sol[i];
         }
         for k in 0..m {
             s[k] += ap * ds[k];
             lam[k] += ad * dl[k];
         }
-        for k in 0..p {
-            y[k] += ad * dy[k];
-        }
     }
+    let z = lp.var_slot.iter().map(|&v| zs[v]).collect();
     LpSolution { z, lambda: lam, iterations: it, converged }
 }
 
