@@ -14,10 +14,11 @@
 #![allow(missing_docs)]
 
 /// Most iterative-refinement passes per Newton solve (against the unregularised matrix); a pass
-/// runs only while the residual exceeds `REFINE_TOL` of the right-hand side (usually none does:
-/// the regularisation is 1e-9 of the diagonal).
+/// runs only while the residual exceeds `REFINE_TOL` of the right-hand side and the previous pass
+/// shrank it by `REFINE_STALL` (near the optimum the primal regularisation, 1e-9·√max(λ/s), is
+/// not small against every pivot and the refinement contracts slowly: more passes buy nothing).
 const REFINE: usize = 3;
-const REFINE_TOL: f64 = 1e-9;
+const REFINE_TOL: f64 = 1e-12;
 /// A refinement pass must shrink the residual by this factor for the next one to run.
 const REFINE_STALL: f64 = 0.5;
 
@@ -284,7 +285,11 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         acc
     };
     let mut s: Vec<f64> = (0..m).map(|k| (gh[k] - dot(k, &zs)).max(1e-2 * (1.0 + gh[k].abs()))).collect();
-    let mut lam = vec![1.0; m];
+    // A centred start: every product s·λ equal to the mean slack (the same μ as λ = 1), so the
+    // rows that the warm start `z0` leaves near-active (floored s) get large λ and the first
+    // steps are not cut short by them (≈ 17 iterations per jerk-stage LP instead of ≈ 24).
+    let smean = if m > 0 { s.iter().sum::<f64>() / m as f64 } else { 1.0 };
+    let mut lam: Vec<f64> = s.iter().map(|&v| smean / v).collect();
     for k in 0..p {
         zs[lp.eq_slot[k]] = 0.0;
     }
@@ -379,6 +384,13 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             converged = true;
             break;
         }
+        if primal_ok && gap <= tol * (1.0 + obj.abs()) && dinf <= 1e3 * tol * (1.0 + cnorm) {
+            // The dual residual stalls near 1e-6 once λ/s spans many decades (the primal
+            // regularisation, which the refinement only partly undoes): the iterations that drive
+            // the gap on to the round-off test below end with the same acceptance, so take it now.
+            converged = true;
+            break;
+        }
         if gap <= 1e-6 * tol * (1.0 + obj.abs()) {
             // Stalled at round-off: accept a slightly worse dual residual.
             converged = primal_ok && dinf <= 1e3 * tol * (1.0 + cnorm);
@@ -417,14 +429,20 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             }
         }
         exact.a.copy_from_slice(&kkt.a);
+        // Primal regularisation relative to the largest λ/s; dual regularisation absolute (the
+        // equality rows are not scaled by λ/s, and a dual δ or pivot floor tied to λ/s, which
+        // reaches 1e16 near the optimum, swamps their Schur complement: the equality residual
+        // then stalls at ~1e-6 and no refinement recovers it). The pivot floor only guards a
+        // zero pivot, which a quasi-definite matrix does not have.
         let delta = 1e-9 * dmax.max(1.0).sqrt();
+        let delta_d = 1e-9;
         for &v in &var_slots {
             *kkt.at(v, v) += delta;
         }
         for k in 0..p {
-            *kkt.at(lp.eq_slot[k], lp.eq_slot[k]) -= delta;
+            *kkt.at(lp.eq_slot[k], lp.eq_slot[k]) -= delta_d;
         }
-        kkt.factor(1e-14 * dmax.max(1.0));
+        kkt.factor(1e-3 * delta.min(delta_d));
         // Predictor.
         newton(&kkt, &exact, &rhs, &mut sol, &mut res);
         let (mut ap, mut ad) = (1.0f64, 1.0f64);
