@@ -135,38 +135,44 @@ impl Band {
             self.a[i * w] = d;
         }
     }
-    /// `y = A x` for the (unfactorised) symmetric band matrix.
+    /// `y = A x` for the (unfactorised) symmetric band matrix, one pass over the stored rows
+    /// (each entry `(i, i − k)` used for both triangles).
     fn mul(&self, x: &[f64], y: &mut [f64]) {
         let (b, n) = (self.b, self.n);
         let w = b + 1;
         for i in 0..n {
-            let mut acc = self.a[i * w] * x[i];
+            let row = &self.a[i * w..(i + 1) * w];
+            let xi = x[i];
+            let mut acc = row[0] * xi;
             for k in 1..=b.min(i) {
-                acc += self.a[i * w + k] * x[i - k];
-            }
-            for k in 1..=b {
-                if i + k < n {
-                    acc += self.a[(i + k) * w + k] * x[i + k];
-                }
+                acc += row[k] * x[i - k];
+                y[i - k] += row[k] * xi;
             }
             y[i] = acc;
         }
     }
 
+    /// Solves `L D Lᵀ x = rhs` in place: forward by rows, the diagonal, backward by columns
+    /// (both over the stored rows, contiguous).
     fn solve(&self, x: &mut [f64]) {
         let (b, n) = (self.b, self.n);
         let w = b + 1;
         for i in 0..n {
-            for m in i.saturating_sub(b)..i {
-                x[i] -= self.a[i * w + (i - m)] * x[m];
+            let row = &self.a[i * w..(i + 1) * w];
+            let mut acc = x[i];
+            for k in 1..=b.min(i) {
+                acc -= row[k] * x[i - k];
             }
+            x[i] = acc;
         }
         for i in 0..n {
             x[i] /= self.a[i * w];
         }
         for i in (0..n).rev() {
-            for m in (i + 1)..(i + b + 1).min(n) {
-                x[i] -= self.a[m * w + (m - i)] * x[m];
+            let row = &self.a[i * w..(i + 1) * w];
+            let xi = x[i];
+            for k in 1..=b.min(i) {
+                x[i - k] -= row[k] * xi;
             }
         }
     }
@@ -174,7 +180,7 @@ impl Band {
 
 /// The inequality rows in struct-of-arrays form over the slots: row `k`'s entries are
 /// `slot[k*w + a]`, `coef[k*w + a]` for `a < w` (shorter rows padded with zero coefficients on a
-/// slot of their own, which adds nothing), and `pos[k*t + q]` is where the pair `q` of its
+/// row's first slot, which adds nothing), and `pos[k*t + q]` is where the pair `q` of its
 /// entries lands in the band (`t = w(w+1)/2`, pairs `(a, b ≤ a)` in order).
 struct Rows {
     w: usize,
