@@ -17,6 +17,15 @@ fn case1() -> (PickPlace, DeltaRobot) {
     (task, robot)
 }
 
+/// The paper's Case 2 cell (examples/case2.toml, eq. 50: velocity 3, acceleration 70; eq. 2's
+/// mounting, arm 1 along +x).
+fn case2() -> (PickPlace, DeltaRobot) {
+    let t = 2.0 * std::f64::consts::PI / 3.0;
+    let robot = DeltaRobot::new(0.150, 0.051, 0.325, 0.800, [0.0, t, 2.0 * t]).unwrap();
+    let task = PickPlace::new(Vector3::new(-0.025, 0.0, -0.78), Vector3::new(0.025, 0.0, -0.775), -0.75, 0.03, 15.0, 30.0).unwrap();
+    (task, robot)
+}
+
 fn bench(c: &mut Criterion) {
     let (task, robot) = case1();
     let options = OptimalOptions::default();
@@ -25,6 +34,12 @@ fn bench(c: &mut Criterion) {
     for (name, jerk) in [("plan_no_jerk", None), ("plan_jerk_8000", Some(8000.0)), ("plan_jerk_2000", Some(2000.0))] {
         let lim = OptimalLimits::symmetric(4.0, 70.0, jerk);
         g.bench_function(name, |b| b.iter(|| black_box(plan_time_optimal(black_box(&task), &robot, &lim, &options))));
+    }
+    // Case 2 with the jerk limit (the jerk stage's LPs dominate these).
+    let (task2, robot2) = case2();
+    for (name, jerk) in [("plan_case2_jerk_8000", 8000.0), ("plan_case2_jerk_2000", 2000.0)] {
+        let lim = OptimalLimits::symmetric(3.0, 70.0, Some(jerk));
+        g.bench_function(name, |b| b.iter(|| black_box(plan_time_optimal(black_box(&task2), &robot2, &lim, &options))));
     }
     let plan = plan_time_optimal(&task, &robot, &OptimalLimits::symmetric(4.0, 70.0, Some(8000.0)), &options).unwrap();
     let motion = plan.motion;
