@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from deltaph._core import MAX_P1, DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, PickPlace, Trajectory, plan
+from deltaph._core import MAX_P1, DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, PickPlace, Trajectory, plan, plan_batch
 from deltaph._core import peak_usage_grid as _core_grid
 from deltaph.limits import CartesianLimits, JointLimits, Margin, margins
 
@@ -586,14 +586,23 @@ def _paper_fallback(
             k_floor = max(1.0, float(np.max(_line_phase_jerk_floor(top, robot) / jl)) ** (1.0 / 3.0))
             if k_floor * top.duration * (1.0 - 1e-6) >= beat:
                 return None
-        res = _optimize(task, robot, base, opts, dynamics if limits.torque is not None else None)
+        # The paper's optimum by the Rust batch's bracket (the algorithm of `_bracket`, to 1e-6 in
+        # p1, without the Python loop's overhead).
+        one = plan_batch(
+            robot, [task.pick], [task.place], task.clearance_z, task.transition, task.vertical_accel, task.horizontal_accel,
+            method="optimize", limits=base, dynamics=dynamics if limits.torque is not None else None, bounds=opts.bounds,
+        )  # fmt: skip
+        if not one.feasible[0]:
+            return None
+        p1 = float(one.p1[0])
+        best = plan(task, p1)
     except DeltaphError:
         return None
-    ex = res.trajectory.joint_extremes(robot, 1000.0, None, True)
+    ex = best.joint_extremes(robot, 1000.0, None, True)
     jerk = np.maximum(np.abs(ex.max[3]), np.abs(ex.min[3]))
     k = max(1.0, float(np.max(jerk / jl)) ** (1.0 / 3.0)) * (1 + 1e-9)
     slow = PickPlace(**(task.to_dict() | {"vertical_accel": task.vertical_accel / k**2, "horizontal_accel": task.horizontal_accel / k**2}))
-    traj = plan(slow, res.p1)
+    traj = plan(slow, p1)
     return traj.duration, traj
 
 
