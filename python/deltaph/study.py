@@ -20,7 +20,7 @@ import numpy as np
 
 from deltaph._core import DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, InvalidTaskError, JointLimits, PickPlace, plan_batch
 from deltaph.cycle import standard_cycle
-from deltaph.optimize import InfeasibleError, OptimizeOptions, _optimize
+from deltaph.optimize import InfeasibleError, OptimizeOptions, _optimize, plan_time_optimal
 
 __all__ = [
     "CycleTimeMap",
@@ -119,8 +119,6 @@ def payload_table(
     Raises:
         InvalidInputError: an unknown planner name.
     """
-    from deltaph.optimize import plan_time_optimal
-
     unknown = [p for p in planners if p not in PAYLOAD_PLANNERS]
     if unknown or not planners:
         raise InvalidInputError(
