@@ -13,7 +13,8 @@
 //! extreme of every channel that could still beat the channel's best value by more than 1e-7 of
 //! the channel's largest magnitude (its sample plus eight times the parabolic bound of its
 //! neighbours) is then refined by Brent's method between its neighbouring samples, inside its
-//! piece. Nothing is stored per tick: the samples stream through a
+//! piece; a local extreme sampled at a piece end that the channel still rises into (one probe 1e-5
+//! of the bracket inside) is taken as it is, without the search. Nothing is stored per tick: the samples stream through a
 //! three-sample window and only the sampled local extremes are kept, so the memory used does not
 //! grow with the rate.
 
@@ -207,6 +208,9 @@ struct Candidate {
     /// The bracket between the neighbouring samples, inside one piece.
     lo: f64,
     hi: f64,
+    /// The sample that holds the sampled value: `lo` or `hi` for a maximum at an end of the
+    /// bracket, else the middle sample.
+    at: f64,
     /// The sampled value (signed).
     value: f64,
     /// How far above `value` the channel can rise inside the bracket: eight times the parabolic
@@ -281,16 +285,17 @@ where
                         }
                         let (l, m, r) = (s(&win[0]), s(&win[1]), s(&win[2]));
                         let gain = (l - 2.0 * m + r).abs() + 1e-12 * (1.0 + m.abs());
-                        let mut push = |lo: f64, hi: f64, value: f64| candidates.push(Candidate { side, q, j, lo, hi, value, gain });
+                        let mut push =
+                            |lo: f64, hi: f64, at: f64, value: f64| candidates.push(Candidate { side, q, j, lo, hi, at, value, gain });
                         // A sampled local maximum at the window's middle, at the piece start, at its end.
                         if m > l && m >= r {
-                            push(win[0].0, win[2].0, m);
+                            push(win[0].0, win[2].0, win[1].0, m);
                         }
                         if k == 2 && l >= m {
-                            push(win[0].0, win[1].0, l);
+                            push(win[0].0, win[1].0, win[0].0, l);
                         }
                         if k == n && r > m {
-                            push(win[1].0, win[2].0, r);
+                            push(win[1].0, win[2].0, win[2].0, r);
                         }
                     }
                 }
@@ -316,7 +321,7 @@ where
         // One cursor per candidate: Brent's points all lie in one piece, so it resumes there.
         let mut cur = Cursor::default();
         let f = |t: f64| -> Result<f64> { Ok(sign * eval(t, &mut cur)?[c.q][c.j]) };
-        let (t, v) = brent_max(f, c.lo, c.hi)?;
+        let (t, v) = refine_candidate(f, c)?;
         if v > slot.value {
             *slot = Extreme { value: v, time: t };
         }
@@ -340,12 +345,29 @@ fn before(x: f64) -> f64 {
     }
 }
 
+/// The maximum of `f` (the candidate's channel, signed) in the candidate's bracket. A candidate
+/// sampled at an end of its bracket whose value still rises into that end (`f` a step of 1e-5 of the
+/// bracket inside is no larger) has its maximum there: a smooth channel with an interior peak
+/// would fall into the end. Otherwise (and for every candidate sampled inside its bracket) Brent's method.
+fn refine_candidate<F: FnMut(f64) -> Result<f64>>(mut f: F, c: &Candidate) -> Result<(f64, f64)> {
+    let step = 1e-5 * (c.hi - c.lo);
+    if c.at == c.lo || c.at == c.hi {
+        let inside = if c.at == c.lo { c.lo + step } else { c.hi - step };
+        if f(inside)? <= c.value {
+            return Ok((c.at, c.value));
+        }
+    }
+    brent_max(f, c.lo, c.hi)
+}
+
 /// Maximum of `f` on `[a, b]` by Brent's method (golden section with parabolic steps; Brent,
-/// *Algorithms for Minimization without Derivatives*, 1973, ch. 5), to 1e-10 of the interval, where a
-/// smooth maximum is flat to far below 1e-12 relative; the end points are compared too.
+/// *Algorithms for Minimization without Derivatives*, 1973, ch. 5), to 1e-5 of the interval: near a
+/// smooth interior maximum the value is flat to second order, so it is then within ~1e-10 of the
+/// channel's variation over the interval (far below the 1e-6 guarantee); the end points are
+/// compared too, so an end maximum is exact.
 fn brent_max<F: FnMut(f64) -> Result<f64>>(mut f: F, a: f64, b: f64) -> Result<(f64, f64)> {
     const C: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
-    let tol = 1e-10 * (b - a);
+    let tol = 1e-5 * (b - a);
     let (mut lo, mut hi) = (a, b);
     let mut x = lo + C * (hi - lo);
     let (mut w, mut v) = (x, x);
@@ -429,6 +451,33 @@ mod tests {
         // A non-parabolic peak: sin on [1, 2] peaks at π/2.
         let h = |t: f64| -> Result<f64> { Ok(t.sin()) };
         let (t, v) = brent_max(&h, 1.0, 2.0).unwrap();
-        assert!((t - std::f64::consts::FRAC_PI_2).abs() < 1e-7 && (v - 1.0).abs() < 1e-14, "{t} {v}");
+        // To 1e-5 of the interval in time, so to second order in value.
+        assert!((t - std::f64::consts::FRAC_PI_2).abs() < 2e-5 && (v - 1.0).abs() < 1e-9, "{t} {v}");
+    }
+
+    fn candidate(lo: f64, hi: f64, at: f64, value: f64) -> Candidate {
+        Candidate { side: 0, q: 0, j: 0, lo, hi, at, value, gain: 0.0 }
+    }
+
+    #[test]
+    fn an_end_candidate_that_rises_into_its_end_costs_one_evaluation() {
+        let mut calls = 0;
+        let f = |t: f64| -> Result<f64> {
+            calls += 1;
+            Ok(t * t)
+        };
+        assert_eq!(refine_candidate(f, &candidate(0.5, 1.0, 1.0, 1.0)).unwrap(), (1.0, 1.0));
+        assert_eq!(calls, 1);
+    }
+
+    #[test]
+    fn an_end_candidate_with_a_peak_inside_is_refined() {
+        // Sampled at 1.0 (value 0.91), but the channel peaks at 0.9 with 1.0 and falls into the end.
+        let f = |t: f64| -> Result<f64> { Ok(1.0 - 9.0 * (t - 0.9) * (t - 0.9)) };
+        let (t, v) = refine_candidate(f, &candidate(0.5, 1.0, 1.0, 0.91)).unwrap();
+        assert!((t - 0.9).abs() < 1e-5 && (v - 1.0).abs() < 1e-9, "{t} {v}");
+        // The same at the start of a bracket.
+        let (t, v) = refine_candidate(f, &candidate(0.8, 1.3, 0.8, 0.91)).unwrap();
+        assert!((t - 0.9).abs() < 1e-5 && (v - 1.0).abs() < 1e-9, "{t} {v}");
     }
 }
