@@ -3,6 +3,7 @@
 //! quantities come from `DeltaRobot::joint_jerk`, the path from the paper's `Trajectory`, and the
 //! no-jerk duration is compared with a brute-force forward/backward integration of ṡ(s).
 
+use deltaph::optimal::bound::lower_bound;
 use deltaph::optimal::{plan_time_optimal, Bounds, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
 use deltaph::{Cursor, DeltaRobot, Error, Motion, PickPlace, Trajectory};
 use nalgebra::Vector3;
@@ -130,7 +131,8 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
 
-    /// With jerk: limits on a dense resample (v, a within 0.5%, jerk within 2%), duration ≥ bound,
+    /// With jerk: limits on a dense resample (v, a within 0.5%, jerk within 2%), duration ≥ bound
+    /// and ≥ the lower bound (a verified motion under the limits can never beat it),
     /// rest with zero acceleration at both ends, p, v, a continuous at every breakpoint, every
     /// sample on the door path.
     #[test]
@@ -142,6 +144,7 @@ proptest! {
         let w = dense_usage(&plan, &robot, &lim, 10_000.0);
         prop_assert!(w[0] <= 1.005 && w[1] <= 1.005 && w[2] <= 1.02, "{w:?}");
         prop_assert!(plan.duration >= plan.bound * (1.0 - 1e-9), "{} < bound {}", plan.duration, plan.bound);
+        prop_assert!(plan.duration >= plan.lower_bound, "{} < lower bound {}", plan.duration, plan.lower_bound);
         let m = &plan.motion;
         let (s0, s1) = (m.at_time(0.0).unwrap(), m.at_time(m.duration()).unwrap());
         prop_assert!(s0.v.norm() < 1e-12 && s1.v.norm() < 1e-9 && s0.a.norm() < 1e-9 && s1.a.norm() < 1e-6);
@@ -206,6 +209,33 @@ fn never_slower_than_the_papers_optimum() {
         let lim = OptimalLimits::symmetric(v, a, Some(peak));
         let plan = plan_time_optimal(&task, &robot, &lim, &options(120)).unwrap();
         assert!(plan.duration <= paper.duration(), "{} > paper {} (p1 = {l}, jerk {peak})", plan.duration, paper.duration());
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+
+    /// The lower bound holds for another planner's motions: the paper's plan of a random task at a
+    /// random p1 = p2 (on the same door path, from rest with zero acceleration), under limits set to
+    /// its own exact extremes (velocity and acceleration per joint and side, jerk per joint), is
+    /// never shorter than the bound. And the bound is more than the TOPP time: the jerk limit's
+    /// cost at the rest ends is in it.
+    #[test]
+    fn the_lower_bound_holds_for_the_papers_plans(task in task(), p1 in 0.2f64..1.5) {
+        use deltaph::limits::Quantity;
+        let robot = DeltaRobot::paper();
+        let Ok(paper) = Trajectory::plan(&task, p1, p1) else { return Ok(()) };
+        let ex = deltaph::extremes::joint_extremes_for(&paper, &robot, None, true, 1000.0).unwrap();
+        let range = |q: Quantity| {
+            [0, 1, 2].map(|j| Bounds { lo: ex.min(q, j).unwrap().value.min(-1e-9) * (1.0 + 1e-6), hi: ex.max(q, j).unwrap().value.max(1e-9) * (1.0 + 1e-6) })
+        };
+        let jerk = range(Quantity::Jerk).map(|b| b.hi.max(-b.lo));
+        let lim = OptimalLimits { velocity: range(Quantity::Velocity), acceleration: range(Quantity::Acceleration), jerk: Some(jerk), ..OptimalLimits::symmetric(1.0, 1.0, None) };
+        let door = deltaph::door::DoorPath::new(&task).unwrap();
+        let lb = lower_bound(&door, &robot, &lim).unwrap();
+        let topp = lower_bound(&door, &robot, &OptimalLimits { jerk: None, ..lim }).unwrap();
+        prop_assert!(lb <= paper.duration(), "bound {lb} above the paper's plan {} (p1 = {p1})", paper.duration());
+        prop_assert!(lb > topp * (1.0 + 1e-4), "bound {lb} not above the TOPP time {topp}");
     }
 }
 

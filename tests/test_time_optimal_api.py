@@ -30,8 +30,13 @@ def test_faster_than_the_paper_and_never_faster_than_the_bound(cell, plans):
     for r in plans.values():
         assert r.duration >= r.bound * (1 - 1e-9)
         assert r.duration < paper_opt.duration
-    # A tighter jerk limit never shortens the cycle.
+        # No motion beats the lower bound, this one included; without jerk it is the TOPP time
+        # on a finer grid, within 0.5 % of the verified TOPP-RA profile.
+        assert r.lower_bound <= r.duration
+    assert plans[None].lower_bound == pytest.approx(plans[None].bound, rel=5e-3)
+    # A tighter jerk limit never shortens the cycle, nor lowers the bound.
     assert plans[None].duration <= plans[8000.0].duration <= plans[2000.0].duration
+    assert plans[None].lower_bound < plans[8000.0].lower_bound < plans[2000.0].lower_bound
 
 
 def test_the_trajectory_has_the_paper_interface(cell, plans):

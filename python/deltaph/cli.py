@@ -87,7 +87,8 @@ def broken(ms: list[Margin]) -> list[Margin]:
 def describe_result(res: OptimizeResult | TimeOptimalResult) -> str:
     if isinstance(res, TimeOptimalResult):
         return (
-            f"time-optimal: T = {res.duration:.6f} s (without the jerk limit {res.bound:.6f} s), {res.iterations} SLP rounds, "
+            f"time-optimal: T = {res.duration:.6f} s (without the jerk limit {res.bound:.6f} s; no motion within these limits "
+            f"is shorter than {res.lower_bound:.6f} s), {res.iterations} SLP rounds, "
             f"{res.wall_time * 1e3:.1f} ms; most used: {res.binding.describe()}"
         )
     why = "the p1 upper bound" if res.limited_by == "bound" else "a joint limit"

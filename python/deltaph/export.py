@@ -262,6 +262,7 @@ def plan_summary(
         out["optimization"] = {
             "method": "time-optimal",
             "bound": result.bound,
+            "lower_bound": result.lower_bound,
             "iterations": result.iterations,
             "stretch": result.stretch,
             "wall_time": result.wall_time,

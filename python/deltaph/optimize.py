@@ -529,7 +529,12 @@ class TimeOptimalResult:
 
     ``trajectory`` is a ``deltaph.Trajectory`` (kind ``"time-optimal"``) with the interface of the
     paper's plans; ``bound`` is the time-optimal duration without the jerk limit (the TOPP bound
-    for the path and limits, so ``duration - bound`` is what the jerk limit costs); ``binding`` and
+    for the path and limits, so ``duration - bound`` is what the jerk limit costs);
+    ``lower_bound`` is a time no motion along this path within these limits, jerk included, can
+    beat (the TOPP time plus what the jerk limit costs every joint at the two rest ends, to the
+    grid's accuracy), so ``duration / lower_bound - 1`` is at most how far this plan is from the
+    optimum (the bound leaves out the jerk's cost in the corners: a few percent at low jerk
+    limits even for an optimal plan); ``binding`` and
     ``margins`` come from the exact extremes of the returned motion; ``iterations`` are the jerk
     stage's SLP rounds; ``stretch`` the final uniform time stretch (1 when none was needed);
     ``wall_time`` the planning time (s); ``planner`` says which motion this is: ``"time-optimal"``,
@@ -541,6 +546,7 @@ class TimeOptimalResult:
     duration: float
     trajectory: Trajectory
     bound: float
+    lower_bound: float
     binding: Margin
     margins: list[Margin]
     iterations: int
@@ -657,4 +663,4 @@ def plan_time_optimal(
         sorted(plan.margins(limits), key=lambda m: -m.used) if planner == "time-optimal" else margins(traj, robot, limits, 1000.0, dynamics)
     )
     wall = time.perf_counter() - start
-    return TimeOptimalResult(duration, traj, plan.bound, ms[0], ms, plan.iterations, plan.stretch, wall, planner)
+    return TimeOptimalResult(duration, traj, plan.bound, plan.lower_bound, ms[0], ms, plan.iterations, plan.stretch, wall, planner)

@@ -14,6 +14,7 @@
 //!    exceeded between nodes, that node's limits are tightened and the stage re-solved, and as the
 //!    last resort the whole motion is stretched uniformly in time.
 
+pub mod bound;
 pub mod constraints;
 pub mod jerk;
 pub mod lp;
@@ -74,6 +75,10 @@ pub struct OptimalPlan {
     pub duration: f64,
     /// The time-optimal duration without the jerk limit (the TOPP-RA bound on the same grid).
     pub bound: f64,
+    /// No motion along this path within these limits, jerk included, is shorter than this (to the
+    /// grid's accuracy, [`bound::lower_bound`]): the TOPP time plus what the jerk limit costs at the
+    /// two rest ends. `duration / lower_bound − 1` is at most how far this plan is from the optimum.
+    pub lower_bound: f64,
     /// The most-used limit (the one that binds).
     pub binding: LimitUsage,
     /// The extreme use of every limit, measured on the dense resample.
@@ -220,11 +225,12 @@ fn plan_verified_on_grid(task: &PickPlace, robot: &DeltaRobot, limits: &OptimalL
         refinements += 1;
     };
     let jerk_limited = limits.jerk.is_some() || limits.tcp_jerk.is_some();
+    let lower_bound = bound::lower_bound(&door, robot, limits)?;
     let (bound_law, bound_check) = stretch_to_limits(topp_law, &topp_check);
     let bound = bound_law.duration();
     if !jerk_limited {
         let stretch = bound_check.stretch;
-        return Ok(finish(task, door, bound_law, bound_check, bound, 0, lp_iterations, refinements, stretch, false));
+        return Ok(finish(task, door, bound_law, bound_check, [bound, lower_bound], 0, lp_iterations, refinements, stretch, false));
     }
 
     // The jerk stage, seeded by the TOPP-RA profile: one SLP round at a time, each followed by the
@@ -297,7 +303,7 @@ fn plan_verified_on_grid(task: &PickPlace, robot: &DeltaRobot, limits: &OptimalL
     };
     let (law, check) = stretch_to_limits(law, &check);
     let stretch = check.stretch;
-    Ok(finish(task, door, law, check, bound, rounds, lp_iterations, refinements + jrefine, stretch, true))
+    Ok(finish(task, door, law, check, [bound, lower_bound], rounds, lp_iterations, refinements + jrefine, stretch, true))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -306,7 +312,7 @@ fn finish(
     door: DoorPath,
     law: TimingLaw,
     check: Check,
-    bound: f64,
+    [bound, lower_bound]: [f64; 2],
     iterations: usize,
     lp_iterations: usize,
     refinements: usize,
@@ -319,6 +325,7 @@ fn finish(
         motion: OptimalMotion::new(*task, door, law),
         duration,
         bound,
+        lower_bound,
         binding,
         usage: check.usage,
         iterations,

@@ -150,6 +150,17 @@ impl Stage {
 
 /// TOPP-RA on the grid `s` (N + 1 nodes) with the rows of each node (`rows[i]`).
 pub fn reachability(s: &[f64], rows: &[Vec<Row>]) -> Option<Reachability> {
+    reachability_with(s, rows, true)
+}
+
+/// TOPP-RA with the rows of each stage at its own node only (the "collocation" discretisation):
+/// a relaxation of the limits between the nodes, so on a fine grid a time just below the
+/// continuous optimum (what [`super::bound`] needs), where [`reachability`] stays just above it.
+pub fn reachability_collocated(s: &[f64], rows: &[Vec<Row>]) -> Option<Reachability> {
+    reachability_with(s, rows, false)
+}
+
+fn reachability_with(s: &[f64], rows: &[Vec<Row>], both_ends: bool) -> Option<Reachability> {
     let n = s.len() - 1;
     let mut kmax = vec![0.0; n + 1];
     let mut st = Stage { upper: Vec::with_capacity(64), lower: Vec::with_capacity(64), xlo: 0.0, xhi: f64::INFINITY };
@@ -158,7 +169,9 @@ pub fn reachability(s: &[f64], rows: &[Vec<Row>]) -> Option<Reachability> {
         let d = s[i + 1] - s[i];
         st.clear();
         st.add_rows(&rows[i], 0.0);
-        st.add_rows(&rows[i + 1], 2.0 * d);
+        if both_ends {
+            st.add_rows(&rows[i + 1], 2.0 * d);
+        }
         st.push(Half { alpha: 2.0 * d, beta: 1.0, gamma: kmax[i + 1] });
         st.push(Half { alpha: -2.0 * d, beta: -1.0, gamma: 0.0 });
         kmax[i] = st.max_x()?.max(0.0);
@@ -170,7 +183,9 @@ pub fn reachability(s: &[f64], rows: &[Vec<Row>]) -> Option<Reachability> {
         let d = s[i + 1] - s[i];
         st.clear();
         st.add_rows(&rows[i], 0.0);
-        st.add_rows(&rows[i + 1], 2.0 * d);
+        if both_ends {
+            st.add_rows(&rows[i + 1], 2.0 * d);
+        }
         st.push(Half { alpha: 2.0 * d, beta: 1.0, gamma: kmax[i + 1] });
         let ((hi, _), (lo, _)) = st.bounds(x[i]);
         let mut ui = if hi.is_finite() { hi } else { lo.max(0.0) };

@@ -86,6 +86,11 @@ impl PyOptimalPlan {
     fn bound(&self) -> f64 {
         self.plan.bound
     }
+    /// No motion along this path within these limits, jerk included, is shorter (s).
+    #[getter]
+    fn lower_bound(&self) -> f64 {
+        self.plan.lower_bound
+    }
     /// Path length (m).
     #[getter]
     fn path_length(&self) -> f64 {
@@ -221,8 +226,13 @@ impl PyOptimalPlan {
 
     fn __repr__(&self) -> String {
         format!(
-            "OptimalPlan(duration={:.6}, bound={:.6}, jerk_limited={}, binding='{}' {:.4})",
-            self.plan.duration, self.plan.bound, self.plan.jerk_limited, self.plan.binding.limit, self.plan.binding.used
+            "OptimalPlan(duration={:.6}, bound={:.6}, lower_bound={:.6}, jerk_limited={}, binding='{}' {:.4})",
+            self.plan.duration,
+            self.plan.bound,
+            self.plan.lower_bound,
+            self.plan.jerk_limited,
+            self.plan.binding.limit,
+            self.plan.binding.used
         )
     }
 }
