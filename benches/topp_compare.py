@@ -11,7 +11,10 @@ at uniform arc length, a cubic spline in s), and this planner without jerk and w
 2000 rad/s³. Duration, compute time (median of repeats, from Python), peak joint jerk (central
 differences of the joint acceleration at 10 kHz, so a bang-bang profile shows its jumps as a
 large finite number), and the worst use of the velocity and acceleration limits on that 10 kHz
-resample (TOPP-RA only constrains its grid points). Needs numpy, toppra, matplotlib (for the plot).
+resample (TOPP-RA only constrains its grid points). A second table holds this planner's
+`lower_bound` (no motion along the path within the same limits, jerk included, is shorter) against
+the issue's cycle-time targets: a target below the bound cannot be reached by any planner. Needs
+numpy, toppra, matplotlib (for the plot).
 """
 
 from __future__ import annotations
@@ -67,6 +70,8 @@ class Row:
     peak_jerk: float
     usage_v: float
     usage_a: float
+    #: This planner's `lower_bound`: no motion along the path within the same limits is shorter.
+    lower_bound: float | None = None
 
 
 def median_time(fn: Callable[[], Any], repeats: int) -> float:
@@ -145,7 +150,7 @@ def run_ours(task: Any, robot: Any, v: float, a: float, jerk: float | None, repe
     name = "this, no jerk" if jerk is None else f"this, jerk {jerk:.0f}"
     if res.planner != "time-optimal":
         name += " (fallback)"
-    return Row("", name, res.duration, wall * 1e3, pj, uv, ua), plan
+    return Row("", name, res.duration, wall * 1e3, pj, uv, ua, res.lower_bound), plan
 
 
 def run_paper(cfg: Any, v: float, a: float) -> tuple[Row, Any]:
@@ -210,6 +215,21 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"| {r.cell:16} | {r.method:18} | {r.duration:9.4f} | {rel:>10} | {picks_per_minute(r.duration):9.1f} | {r.compute_ms:12.2f} | "
             f"{r.peak_jerk:18.0f} | {r.usage_v:6.4f} | {r.usage_a:6.4f} |"
+        )
+    # What the issue's cycle-time targets ask, against what any motion can reach.
+    targets = {None: 1.005, 8000.0: 1.03, 2000.0: 1.12}
+    print()
+    print("| cell             | jerk (rad/s³) | lower bound (s) | bound / TOPP-RA | target | this / TOPP-RA | target reachable |")
+    print("|------------------|---------------|-----------------|-----------------|--------|----------------|------------------|")
+    for r in rows:
+        if r.lower_bound is None or r.cell not in ref or "jerk" not in r.method:
+            continue
+        jerk = None if r.method.startswith("this, no jerk") else float(r.method.split()[2])
+        lb, target = r.lower_bound / ref[r.cell], targets[jerk]
+        verdict = "no: the bound is above it" if lb > target else "not ruled out"
+        print(
+            f"| {r.cell:16} | {'none' if jerk is None else f'{jerk:.0f}':>13} | {r.lower_bound:15.4f} | {lb:15.4f} | "
+            f"{target:6.3f} | {r.duration / ref[r.cell]:14.4f} | {verdict:16} |"
         )
     try:
         import matplotlib
