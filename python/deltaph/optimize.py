@@ -531,8 +531,8 @@ class TimeOptimalResult:
     paper's plans; ``bound`` is the time-optimal duration without the jerk limit (the TOPP bound
     for the path and limits, so ``duration - bound`` is what the jerk limit costs);
     ``lower_bound`` is a time no motion along this path within these limits, jerk included, can
-    beat (the TOPP time plus what the jerk limit costs every joint at the two rest ends, to the
-    grid's accuracy), so ``duration / lower_bound - 1`` is at most how far this plan is from the
+    beat (the TOPP time plus what the jerk limit costs every joint at the two rest ends, to about
+    2e-4 relative, the accuracy of its 1000-node grid), so ``duration / lower_bound - 1`` is at most how far this plan is from the
     optimum (the bound leaves out the jerk's cost in the corners: a few percent at low jerk
     limits even for an optimal plan); ``binding`` and
     ``margins`` come from the exact extremes of the returned motion; ``iterations`` are the jerk

@@ -16,9 +16,9 @@
 //! the largest of these over the grid nodes. Without a jerk limit it is the TOPP time itself.
 //! The TOPP profile is TOPP-RA's with each stage's limits at its own node only
 //! ([`reachability_collocated`], a relaxation between the nodes) on a uniform grid of
-//! [`BOUND_NODES`] nodes, which lands within 1e-4 of the converged time, below it, on the
-//! paper's cells (the planner's own grid keeps the limits at both ends of every stage, which is
-//! 0.4 % slower on Case 1 and so no bound).
+//! [`BOUND_NODES`] nodes. That is the bound's tolerance: on the paper's cells and the 25/305/25 mm
+//! move it lands within 2e-4 of the converged (80 000-node) time, on either side. (The planner's
+//! own grid keeps the limits at both ends of every stage: 0.4 % slower on Case 1, so no bound.)
 //!
 //! The bound ignores what the jerk limit costs in the middle of the path (where the path
 //! acceleration changes sign, or a corner changes the joints' accelerations), so a plan can stay

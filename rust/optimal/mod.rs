@@ -76,8 +76,8 @@ pub struct OptimalPlan {
     /// The time-optimal duration without the jerk limit (the TOPP-RA bound on the same grid).
     pub bound: f64,
     /// No motion along this path within these limits, jerk included, is shorter than this (to the
-    /// grid's accuracy, [`bound::lower_bound`]): the TOPP time plus what the jerk limit costs at the
-    /// two rest ends. `duration / lower_bound − 1` is at most how far this plan is from the optimum.
+    /// bound grid's accuracy, ~2e-4 relative, [`bound::lower_bound`]): the TOPP time plus what the
+    /// jerk limit costs at the two rest ends. `duration / lower_bound − 1` is at most how far this plan is from the optimum.
     pub lower_bound: f64,
     /// The most-used limit (the one that binds).
     pub binding: LimitUsage,
