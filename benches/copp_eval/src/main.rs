@@ -8,7 +8,9 @@
 //! of the joint velocity, acceleration and jerk limits is reported.
 //!
 //! Run: `cargo run --release --manifest-path benches/copp_eval/Cargo.toml [-- --runs K]`.
-//! Prints a Markdown table on stdout.
+//! Prints a Markdown table on stdout. With `-- --export-paths DIR` it writes instead, for each cell,
+//! `DIR/path_case1.csv` and `DIR/path_case2.csv`: θ, θ', θ'', θ''' of the door path at 8001 uniform
+//! arc lengths (the input of `benches/nlp_crosscheck/solve.py`).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -559,6 +561,32 @@ fn fmt_usage(u: Usage) -> String {
     }
 }
 
+/// Writes θ, θ', θ'', θ''' (analytic, `DeltaRobot::joint_path_derivatives`) of `cell`'s door path
+/// at `m + 1` uniform arc lengths, with the index of the path piece (θ''' jumps between pieces).
+fn export_path(cell: &Cell, file: &Path, m: usize) -> Res<()> {
+    use std::fmt::Write as _;
+    let door = DoorPath::new(&cell.task)?;
+    let h = door.length() / m as f64;
+    let mut cur = DoorCursor::default();
+    let mut out = String::from("s,th1,th2,th3,d1_1,d1_2,d1_3,d2_1,d2_2,d2_3,d3_1,d3_2,d3_3,segment\n");
+    for k in 0..=m {
+        let s = k as f64 * h;
+        let q = door.eval(s, &mut cur);
+        let jd = cell.robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3)?;
+        write!(out, "{s:.17e}")?;
+        for v in [jd.theta, jd.d1, jd.d2, jd.d3] {
+            for j in 0..3 {
+                write!(out, ",{:.17e}", v[j])?;
+            }
+        }
+        writeln!(out, ",{}", door.segment_at(s))?;
+    }
+    std::fs::create_dir_all(file.parent().unwrap_or(Path::new(".")))?;
+    std::fs::write(file, out)?;
+    eprintln!("wrote {}", file.display());
+    Ok(())
+}
+
 fn main() -> Res<()> {
     let mut runs = 21usize;
     let args: Vec<String> = std::env::args().collect();
@@ -571,6 +599,13 @@ fn main() -> Res<()> {
         load_cell("Case 1 (eq. 49)", &root.join("examples/case1.toml"))?,
         load_cell("Case 2 (eq. 50)", &root.join("examples/case2.toml"))?,
     ];
+    if let Some(i) = args.iter().position(|a| a == "--export-paths") {
+        let dir = PathBuf::from(args.get(i + 1).ok_or("--export-paths needs a directory")?);
+        for (cell, file) in cells.iter().zip(["path_case1.csv", "path_case2.csv"]) {
+            export_path(cell, &dir.join(file), 8000)?;
+        }
+        return Ok(());
+    }
     let mut lines: Vec<Line> = Vec::new();
     let mut notes: Vec<String> = Vec::new();
     for cell in &cells {
