@@ -27,7 +27,7 @@
 use super::constraints::{ConstraintSet, Node, OptimalLimits};
 use super::reachability::reachability_collocated;
 use crate::door::DoorPath;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::kinematics::DeltaRobot;
 
 /// Nodes of the uniform grid the bound's TOPP profile is computed on.
@@ -90,8 +90,9 @@ pub fn lower_bound_on(s: &[f64], door: &DoorPath, robot: &DeltaRobot, limits: &O
     let nodes = super::nodes(door, robot, s, &OptimalLimits { position: None, ..*limits })?;
     let no_jerk = OptimalLimits { jerk: None, tcp_jerk: None, ..*limits };
     let rows = super::node_rows(&ConstraintSet::new(&no_jerk), &nodes, &super::Tightening::new(s.len()));
-    let topp = reachability_collocated(s, &rows)
-        .ok_or_else(|| Error::InvalidTask("the lower bound's TOPP profile found no feasible speed along the path".into()))?;
+    // No feasible speed here means a limit broken at rest at one of these nodes (that the
+    // planner's own grid may have stepped over): the same error as the planner's.
+    let topp = reachability_collocated(s, &rows).ok_or_else(|| super::infeasible_at(door, s, &rows, limits))?;
     Ok(lower_bound_of(s, &topp.x, &nodes, limits))
 }
 

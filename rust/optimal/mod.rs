@@ -13,6 +13,8 @@
 //! 5. The motion is verified on a dense resample (every piece, `verify_rate_hz`); where a limit is
 //!    exceeded between nodes, that node's limits are tightened and the stage re-solved, and as the
 //!    last resort the whole motion is stretched uniformly in time.
+//! 6. Next to the plan, [`bound`] gives a time no motion along the path within the limits can beat,
+//!    jerk included: how far from the optimum the plan can be.
 
 pub mod bound;
 pub mod constraints;
@@ -77,7 +79,8 @@ pub struct OptimalPlan {
     pub bound: f64,
     /// No motion along this path within these limits, jerk included, is shorter than this (to the
     /// bound grid's accuracy, ~2e-4 relative, [`bound::lower_bound`]): the TOPP time plus what the
-    /// jerk limit costs at the two rest ends. `duration / lower_bound − 1` is at most how far this plan is from the optimum.
+    /// jerk limit costs at the two rest ends. `duration / lower_bound − 1` is at most how far this
+    /// plan is from the optimum.
     pub lower_bound: f64,
     /// The most-used limit (the one that binds).
     pub binding: LimitUsage,
