@@ -82,11 +82,7 @@ pub fn reach_time(d: f64, v: f64, a: f64, j: f64) -> f64 {
 /// when there is none; the position limits play no part).
 pub fn lower_bound(door: &DoorPath, robot: &DeltaRobot, limits: &OptimalLimits) -> Result<f64> {
     let s: Vec<f64> = (0..=BOUND_NODES).map(|k| door.length() * k as f64 / BOUND_NODES as f64).collect();
-    lower_bound_on(&s, door, robot, limits)
-}
-
-/// [`lower_bound`] on the grid `s`.
-pub fn lower_bound_on(s: &[f64], door: &DoorPath, robot: &DeltaRobot, limits: &OptimalLimits) -> Result<f64> {
+    let s = &s[..];
     let nodes = super::nodes(door, robot, s, &OptimalLimits { position: None, ..*limits })?;
     let no_jerk = OptimalLimits { jerk: None, tcp_jerk: None, ..*limits };
     let rows = super::node_rows(&ConstraintSet::new(&no_jerk), &nodes, &super::Tightening::new(s.len()));
@@ -98,7 +94,7 @@ pub fn lower_bound_on(s: &[f64], door: &DoorPath, robot: &DeltaRobot, limits: &O
 
 /// The bound from a TOPP profile `x = ṡ²` at the grid nodes `s` (rest at both ends) and the joint
 /// angles at those nodes.
-pub fn lower_bound_of(s: &[f64], x: &[f64], nodes: &[Node], limits: &OptimalLimits) -> f64 {
+fn lower_bound_of(s: &[f64], x: &[f64], nodes: &[Node], limits: &OptimalLimits) -> f64 {
     let n = s.len() - 1;
     // TOPP time to each node: constant path acceleration over each stage.
     let mut t = vec![0.0; n + 1];
