@@ -561,6 +561,18 @@ fn fmt_usage(u: Usage) -> String {
     }
 }
 
+/// The `(x, u)` rows of every node under `set` (TOPP-RA's and the jerk stage's input).
+fn node_rows(set: &ConstraintSet, nodes: &[Node]) -> Vec<Vec<Row>> {
+    let mut buf = Vec::new();
+    nodes
+        .iter()
+        .map(|nd| {
+            set.rows(nd, &mut buf);
+            buf.clone()
+        })
+        .collect()
+}
+
 /// Writes θ, θ', θ'', θ''' (analytic, `DeltaRobot::joint_path_derivatives`) of `cell`'s door path
 /// at `m + 1` uniform arc lengths, with the index of the path piece (θ''' jumps between pieces).
 fn export_path(cell: &Cell, file: &Path, m: usize) -> Res<()> {
@@ -642,14 +654,7 @@ fn main() -> Res<()> {
             push(&mut lines, None, "deltaph plan_time_optimal".into(), bound, bound, ms_d0, deltaph_usage(&plan0));
             let set0 = ConstraintSet::new(&lim0);
             let (ms_ra, ra) = timed(runs, || {
-                let mut buf = Vec::new();
-                let rows: Vec<Vec<Row>> = nodes
-                    .iter()
-                    .map(|nd| {
-                        set0.rows(nd, &mut buf);
-                        buf.clone()
-                    })
-                    .collect();
+                let rows = node_rows(&set0, &nodes);
                 reachability::reachability(&s, &rows).ok_or_else(|| "deltaph reachability: infeasible".into())
             })?;
             let u_ra = check_topp2(&door, &cell.robot, &s, &ra.x, base)?;
@@ -738,15 +743,8 @@ fn main() -> Res<()> {
                 // The same jerk-stage LP through deltaph's banded interior point and clarabel.
                 if let Some(p) = lp_seed {
                     let setj = ConstraintSet::new(&limj);
-                    let mut buf = Vec::new();
                     let mut jbuf = Vec::new();
-                    let rows: Vec<Vec<Row>> = nodes
-                        .iter()
-                        .map(|nd| {
-                            set0.rows(nd, &mut buf);
-                            buf.clone()
-                        })
-                        .collect();
+                    let rows = node_rows(&set0, &nodes);
                     let (mut right, mut left) = (Vec::new(), Vec::new());
                     for nd in &nodes {
                         setj.jerk_rows(nd, false, &mut jbuf);
