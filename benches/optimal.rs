@@ -3,8 +3,8 @@
 //! baseline is `cargo bench --bench trajectory`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use deltaph::optimal::bound::lower_bound;
-use deltaph::optimal::{plan_time_optimal, OptimalLimits, OptimalOptions, ProfileCursor};
+use deltaph::planners::optimal::bound::lower_bound;
+use deltaph::planners::optimal::{plan_time_optimal, OptimalLimits, OptimalOptions, ProfileCursor};
 use deltaph::{Cursor, DeltaRobot, Motion, PickPlace, Trajectory};
 use nalgebra::Vector3;
 use std::hint::black_box;
@@ -43,7 +43,7 @@ fn bench(c: &mut Criterion) {
         g.bench_function(name, |b| b.iter(|| black_box(plan_time_optimal(black_box(&task2), &robot2, &lim, &options))));
     }
     // The lower bound alone (part of every plan above).
-    let door = deltaph::door::DoorPath::new(&task2).unwrap();
+    let door = deltaph::task::door::DoorPath::new(&task2).unwrap();
     let lim = OptimalLimits::symmetric(3.0, 70.0, Some(8000.0));
     g.bench_function("lower_bound_case2_jerk_8000", |b| b.iter(|| black_box(lower_bound(black_box(&door), &robot2, &lim))));
     let plan = plan_time_optimal(&task, &robot, &OptimalLimits::symmetric(4.0, 70.0, Some(8000.0)), &options).unwrap();

@@ -19,17 +19,17 @@
 //!   walk skips the exact evaluation of a grid point when one controller tick already breaks a
 //!   limit (the exact maximum is at least every sample, so the decision is the same): the grid
 //!   points far above the optimum cost a partial tick scan instead of the exact extremes.
-//! - [`BatchPlanner::TimeOptimal`]: the time-optimal planner ([`crate::optimal`]) per task under
+//! - [`BatchPlanner::TimeOptimal`]: the time-optimal planner ([`crate::planners::optimal`]) per task under
 //!   the limits (p1 is NaN), its usage from the exact extremes of the returned motion.
 
-use crate::dynamics::DeltaDynamics;
 use crate::error::{Error, Result};
-use crate::extremes::peak_usage_with;
-use crate::kinematics::DeltaRobot;
+use crate::limits::extremes::peak_usage_with;
 use crate::limits::{JointLimits, Margin, Quantity};
 use crate::motion::{Cursor, Motion};
-use crate::path::PickPlace;
-use crate::trajectory::{check_ratio, Trajectory};
+use crate::planners::paper::{check_ratio, Trajectory};
+use crate::robot::dynamics::DeltaDynamics;
+use crate::robot::kinematics::DeltaRobot;
+use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -348,7 +348,7 @@ pub fn plan_batch(tasks: &BatchTasks<'_>, planner: &BatchPlanner<'_>, eval: &Eva
             let (Some(robot), Some(limits)) = (eval.robot, eval.limits) else {
                 return Err(Error::InvalidInput("TimeOptimal needs a robot and limits: pass both".into()));
             };
-            let ol = crate::optimal::OptimalLimits::from_joint_limits(limits, eval.dynamics)?;
+            let ol = crate::planners::optimal::OptimalLimits::from_joint_limits(limits, eval.dynamics)?;
             (0..n).into_par_iter().map(|i| time_optimal_task(tasks, i, robot, limits, &ol)).collect()
         }
     };
@@ -390,11 +390,11 @@ fn time_optimal_task(
     i: usize,
     robot: &DeltaRobot,
     limits: &JointLimits,
-    ol: &crate::optimal::OptimalLimits,
+    ol: &crate::planners::optimal::OptimalLimits,
 ) -> TaskResult {
     let run = || -> Result<TaskResult> {
         let task = tasks.task(i)?;
-        let plan = crate::optimal::plan_time_optimal(&task, robot, ol, &crate::optimal::OptimalOptions::default())?;
+        let plan = crate::planners::optimal::plan_time_optimal(&task, robot, ol, &crate::planners::optimal::OptimalOptions::default())?;
         // The planner's final exact extremes (at 1 kHz sampling, whatever `eval.rate_hz`: the
         // extremes are exact either way).
         let m = limits.peak(&plan.extremes)?;

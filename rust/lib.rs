@@ -25,31 +25,23 @@
 //! The Python bindings live in `py/`, behind the `python` feature.
 
 pub mod batch;
-pub mod cell;
-pub mod curve;
-pub mod cycle;
-pub mod door;
-pub mod dynamics;
 pub mod error;
-pub mod extremes;
-pub mod kinematics;
+pub mod geometry;
 pub mod limits;
 pub mod motion;
-pub mod optimal;
-pub mod path;
-pub mod ph;
-pub mod speed_law;
-pub mod trajectory;
+pub mod planners;
+pub mod robot;
+pub mod task;
 
 #[cfg(feature = "python")]
 mod py;
 
-pub use cycle::{Cycle, Dwell, DwellAt, Step};
-pub use dynamics::{DeltaDynamics, Energy, TorqueRows};
 pub use error::{Error, Result};
-pub use extremes::JointExtremes;
-pub use kinematics::{DeltaRobot, JointState, SINGULARITY_TOL};
+pub use limits::extremes::JointExtremes;
 pub use limits::{Extreme, JointLimits, Margin, Quantity, Range};
+pub use motion::cycle::{Cycle, Dwell, DwellAt, Step};
 pub use motion::{CartesianState, Cursor, Motion};
-pub use path::{Case, PickPlace};
-pub use trajectory::{Speeds, Trajectory};
+pub use planners::paper::{Speeds, Trajectory};
+pub use robot::dynamics::{DeltaDynamics, Energy, TorqueRows};
+pub use robot::kinematics::{DeltaRobot, JointState, SINGULARITY_TOL};
+pub use task::pick_place::{Case, PickPlace};

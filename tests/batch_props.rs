@@ -2,7 +2,7 @@
 //! random mixes of feasible, limit-breaking, invalid and unreachable tasks.
 
 use deltaph::batch::{plan_batch, BatchPlanner, BatchTasks, Broadcast, Evaluation, ReasonCode, TaskResult, P1_XTOL};
-use deltaph::extremes::peak_usage_with;
+use deltaph::limits::extremes::peak_usage_with;
 use deltaph::{DeltaRobot, Error, JointLimits, Motion, PickPlace, Trajectory};
 use nalgebra::Vector3;
 use proptest::prelude::*;

@@ -1,9 +1,9 @@
 //! Property tests of the cell's swept-box distances against brute-force fine subdivision, and of
 //! the clearance line against the door path it produces.
 
-use deltaph::cell::{segment_signed_distance, Aabb, Cell};
 use deltaph::error::Error;
-use deltaph::trajectory::Trajectory;
+use deltaph::planners::paper::Trajectory;
+use deltaph::task::cell::{segment_signed_distance, Aabb, Cell};
 use deltaph::Motion;
 use nalgebra::Vector3;
 use proptest::prelude::*;

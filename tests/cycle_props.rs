@@ -1,7 +1,7 @@
 //! Property tests of the production cycle over random sequences of picks: one time base, the
 //! moves' own plans shifted, and continuity of position, velocity and acceleration at every join.
 
-use deltaph::cycle::{Cycle, DwellAt};
+use deltaph::motion::cycle::{Cycle, DwellAt};
 use deltaph::{Cursor, Motion, PickPlace, Trajectory};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -48,7 +48,7 @@ proptest! {
         prop_assert!((c.end_point() - c.start_point()).norm() < 1e-12);
         // each move is its own plan, shifted
         for e in c.entries() {
-            if let deltaph::cycle::Step::Move(mv) = &e.step {
+            if let deltaph::motion::cycle::Step::Move(mv) = &e.step {
                 for k in 0..=16 {
                     let t = e.duration * k as f64 / 16.0;
                     let (a, b) = (c.at_time(e.start + t).unwrap(), mv.at_time(t).unwrap());

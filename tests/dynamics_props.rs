@@ -2,7 +2,7 @@
 //! correct implementation: the power balance, the static torques at the home pose by virtual work,
 //! the torque rows against the torques, and finite-difference checks of every derivative used.
 
-use deltaph::dynamics::CODOUREY_SPLIT;
+use deltaph::robot::dynamics::CODOUREY_SPLIT;
 use deltaph::{DeltaDynamics, DeltaRobot, Error};
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;

@@ -1,7 +1,7 @@
 //! Finite-difference checks of the joint derivatives along a path and of the joint jerk
 //! (`DeltaRobot::joint_path_derivatives`, `DeltaRobot::joint_jerk`) against `joint_motion`.
 
-use deltaph::door::{DoorCursor, DoorPath};
+use deltaph::task::door::{DoorCursor, DoorPath};
 use deltaph::{DeltaRobot, PickPlace};
 use nalgebra::Vector3;
 use proptest::prelude::*;

@@ -3,8 +3,8 @@
 //! quantities come from `DeltaRobot::joint_jerk`, the path from the paper's `Trajectory`, and the
 //! no-jerk duration is compared with a brute-force forward/backward integration of ṡ(s).
 
-use deltaph::optimal::bound::lower_bound;
-use deltaph::optimal::{plan_time_optimal, Bounds, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
+use deltaph::planners::optimal::bound::lower_bound;
+use deltaph::planners::optimal::{plan_time_optimal, Bounds, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
 use deltaph::{Cursor, DeltaRobot, Error, Motion, PickPlace, Trajectory};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -225,13 +225,13 @@ proptest! {
         use deltaph::limits::Quantity;
         let robot = DeltaRobot::paper();
         let Ok(paper) = Trajectory::plan(&task, p1, p1) else { return Ok(()) };
-        let ex = deltaph::extremes::joint_extremes_for(&paper, &robot, None, true, 1000.0).unwrap();
+        let ex = deltaph::limits::extremes::joint_extremes_for(&paper, &robot, None, true, 1000.0).unwrap();
         let range = |q: Quantity| {
             [0, 1, 2].map(|j| Bounds { lo: ex.min(q, j).unwrap().value.min(-1e-9) * (1.0 + 1e-6), hi: ex.max(q, j).unwrap().value.max(1e-9) * (1.0 + 1e-6) })
         };
         let jerk = range(Quantity::Jerk).map(|b| b.hi.max(-b.lo));
         let lim = OptimalLimits { velocity: range(Quantity::Velocity), acceleration: range(Quantity::Acceleration), jerk: Some(jerk), ..OptimalLimits::symmetric(1.0, 1.0, None) };
-        let door = deltaph::door::DoorPath::new(&task).unwrap();
+        let door = deltaph::task::door::DoorPath::new(&task).unwrap();
         let lb = lower_bound(&door, &robot, &lim).unwrap();
         let topp = lower_bound(&door, &robot, &OptimalLimits { jerk: None, ..lim }).unwrap();
         prop_assert!(lb <= paper.duration(), "bound {lb} above the paper's plan {} (p1 = {p1})", paper.duration());

@@ -3,8 +3,8 @@
 //! rows), tightening the torque limit or adding payload never shortens the cycle, and without jerk
 //! the duration agrees with a brute-force TOPP whose torque comes from `DeltaDynamics::torques`.
 
-use deltaph::dynamics::{DeltaDynamics, CODOUREY_SPLIT};
-use deltaph::optimal::{plan_time_optimal, Bounds, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor, TorqueLimit};
+use deltaph::planners::optimal::{plan_time_optimal, Bounds, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor, TorqueLimit};
+use deltaph::robot::dynamics::{DeltaDynamics, CODOUREY_SPLIT};
 use deltaph::{DeltaRobot, Error, PickPlace};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -154,7 +154,7 @@ fn static_torques_are_the_torques_at_rest() {
 /// and without jerk and torque (after the final stretch too).
 #[test]
 fn plan_extremes_are_those_of_the_motion() {
-    use deltaph::extremes::joint_extremes_for;
+    use deltaph::limits::extremes::joint_extremes_for;
     use deltaph::limits::Quantity;
     let robot = DeltaRobot::paper();
     let dynamics = paper_dyn(1.0);

@@ -1,7 +1,7 @@
 //! Property tests of the planned trajectory over random tasks inside the workspace.
 
-use deltaph::curve::{gauss_legendre, ParamCurve, ParamCurveArclen, Vec2};
-use deltaph::ph::PhQuintic;
+use deltaph::geometry::curve::{gauss_legendre, ParamCurve, ParamCurveArclen, Vec2};
+use deltaph::geometry::ph::PhQuintic;
 use deltaph::{Case, Cursor, DeltaRobot, Error, JointLimits, Motion, PickPlace, Quantity, Range, Trajectory};
 use nalgebra::Vector3;
 use proptest::prelude::*;

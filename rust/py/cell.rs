@@ -1,10 +1,10 @@
 //! Python bindings of the cell (`deltaph.Box`, `deltaph.Cell`, clearance reports,
-//! `deltaph.CollisionError`). See `crate::cell` for the geometry.
+//! `deltaph.CollisionError`). See `crate::task::cell` for the geometry.
 
 use super::convert::{points, Points};
 use super::error::{err, invalid, DeltaphError};
 use super::task::PyPickPlace;
-use crate::cell::{Aabb, Cell, ClearanceLine, ClearanceReport, PartitionClearance};
+use crate::task::cell::{Aabb, Cell, ClearanceLine, ClearanceReport, PartitionClearance};
 use nalgebra::Vector3;
 use numpy::PyArray1;
 use pyo3::create_exception;

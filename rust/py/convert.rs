@@ -49,7 +49,7 @@ pub(crate) fn real_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) 
 }
 
 /// A `DeltaRobot` argument named `what`.
-pub(crate) fn robot_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<crate::kinematics::DeltaRobot> {
+pub(crate) fn robot_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<crate::robot::kinematics::DeltaRobot> {
     match obj.cast::<super::robot::PyDeltaRobot>() {
         Ok(r) => Ok(r.get().inner),
         Err(_) => Err(PyTypeError::new_err(format!("{what} must be a deltaph.DeltaRobot, got {} {}", type_name(obj), obj.repr()?))),

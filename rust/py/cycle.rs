@@ -1,11 +1,11 @@
-//! Cycles: `cycle_of` joins planned moves and dwells into one `Trajectory` (a `crate::cycle::Cycle`
+//! Cycles: `cycle_of` joins planned moves and dwells into one `Trajectory` (a `crate::motion::cycle::Cycle`
 //! behind `AnyMotion::Cycle`), `cycle_steps` lists its steps. `deltaph.plan_cycle` (Python) plans
 //! the moves and calls these.
 
 use super::convert::{real, real_or};
 use super::error::{err, invalid};
 use super::trajectory::{AnyMotion, PyTrajectory};
-use crate::cycle::{Cycle, DwellAt, Step};
+use crate::motion::cycle::{Cycle, DwellAt, Step};
 use crate::motion::Motion;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;

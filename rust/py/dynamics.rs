@@ -5,7 +5,7 @@
 use super::convert::{batch, points, Points};
 use super::error::{err, invalid};
 use super::robot::PyDeltaRobot;
-use crate::dynamics::{DeltaDynamics, CODOUREY_SPLIT, STANDARD_GRAVITY};
+use crate::robot::dynamics::{DeltaDynamics, CODOUREY_SPLIT, STANDARD_GRAVITY};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;

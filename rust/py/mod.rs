@@ -37,8 +37,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     cycle::register(m)?;
     batch::register(m)?;
     optimal::register(m)?;
-    m.add("SINGULARITY_TOL", crate::kinematics::SINGULARITY_TOL)?;
-    m.add("MAX_P1", crate::trajectory::MAX_RATIO)?;
+    m.add("SINGULARITY_TOL", crate::robot::kinematics::SINGULARITY_TOL)?;
+    m.add("MAX_P1", crate::planners::paper::MAX_RATIO)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,4 +1,4 @@
-//! Bindings of the time-optimal planner ([`crate::optimal`]): `_plan_time_optimal(...)` returns an
+//! Bindings of the time-optimal planner ([`crate::planners::optimal`]): `_plan_time_optimal(...)` returns an
 //! `OptimalPlan` whose `trajectory` is a `deltaph.Trajectory` (the same interface as the paper's
 //! plans: sampling, streaming, exact extremes, export). `deltaph.plan_time_optimal` (Python) wraps
 //! it with `JointLimits` and `CartesianLimits`.
@@ -10,7 +10,7 @@ use super::limits::limits_arg;
 use super::limits::PyMargin;
 use super::task::task_arg;
 use super::trajectory::{margin_list, AnyMotion, PyTrajectory};
-use crate::optimal::{plan_time_optimal, LimitUsage, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
+use crate::planners::optimal::{plan_time_optimal, LimitUsage, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

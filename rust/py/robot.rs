@@ -2,7 +2,7 @@
 
 use super::convert::{batch, points, real, triple, vec3, Points};
 use super::error::{err, invalid};
-use crate::kinematics::DeltaRobot;
+use crate::robot::kinematics::DeltaRobot;
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;

@@ -3,8 +3,8 @@
 use super::convert::vec3;
 use super::error::{err, invalid};
 use super::trajectory::AnyMotion;
-use crate::kinematics::{DeltaRobot, JointState};
 use crate::motion::{Cursor, Motion};
+use crate::robot::kinematics::{DeltaRobot, JointState};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
@@ -116,9 +116,9 @@ impl PyJointStream {
         }
         let mut c = match &self.motion {
             AnyMotion::Cycle(c) => c.clone(),
-            m => crate::cycle::Cycle::new(m.clone(), 0.0).map_err(err)?,
+            m => crate::motion::cycle::Cycle::new(m.clone(), 0.0).map_err(err)?,
         };
-        let at = if c.move_count() % 2 == 1 { crate::cycle::DwellAt::Place } else { crate::cycle::DwellAt::Pick };
+        let at = if c.move_count() % 2 == 1 { crate::motion::cycle::DwellAt::Place } else { crate::motion::cycle::DwellAt::Pick };
         c.append(dwell, at, r#move.inner.clone()).map_err(err)?;
         let count = crate::motion::tick_count_dt(c.duration(), self.dt).map_err(err)?;
         self.motion = AnyMotion::Cycle(c);

@@ -2,7 +2,7 @@
 
 use super::convert::{real, triple};
 use super::error::err;
-use crate::path::PickPlace;
+use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

@@ -8,12 +8,12 @@ use super::limits::{limits_arg, PyMargin};
 use super::robot::arr3;
 use super::stream::PyJointStream;
 use super::task::{task_arg, PyPickPlace};
-use crate::extremes::{joint_extremes_for, margins_with, peak_usage_with, JointExtremes};
-use crate::kinematics::JointState;
+use crate::limits::extremes::{joint_extremes_for, margins_with, peak_usage_with, JointExtremes};
 use crate::limits::Quantity;
 use crate::motion::{CartesianState, Cursor, Motion};
-use crate::path::{PickPlace, Segment};
-use crate::trajectory::Trajectory;
+use crate::planners::paper::Trajectory;
+use crate::robot::kinematics::JointState;
+use crate::task::pick_place::{PickPlace, Segment};
 use numpy::ndarray::ArrayViewMut2;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -26,10 +26,10 @@ use pyo3::prelude::*;
 pub(crate) enum AnyMotion {
     /// The paper's phases (eq. 26-41).
     Paper(Trajectory),
-    /// A production cycle of moves and dwells (`crate::cycle`), each move any of these.
-    Cycle(crate::cycle::Cycle<AnyMotion>),
-    /// The time-optimal motion along the door path (`crate::optimal`).
-    Optimal(crate::optimal::OptimalMotion),
+    /// A production cycle of moves and dwells (`crate::motion::cycle`), each move any of these.
+    Cycle(crate::motion::cycle::Cycle<AnyMotion>),
+    /// The time-optimal motion along the door path (`crate::planners::optimal`).
+    Optimal(crate::planners::optimal::OptimalMotion),
 }
 
 impl Motion for AnyMotion {
@@ -336,8 +336,8 @@ fn motion_phases(m: &AnyMotion, offset: f64, out: &mut Vec<PyPhase>) {
         AnyMotion::Cycle(c) => {
             for e in c.entries() {
                 match &e.step {
-                    crate::cycle::Step::Move(inner) => motion_phases(inner, offset + e.start, out),
-                    crate::cycle::Step::Dwell(d) => out.push(PyPhase {
+                    crate::motion::cycle::Step::Move(inner) => motion_phases(inner, offset + e.start, out),
+                    crate::motion::cycle::Step::Dwell(d) => out.push(PyPhase {
                         name: String::new(),
                         kind: "dwell".into(),
                         start_time: offset + e.start,
@@ -826,7 +826,7 @@ fn peak_usage_grid<'py>(
     let ps = float_array(p1, "p1")?.view().to_vec();
     let (t, r, l) = (task_arg(task, "task")?, robot_arg(robot, "robot")?, limits_arg(limits, "limits")?);
     let d = dynamics_arg(dynamics, "dynamics")?;
-    let us = py.detach(|| crate::trajectory::peak_usage_many(&t, &r, d.as_ref(), &ps, &l, rate_hz, refine));
+    let us = py.detach(|| crate::planners::paper::peak_usage_many(&t, &r, d.as_ref(), &ps, &l, rate_hz, refine));
     let used = us
         .into_iter()
         .zip(ps.iter())

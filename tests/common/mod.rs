@@ -1,7 +1,7 @@
 //! Shared by the integration tests of the time-optimal planner: an independent brute-force TOPP.
 
-use deltaph::door::{DoorCursor, DoorPath};
-use deltaph::optimal::OptimalLimits;
+use deltaph::planners::optimal::OptimalLimits;
+use deltaph::task::door::{DoorCursor, DoorPath};
 use deltaph::{DeltaRobot, PickPlace};
 use nalgebra::Vector3;
 

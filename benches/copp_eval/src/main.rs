@@ -1,7 +1,7 @@
 //! Evaluates the `copp` crate (TOPP2-RA, TOPP3-LP and TOPP3-SOCP on clarabel) and a plain
 //! clarabel LP against deltaph's own time-optimal planner (issue 10), on the paper's two cells.
 //!
-//! Every solver gets the same input: deltaph's grid (`deltaph::optimal::grid`) on the door path,
+//! Every solver gets the same input: deltaph's grid (`deltaph::planners::optimal::grid`) on the door path,
 //! and at each node the joint angles with their analytic path derivatives θ', θ'', θ'''
 //! (`DeltaRobot::joint_path_derivatives`). Every result is checked on a dense resample between the
 //! nodes with the solver's own interpolation (see `check_topp2`, `check_topp3`), and the worst use
@@ -18,10 +18,10 @@ use copp::robot::Robot;
 use copp::solver::topp2_ra::{ReachSet2OptionsBuilder, Topp2ProblemBuilder, s_to_t_topp2, topp2_ra};
 use copp::solver::topp3_lp::{LinearizationModeTopp3, Topp3ProblemBuilder, Topp3Profile, s_to_t_topp3, topp3_lp_expert};
 use copp::solver::topp3_socp::topp3_socp_expert;
-use deltaph::door::{DoorCursor, DoorPath};
-use deltaph::optimal::constraints::Quantity as OptQuantity;
-use deltaph::optimal::lp::{BandedLp, SparseRow};
-use deltaph::optimal::{self, ConstraintSet, JerkRow, Node, OptimalLimits, OptimalOptions, Row, reachability};
+use deltaph::task::door::{DoorCursor, DoorPath};
+use deltaph::planners::optimal::constraints::Quantity as OptQuantity;
+use deltaph::planners::optimal::lp::{BandedLp, SparseRow};
+use deltaph::planners::optimal::{self, ConstraintSet, JerkRow, Node, OptimalLimits, OptimalOptions, Row, reachability};
 use deltaph::{DeltaRobot, PickPlace};
 use nalgebra::{DMatrix, Vector3};
 use std::error::Error;
@@ -77,7 +77,7 @@ fn load_cell(name: &'static str, file: &Path) -> Res<Cell> {
     Ok(Cell { name, task, robot, velocity: num(l, "velocity")?, acceleration: num(l, "acceleration")? })
 }
 
-/// The nodes of deltaph's grid with the path and joint derivatives (as `deltaph::optimal` builds
+/// The nodes of deltaph's grid with the path and joint derivatives (as `deltaph::planners::optimal` builds
 /// them: at a line/PH joint θ''' from the left is kept apart).
 fn build_nodes(door: &DoorPath, robot: &DeltaRobot, s: &[f64]) -> Res<Vec<Node>> {
     let joints = door.joints();
@@ -407,7 +407,7 @@ fn deltaph_usage(plan: &optimal::OptimalPlan) -> Usage {
     u
 }
 
-/// deltaph's jerk-stage LP (one SLP round, the form of `deltaph::optimal::jerk`: variables
+/// deltaph's jerk-stage LP (one SLP round, the form of `deltaph::planners::optimal::jerk`: variables
 /// `x_i = ṡ²`, `u_i = s̈` at the interior nodes, stage equations, node rows, jerk rows at both
 /// ends of every stage linearised at `xh`, the trust region, the duration gradient as objective),
 /// built here from deltaph's public rows so that the same LP can go to clarabel.
@@ -761,7 +761,7 @@ fn main() -> Res<()> {
                         z0[2 * (i - 1)] = xh[i];
                         z0[2 * (i - 1) + 1] = 0.9 * p.b[i];
                     }
-                    let (ms_band, sol) = timed(runs, || Ok(deltaph::optimal::lp::solve(&lp, &z0, 1e-8, 200)))?;
+                    let (ms_band, sol) = timed(runs, || Ok(deltaph::planners::optimal::lp::solve(&lp, &z0, 1e-8, 200)))?;
                     let obj_band: f64 = lp.c.iter().zip(&sol.z).map(|(a, b)| a * b).sum();
                     let ones = vec![1.0; lp.c.len()];
                     let (ms_cl, (obj_cl, status, iters)) = timed(runs, || clarabel_lp(&lp, &ones))?;

@@ -10,10 +10,10 @@
 //! `dγ/ds = 1/σ(γ)` (σ the parametric speed, eq. 17), so `|p'| = 1` and no quadrature or square
 //! root is needed; evaluation is allocation-free and warm-started by a [`DoorCursor`].
 
-use crate::curve::{Line, ParamCurve, ParamCurveArclen, Vec2};
 use crate::error::{Error, Result};
-use crate::path::{Case, PickPlace, PlaneFrame};
-use crate::ph::PhQuintic;
+use crate::geometry::curve::{Line, ParamCurve, ParamCurveArclen, Vec2};
+use crate::geometry::ph::PhQuintic;
+use crate::task::pick_place::{Case, PickPlace, PlaneFrame};
 use nalgebra::Vector3;
 
 /// A PH corner with what the third derivative needs: the hodograph `w(γ) = u(γ) + i v(γ)` of the
@@ -283,7 +283,7 @@ impl PhPiece {
 mod tests {
     use super::*;
     use crate::motion::Motion;
-    use crate::trajectory::Trajectory;
+    use crate::planners::paper::Trajectory;
 
     fn tasks() -> Vec<PickPlace> {
         let t = |a: [f64; 3], b: [f64; 3], zc: f64, m: f64| PickPlace::new(Vector3::from(a), Vector3::from(b), zc, m, 15.0, 30.0).unwrap();

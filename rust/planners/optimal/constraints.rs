@@ -13,7 +13,7 @@
 //!   latter through the inscribed polygon of its plane): [`JerkRow`]s, handled by the jerk stage.
 //!
 //! - joint torque of the lumped dynamics (issue 11), `τ = A(s)u + B(s)x + C(s)` exactly
-//!   ([`crate::dynamics::DeltaDynamics::torque_rows`], `C` the gravity torque at rest):
+//!   ([`crate::robot::dynamics::DeltaDynamics::torque_rows`], `C` the gravity torque at rest):
 //!   `lo − C ≤ A·u + B·x ≤ hi − C`.
 //!
 //! A new kind of row is one more [`RowSource`] implementation.
@@ -21,9 +21,9 @@
 // Solver internals: every type is documented, its plain numeric fields (rows, coefficients) are not.
 #![allow(missing_docs)]
 
-use crate::door::PathPoint;
-use crate::dynamics::{DeltaDynamics, TorqueRows};
-use crate::kinematics::JointDerivatives;
+use crate::robot::dynamics::{DeltaDynamics, TorqueRows};
+use crate::robot::kinematics::JointDerivatives;
+use crate::task::door::PathPoint;
 use nalgebra::Vector3;
 
 /// Which limit a row or a measured extreme belongs to.

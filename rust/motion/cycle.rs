@@ -1,7 +1,7 @@
 //! The production cycle: moves and dwells laid end to end on one time base (issue 12).
 //!
 //! A [`Cycle`] is a sequence of [`Step`]s — moves (each any [`Motion`]: the paper's
-//! [`Trajectory`](crate::trajectory::Trajectory), later the time-optimal profile) and dwells (the
+//! [`Trajectory`](crate::planners::paper::Trajectory), later the time-optimal profile) and dwells (the
 //! platform held at rest at a pick or place point while the gripper works). It is itself a
 //! [`Motion`], so sampling, joint states, streaming and the exact extremes come from there.
 //!
@@ -18,7 +18,7 @@
 
 use crate::error::{Error, Result};
 use crate::motion::{CartesianState, Cursor, Motion};
-use crate::path::PickPlace;
+use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
 
 /// How far (m) a move's start may lie from the cycle's end point: round-off of a plan, not a gap.
@@ -331,7 +331,7 @@ impl<M: Motion> Motion for Cycle<M> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trajectory::Trajectory;
+    use crate::planners::paper::Trajectory;
 
     fn mv(a: [f64; 3], b: [f64; 3]) -> Trajectory {
         let task = PickPlace::new(Vector3::from(a), Vector3::from(b), -0.75, 0.02, 15.0, 30.0).unwrap();
@@ -444,7 +444,7 @@ mod tests {
     #[test]
     fn extremes_cover_every_move() {
         let cy = sample_cycle();
-        let robot = crate::kinematics::DeltaRobot::paper();
+        let robot = crate::robot::kinematics::DeltaRobot::paper();
         let ex = cy.joint_extremes(&robot, 1000.0).unwrap();
         for m in cy.moves() {
             let e = m.joint_extremes(&robot, 1000.0).unwrap();

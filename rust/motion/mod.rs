@@ -3,15 +3,17 @@
 //! [`Motion`] is the one interface every planned motion has (the paper's [`Trajectory`], the
 //! time-optimal profile, a cycle of moves): its duration and pieces, and the Cartesian state at a
 //! time. Everything computed from a motion (joint states at a tick, the tick count, reachability,
-//! singularity margins, exact extremes in [`crate::extremes`]) is written once, here and there, for
+//! singularity margins, exact extremes in [`crate::limits::extremes`]) is written once, here and there, for
 //! any `Motion`.
 //!
-//! [`Trajectory`]: crate::trajectory::Trajectory
+//! [`Trajectory`]: crate::planners::paper::Trajectory
 
 use crate::error::{Error, Result};
-use crate::kinematics::{DeltaRobot, JointState};
-use crate::path::PickPlace;
+use crate::robot::kinematics::{DeltaRobot, JointState};
+use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
+
+pub mod cycle;
 
 /// Cartesian platform state (m, m/s, m/s²).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,9 +70,9 @@ pub trait Motion {
         Ok(None)
     }
 
-    /// Fewest samples the exact extremes search takes in each piece (see [`crate::extremes`]).
+    /// Fewest samples the exact extremes search takes in each piece (see [`crate::limits::extremes`]).
     fn min_samples_per_piece(&self) -> usize {
-        crate::extremes::MIN_SAMPLES_PER_PIECE
+        crate::limits::extremes::MIN_SAMPLES_PER_PIECE
     }
 
     /// Cartesian state at time `t` (see [`at_time_with`](Motion::at_time_with)).
@@ -144,14 +146,14 @@ pub trait Motion {
         Ok(out)
     }
 
-    /// The exact extremes of θ, θ̇, θ̈ per joint ([`crate::extremes::joint_extremes`]).
-    fn joint_extremes(&self, robot: &DeltaRobot, rate_hz: f64) -> Result<crate::extremes::JointExtremes> {
-        crate::extremes::joint_extremes(self, robot, rate_hz)
+    /// The exact extremes of θ, θ̇, θ̈ per joint ([`crate::limits::extremes::joint_extremes`]).
+    fn joint_extremes(&self, robot: &DeltaRobot, rate_hz: f64) -> Result<crate::limits::extremes::JointExtremes> {
+        crate::limits::extremes::joint_extremes(self, robot, rate_hz)
     }
 
-    /// The most-used limit over the motion ([`crate::extremes::peak_usage`]).
+    /// The most-used limit over the motion ([`crate::limits::extremes::peak_usage`]).
     fn peak_usage(&self, robot: &DeltaRobot, limits: &crate::limits::JointLimits, rate_hz: f64) -> Result<crate::limits::Margin> {
-        crate::extremes::peak_usage(self, robot, limits, rate_hz)
+        crate::limits::extremes::peak_usage(self, robot, limits, rate_hz)
     }
 }
 

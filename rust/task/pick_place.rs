@@ -5,9 +5,9 @@
 //! a point is `(ξ, z)`: ξ the horizontal distance from A towards G, z the height. [`PlaneFrame`]
 //! maps it back to 3D.
 
-use crate::curve::{Line, ParamCurve, ParamCurveArclen, Vec2};
 use crate::error::{finite, length, positive, Error, Result};
-use crate::ph::PhQuintic;
+use crate::geometry::curve::{Line, ParamCurve, ParamCurveArclen, Vec2};
+use crate::geometry::ph::PhQuintic;
 use nalgebra::Vector3;
 
 /// Shortest vertical stroke `j1`, `j2` accepted (m): below it the paper's law crawls (`V_B → 0`) and

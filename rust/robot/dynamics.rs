@@ -34,7 +34,7 @@
 //! Everything here is allocation-free per sample (fixed-size `nalgebra` types on the stack).
 
 use crate::error::{finite, Error, Result};
-use crate::kinematics::{DeltaRobot, JointState};
+use crate::robot::kinematics::{DeltaRobot, JointState};
 use nalgebra::{Matrix3, Vector3};
 
 /// Codourey's default share of a forearm lumped at the elbow.

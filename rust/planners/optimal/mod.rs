@@ -23,10 +23,10 @@ pub mod lp;
 pub mod profile;
 pub mod reachability;
 
-use crate::door::{DoorCursor, DoorPath};
 use crate::error::{Error, Result};
-use crate::kinematics::DeltaRobot;
-use crate::path::PickPlace;
+use crate::robot::kinematics::DeltaRobot;
+use crate::task::door::{DoorCursor, DoorPath};
+use crate::task::pick_place::PickPlace;
 pub use constraints::{Bounds, ConstraintSet, JerkRow, LimitId, Node, OptimalLimits, Quantity, Row, RowSource, TorqueLimit};
 pub use profile::{MotionState, OptimalMotion, PathTime, ProfileCursor, TimingLaw};
 
@@ -96,10 +96,10 @@ pub struct OptimalPlan {
     pub stretch: f64,
     /// True when the profile is jerk-limited (C² in time).
     pub jerk_limited: bool,
-    /// The exact extremes ([`crate::extremes`], at 1 kHz sampling) of the returned motion: θ, θ̇,
+    /// The exact extremes ([`crate::limits::extremes`], at 1 kHz sampling) of the returned motion: θ, θ̇,
     /// θ̈, with θ⃛ when the limits have jerk and τ when they have torque. What the last fit
     /// checked the limits against, so callers can take the margins from it without a second pass.
-    pub extremes: crate::extremes::JointExtremes,
+    pub extremes: crate::limits::extremes::JointExtremes,
 }
 
 /// Plans the fastest motion of `task` along its door path under `limits` on `robot`.
@@ -112,7 +112,7 @@ pub fn plan_time_optimal(task: &PickPlace, robot: &DeltaRobot, limits: &OptimalL
 }
 
 /// The last guarantee: the joint velocity, acceleration and jerk limits hold exactly on the exact
-/// extremes ([`crate::extremes`], within 1e-6 relative) of the returned motion, not only on the
+/// extremes ([`crate::limits::extremes`], within 1e-6 relative) of the returned motion, not only on the
 /// dense verification grid: where a limit is still exceeded (by the verification's tolerance,
 /// typically 1e-5 relative), the law is stretched uniformly in time by the smallest factor that
 /// meets every one (velocity scales 1/k, acceleration 1/k², jerk 1/k³).
@@ -125,7 +125,7 @@ fn exact_fit(mut plan: OptimalPlan, robot: &DeltaRobot, limits: &OptimalLimits) 
     let jerk = limits.jerk.is_some();
     let dynamics = limits.torque.map(|t| t.dynamics);
     for _ in 0..8 {
-        let ex = crate::extremes::joint_extremes_for(&plan.motion, robot, dynamics.as_ref(), jerk, 1000.0)?;
+        let ex = crate::limits::extremes::joint_extremes_for(&plan.motion, robot, dynamics.as_ref(), jerk, 1000.0)?;
         let used = |q: Quantity, j: usize, lo: f64, hi: f64| -> f64 {
             let (mx, mn) = (ex.max(q, j).map(|e| e.value).unwrap_or(0.0), ex.min(q, j).map(|e| e.value).unwrap_or(0.0));
             (mx / hi).max(mn / lo).max(0.0)
@@ -183,7 +183,7 @@ fn exact_fit(mut plan: OptimalPlan, robot: &DeltaRobot, limits: &OptimalLimits) 
 }
 
 /// The error for a torque limit that gravity alone reaches: no timing can help.
-fn torque_at_rest(j: usize, rest: f64, range: Bounds, place: &str, dynamics: &crate::dynamics::DeltaDynamics) -> Error {
+fn torque_at_rest(j: usize, rest: f64, range: Bounds, place: &str, dynamics: &crate::robot::dynamics::DeltaDynamics) -> Error {
     Error::InvalidTask(format!(
         "the joint torque limit of joint {} is broken even at rest: holding the robot against gravity at {place} needs \
          {rest:.4} N·m, outside [{}, {}] N·m; no timing can fix this: use a lighter payload (now {} kg), a stronger motor or a \
@@ -336,7 +336,7 @@ fn finish(
         refinements,
         stretch,
         jerk_limited,
-        extremes: crate::extremes::JointExtremes::none(),
+        extremes: crate::limits::extremes::JointExtremes::none(),
     }
 }
 
@@ -665,7 +665,7 @@ fn verify(motion: &OptimalMotion, robot: &DeltaRobot, limits: &OptimalLimits, ra
             }
             let torque = match limits.torque {
                 Some(tl) => {
-                    let joints = crate::kinematics::JointState { theta: jd.theta, omega: jd.d1, alpha: jd.d2 };
+                    let joints = crate::robot::kinematics::JointState { theta: jd.theta, omega: jd.d1, alpha: jd.d2 };
                     let at = |e: Error| e.context(format_args!("at t = {t:.6} s, s = {:.6} m", st.s));
                     let tau = tl.dynamics.torques_with_joints(robot, &ms.p, &ms.a, &joints).map_err(at)?;
                     let rest = tl.dynamics.static_torques(robot, &ms.p, &jd.theta).map_err(at)?;

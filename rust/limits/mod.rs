@@ -11,6 +11,8 @@
 
 use crate::error::{Error, Result};
 
+pub mod extremes;
+
 /// A joint quantity that can be limited.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Quantity {
@@ -196,7 +198,7 @@ impl JointLimits {
     /// The margin of every limit against the extremes `ext` (a maximum and a minimum per quantity
     /// and joint), in order of quantity, joint, then upper before lower. A quantity that is limited
     /// but has no extremes in `ext` is an error (e.g. torque limits without dynamics).
-    pub fn margins(&self, ext: &crate::extremes::JointExtremes) -> Result<Vec<Margin>> {
+    pub fn margins(&self, ext: &crate::limits::extremes::JointExtremes) -> Result<Vec<Margin>> {
         let mut out = Vec::with_capacity(6 * Quantity::COUNT);
         for q in self.quantities() {
             let (Some(ranges), Some((max, min))) = (self.get(q), ext.get(q)) else {
@@ -225,7 +227,7 @@ impl JointLimits {
         Ok(out)
     }
     /// The most-used limit (the first of equals in [`margins`](Self::margins) order).
-    pub fn peak(&self, ext: &crate::extremes::JointExtremes) -> Result<Margin> {
+    pub fn peak(&self, ext: &crate::limits::extremes::JointExtremes) -> Result<Margin> {
         let all = self.margins(ext)?;
         let mut best = all[0];
         for m in &all[1..] {

@@ -19,7 +19,7 @@
 //! a convex set is convex), minimised here exactly in closed form ([`segment_signed_distance`]).
 
 use crate::error::{finite, Error, Result};
-use crate::path::PickPlace;
+use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
 
 /// The least rise of the clearance line above the higher of the pick and place points when no
@@ -735,7 +735,7 @@ mod tests {
 
     #[test]
     fn the_door_path_of_a_derived_task_clears_by_the_margin() {
-        use crate::trajectory::Trajectory;
+        use crate::planners::paper::Trajectory;
         let wall = b([-0.02, -0.1, -0.8], [0.0, 0.1, -0.745]);
         let part = b([-0.01, -0.01, -0.03], [0.01, 0.01, 0.0]);
         let cell = Cell::new(vec![wall], Some(part), v(0.0, 0.0, -0.02), 0.005).unwrap();
@@ -761,7 +761,7 @@ mod tests {
 
     #[test]
     fn section_4_3_door_path_passes_the_wall_at_its_distance() {
-        use crate::trajectory::Trajectory;
+        use crate::planners::paper::Trajectory;
         // The paper's partition (a 1 mm wall 0.9 mm from the pick point, 40 mm tall), a point part:
         // HL is the wall's top and the door path's closest approach is the stroke's 0.9 mm.
         let wall = b([-0.1391, -0.1, -0.78], [-0.1381, 0.1, -0.74]);

@@ -9,8 +9,8 @@
 //! γ = 0 and `μ2 = v2` gives `u = v` at γ = 1, so the curvature vanishes at both ends: a path
 //! joining straight lines with these curves has continuous acceleration.
 
-use crate::curve::{invert_increasing, ParamCurve, ParamCurveArclen, Vec2};
 use crate::error::{positive, Result};
+use crate::geometry::curve::{invert_increasing, ParamCurve, ParamCurveArclen, Vec2};
 
 /// Evaluates a monomial-basis polynomial (coefficient of `γ^i` at index `i`) by Horner's rule.
 #[inline]

@@ -26,9 +26,9 @@
 
 use super::constraints::{ConstraintSet, Node, OptimalLimits};
 use super::reachability::reachability_collocated;
-use crate::door::DoorPath;
 use crate::error::Result;
-use crate::kinematics::DeltaRobot;
+use crate::robot::kinematics::DeltaRobot;
+use crate::task::door::DoorPath;
 
 /// Nodes of the uniform grid the bound's TOPP profile is computed on.
 pub const BOUND_NODES: usize = 1000;

@@ -18,11 +18,11 @@
 //! three-sample window and only the sampled local extremes are kept, so the memory used does not
 //! grow with the rate.
 
-use crate::dynamics::DeltaDynamics;
 use crate::error::Result;
-use crate::kinematics::{DeltaRobot, JointState};
 use crate::limits::{Extreme, JointLimits, Margin, Quantity};
 use crate::motion::{Cursor, Motion};
+use crate::robot::dynamics::DeltaDynamics;
+use crate::robot::kinematics::{DeltaRobot, JointState};
 
 /// Fewest samples in any piece.
 pub const MIN_SAMPLES_PER_PIECE: usize = 64;

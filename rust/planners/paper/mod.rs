@@ -7,16 +7,18 @@
 //! parameter from one servo tick to the next so that each tick starts where the last ended (one or
 //! two Newton steps on the PH curves).
 
-use crate::curve::{Line, ParamCurveArclen, Vec2};
-use crate::dynamics::DeltaDynamics;
 use crate::error::{Error, Result};
-use crate::kinematics::DeltaRobot;
+use crate::geometry::curve::{Line, ParamCurveArclen, Vec2};
+use crate::geometry::ph::PhQuintic;
 use crate::limits::{JointLimits, Margin};
 use crate::motion::{CartesianState, Cursor, Motion};
-use crate::path::{Case, PickPlace, PlaneFrame, Segment};
-use crate::ph::PhQuintic;
-use crate::speed_law::SpeedLaw;
+use crate::robot::dynamics::DeltaDynamics;
+use crate::robot::kinematics::DeltaRobot;
+use crate::task::pick_place::{Case, PickPlace, PlaneFrame, Segment};
 use nalgebra::Vector3;
+use speed_law::SpeedLaw;
+
+pub mod speed_law;
 
 /// One phase: a path segment traversed with one speed law.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -350,6 +352,6 @@ pub fn peak_usage_many(
 ) -> Vec<Result<Margin>> {
     use rayon::prelude::*;
     p1s.par_iter()
-        .map(|&p| crate::extremes::peak_usage_with(&Trajectory::plan(task, p, p)?, robot, dynamics, limits, rate_hz, refine))
+        .map(|&p| crate::limits::extremes::peak_usage_with(&Trajectory::plan(task, p, p)?, robot, dynamics, limits, rate_hz, refine))
         .collect()
 }

@@ -11,10 +11,10 @@
 //!
 //! Sampling is O(1) per tick with a [`ProfileCursor`] and allocates nothing.
 
-use crate::door::{DoorCursor, DoorPath};
 use crate::error::{Error, Result};
 use crate::motion::{CartesianState, Cursor, Motion};
-use crate::path::PickPlace;
+use crate::task::door::{DoorCursor, DoorPath};
+use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
 
 /// A piecewise polynomial timing law `s(t)` on `[0, T]`, starting and ending at rest.
@@ -424,7 +424,7 @@ impl Motion for OptimalMotion {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::optimal::{plan_time_optimal, OptimalLimits, OptimalOptions};
+    use crate::planners::optimal::{plan_time_optimal, OptimalLimits, OptimalOptions};
     use crate::DeltaRobot;
 
     /// The `Motion` sampling path (p, v, a without the third derivative) is the full state's p, v,
