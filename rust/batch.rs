@@ -12,37 +12,23 @@
 //!   robot this is the plan alone (eq. 26-47: a few hundred ns per task); with a robot and
 //!   `check_reachable`, every controller tick is checked for reachability and singularity; with
 //!   limits, the exact joint extremes are evaluated too (both cost a pass over the cycle).
-//! - [`BatchPlanner::OptimizeP1`]: the largest feasible p1 (T_all falls as p1 grows, eq. 44/47),
-//!   the same algorithm as `deltaph.optimize._bracket`: the upper bound if it is feasible, else a
-//!   walk down a [`P1_GRID`]-point grid to the first feasible point and Brent's root of usage − 1
-//!   between it and the grid point above it ([`brentq`], a port of scipy's, to 1e-6 in p1). The
-//!   walk skips the exact evaluation of a grid point when one controller tick already breaks a
-//!   limit (the exact maximum is at least every sample, so the decision is the same): the grid
-//!   points far above the optimum cost a partial tick scan instead of the exact extremes.
-//! - [`BatchPlanner::TimeOptimal`]: the time-optimal planner ([`crate::planners::optimal`]) per task under
-//!   the limits (p1 is NaN), its usage from the exact extremes of the returned motion.
+//! - [`BatchPlanner::OptimizeP1`]: the largest feasible p1, by the one bracket search
+//!   ([`crate::planners::paper::optimize::optimize_p1`], as `optimize_p1(method="bracket")`).
+//! - [`BatchPlanner::TimeOptimal`]: the time-optimal planner ([`crate::planners::optimal`]) per
+//!   task under the limits (p1 is NaN unless it returned the slowed paper plan), the same call as
+//!   one `plan_time_optimal`, so the same duration.
 
 use crate::error::{Error, Result};
-use crate::limits::extremes::peak_usage_with;
-use crate::limits::{JointLimits, Margin, Quantity};
-use crate::motion::{Cursor, Motion};
-use crate::planners::paper::{check_ratio, Trajectory};
-use crate::robot::dynamics::DeltaDynamics;
+use crate::limits::extremes::{extremes, ExtremesRequest};
+use crate::limits::{Limits, Margin};
+use crate::motion::Motion;
+use crate::planners::optimal::{plan_time_optimal, OptimalOptions, Planner};
+use crate::planners::paper::optimize::{check_bounds, optimize_p1};
+use crate::planners::paper::Trajectory;
 use crate::robot::kinematics::DeltaRobot;
 use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
 use rayon::prelude::*;
-
-/// Points of the p1 grid of the bracket search: the same as `deltaph.optimize.P1_GRID`.
-pub const P1_GRID: usize = 65;
-/// Absolute tolerance in p1 of the bracket's root find (as `brentq(..., xtol=1e-6)` in Python).
-pub const P1_XTOL: f64 = 1e-6;
-/// Relative tolerance of the root find (as `rtol=1e-12` in Python).
-const P1_RTOL: f64 = 1e-12;
-/// Most Brent iterations (scipy's default).
-const BRENT_MAXITER: usize = 100;
-/// Tolerance on `used` of a planned motion checked against limits (as `Margin.ok`).
-pub const USED_TOL: f64 = 1e-9;
 
 /// A per-task parameter: one value for every task, or one per task.
 #[derive(Debug, Clone, Copy)]
@@ -147,17 +133,16 @@ pub struct Evaluation<'a> {
     pub robot: Option<&'a DeltaRobot>,
     /// Check every controller tick for reachability and singularity (needs a robot).
     pub check_reachable: bool,
-    /// Joint limits whose usage is evaluated (exact extremes); required by OptimizeP1.
-    pub limits: Option<&'a JointLimits>,
-    /// The dynamics for torque extremes (and torque limits).
-    pub dynamics: Option<&'a DeltaDynamics>,
+    /// Limits whose usage is evaluated (exact extremes; torque with their dynamics); required by
+    /// OptimizeP1 and TimeOptimal.
+    pub limits: Option<&'a Limits>,
     /// The controller rate (Hz) of the reachability ticks and the extremes' sampling.
     pub rate_hz: f64,
 }
 
 impl Default for Evaluation<'_> {
     fn default() -> Self {
-        Evaluation { robot: None, check_reachable: false, limits: None, dynamics: None, rate_hz: 1000.0 }
+        Evaluation { robot: None, check_reachable: false, limits: None, rate_hz: 1000.0 }
     }
 }
 
@@ -228,7 +213,8 @@ pub struct TaskResult {
     /// Picks per minute of a there-and-back cycle with no dwell, `60 / (2·duration)`; NaN when not
     /// feasible.
     pub picks_per_minute: f64,
-    /// The p1 planned (Paper: the given one; OptimizeP1: the optimum, NaN when infeasible).
+    /// The p1 planned (Paper: the given one; OptimizeP1: the optimum, NaN when infeasible;
+    /// TimeOptimal: NaN, or the slowed paper plan's p1 when that was faster).
     pub p1: f64,
     /// Whether the task was planned (and, as asked, is reachable and within the limits).
     pub feasible: bool,
@@ -293,21 +279,6 @@ pub fn picks_per_minute(duration: f64) -> f64 {
     60.0 / (2.0 * duration)
 }
 
-/// A sentence on a limit's usage for a reason message.
-fn describe(m: &Margin) -> String {
-    format!(
-        "joint {} {} {} {:.6} {} at t = {:.4} s against the limit {} ({:.1}% used)",
-        m.joint,
-        m.quantity.name(),
-        if m.upper { "peak" } else { "minimum" },
-        m.value,
-        m.quantity.unit(),
-        m.time,
-        m.limit,
-        100.0 * m.used
-    )
-}
-
 /// Plans every task of `tasks` with `planner`, evaluating `eval`, on every core (rayon's current
 /// pool: run it inside a `ThreadPool::install` to choose the thread count).
 ///
@@ -323,13 +294,6 @@ pub fn plan_batch(tasks: &BatchTasks<'_>, planner: &BatchPlanner<'_>, eval: &Eva
     }
     if eval.limits.is_some() && eval.robot.is_none() {
         return Err(Error::InvalidInput("limits need a robot to evaluate the joint extremes on: pass robot".into()));
-    }
-    if let Some(l) = eval.limits {
-        if l.get(Quantity::Torque).is_some() && eval.dynamics.is_none() {
-            return Err(Error::InvalidInput(
-                "limits.torque is set: pass dynamics=DeltaDynamics(...) so that the torques can be computed".into(),
-            ));
-        }
     }
     let tasks_out: Vec<TaskResult> = match *planner {
         BatchPlanner::Paper { p1 } => {
@@ -348,20 +312,10 @@ pub fn plan_batch(tasks: &BatchTasks<'_>, planner: &BatchPlanner<'_>, eval: &Eva
             let (Some(robot), Some(limits)) = (eval.robot, eval.limits) else {
                 return Err(Error::InvalidInput("TimeOptimal needs a robot and limits: pass both".into()));
             };
-            let ol = crate::planners::optimal::OptimalLimits::from_joint_limits(limits, eval.dynamics)?;
-            (0..n).into_par_iter().map(|i| time_optimal_task(tasks, i, robot, limits, &ol)).collect()
+            (0..n).into_par_iter().map(|i| time_optimal_task(tasks, i, robot, limits)).collect()
         }
     };
     Ok(BatchResult { tasks: tasks_out })
-}
-
-fn check_bounds((lo, hi): (f64, f64)) -> Result<()> {
-    if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
-        return Err(Error::InvalidInput(format!(
-            "bounds must satisfy 0 <= lo < hi (p1 < 0 makes the PH speed negative), got ({lo}, {hi})"
-        )));
-    }
-    check_ratio("the upper p1 bound", hi)
 }
 
 /// One task of the paper's planner at `p1`.
@@ -374,226 +328,67 @@ fn paper_task(tasks: &BatchTasks<'_>, i: usize, p1: f64, eval: &Evaluation<'_>) 
             traj.check_reachable(robot, eval.rate_hz)?;
         }
         let Some(limits) = eval.limits else { return Ok(TaskResult::ok(traj.duration(), p1, None)) };
-        let m = peak_usage_with(&traj, robot, eval.dynamics, limits, eval.rate_hz, true)?;
-        if m.within(USED_TOL) {
+        let m = extremes(&traj, robot, &ExtremesRequest::for_limits(limits, eval.rate_hz))?.peak(limits, &traj)?;
+        if m.ok() {
             Ok(TaskResult::ok(traj.duration(), p1, Some(m)))
         } else {
-            Ok(TaskResult::failed(p1, Some(m), ReasonCode::LimitExceeded, format!("at p1 = {p1}: {}", describe(&m))))
+            Ok(TaskResult::failed(p1, Some(m), ReasonCode::LimitExceeded, format!("at p1 = {p1}: {}", m.describe())))
         }
     };
     run().unwrap_or_else(|e| TaskResult::error(p1, e))
 }
 
-/// One task of the time-optimal planner (p1 is NaN: the paper's parameter does not apply).
-fn time_optimal_task(
-    tasks: &BatchTasks<'_>,
-    i: usize,
-    robot: &DeltaRobot,
-    limits: &JointLimits,
-    ol: &crate::planners::optimal::OptimalLimits,
-) -> TaskResult {
+/// One task of the time-optimal planner: the same call as one `plan_time_optimal`.
+fn time_optimal_task(tasks: &BatchTasks<'_>, i: usize, robot: &DeltaRobot, limits: &Limits) -> TaskResult {
     let run = || -> Result<TaskResult> {
         let task = tasks.task(i)?;
-        let plan = crate::planners::optimal::plan_time_optimal(&task, robot, ol, &crate::planners::optimal::OptimalOptions::default())?;
-        // The planner's final exact extremes (at 1 kHz sampling, whatever `eval.rate_hz`: the
-        // extremes are exact either way).
-        let m = limits.peak(&plan.extremes)?;
-        if m.within(USED_TOL) {
-            Ok(TaskResult::ok(plan.duration, f64::NAN, Some(m)))
+        let plan = plan_time_optimal(&task, robot, limits, &OptimalOptions { lower_bound: false, ..Default::default() })?;
+        let p1 = match plan.planner {
+            Planner::PaperSlowed { p1 } => p1,
+            Planner::TimeOptimal => f64::NAN,
+        };
+        let m = plan.binding;
+        if m.ok() {
+            Ok(TaskResult::ok(plan.duration, p1, Some(m)))
         } else {
-            Ok(TaskResult::failed(f64::NAN, Some(m), ReasonCode::LimitExceeded, describe(&m)))
+            Ok(TaskResult::failed(p1, Some(m), ReasonCode::LimitExceeded, m.describe()))
         }
     };
     run().unwrap_or_else(|e| TaskResult::error(f64::NAN, e))
 }
 
-/// The most-used limit of `task` planned at `p1` (p2 = p1).
-fn usage(task: &PickPlace, p1: f64, robot: &DeltaRobot, limits: &JointLimits, eval: &Evaluation<'_>) -> Result<Margin> {
-    peak_usage_with(&Trajectory::plan(task, p1, p1)?, robot, eval.dynamics, limits, eval.rate_hz, true)
-}
-
-/// The `k`-th of `n` points from `lo` to `hi` as `numpy.linspace` computes them.
-fn linspace(lo: f64, hi: f64, n: usize, k: usize) -> f64 {
-    if k + 1 == n {
-        hi
-    } else {
-        k as f64 * ((hi - lo) / (n - 1) as f64) + lo
-    }
-}
-
-/// The largest feasible p1 of one task (see the module docs), as `deltaph.optimize._bracket`.
+/// The largest feasible p1 of one task, by the one bracket search.
 fn optimize_task(
     tasks: &BatchTasks<'_>,
     i: usize,
-    (lo, hi): (f64, f64),
+    bounds: (f64, f64),
     robot: &DeltaRobot,
-    limits: &JointLimits,
+    limits: &Limits,
     eval: &Evaluation<'_>,
 ) -> TaskResult {
     let run = || -> Result<TaskResult> {
         let task = tasks.task(i)?;
-        // Each p1 evaluated once (as `_Problem.worst` caches by p1 in Python).
-        let cache = std::cell::RefCell::new(Vec::<(f64, Margin)>::with_capacity(16));
-        let worst = |p: f64| -> Result<Margin> {
-            if let Some(&(_, m)) = cache.borrow().iter().find(|(q, _)| *q == p) {
-                return Ok(m);
+        let r = optimize_p1(&task, robot, limits, bounds, eval.rate_hz)?;
+        match r.p1 {
+            Some(p) => Ok(TaskResult::ok(Trajectory::plan(&task, p, p)?.duration(), p, Some(r.binding))),
+            None => {
+                let message = format!(
+                    "no p1 in [{}, {}] meets every limit: at the least-violating p1 = {:.4}, {}",
+                    bounds.0,
+                    bounds.1,
+                    r.least_p1,
+                    r.binding.describe()
+                );
+                Ok(TaskResult::failed(f64::NAN, Some(r.binding), ReasonCode::LimitExceeded, message))
             }
-            let m = usage(&task, p, robot, limits, eval)?;
-            cache.borrow_mut().push((p, m));
-            Ok(m)
-        };
-        let done = |p: f64| -> Result<TaskResult> {
-            let m = worst(p)?;
-            Ok(TaskResult::ok(Trajectory::plan(&task, p, p)?.duration(), p, Some(m)))
-        };
-        if worst(hi)?.used <= 1.0 {
-            return done(hi);
         }
-        for k in (0..P1_GRID - 1).rev() {
-            let (p, above) = (linspace(lo, hi, P1_GRID, k), linspace(lo, hi, P1_GRID, k + 1));
-            // A sample beyond a limit proves the exact usage > 1 (the exact maximum is at least every
-            // sample): the same decision as the exact evaluation at a fraction of its cost.
-            if surely_exceeds(&Trajectory::plan(&task, p, p)?, robot, limits, eval) {
-                continue;
-            }
-            if worst(p)?.used > 1.0 {
-                continue;
-            }
-            // usage − 1 changes sign on [p, above]: `above` is hi or a grid point proved infeasible.
-            let mut root = brentq(|x| Ok(worst(x)?.used - 1.0), p, above, P1_XTOL, P1_RTOL)?;
-            // brentq returns a point within xtol of the sign change; keep the feasible side.
-            while worst(root)?.used > 1.0 && root > p {
-                root = p.max(root - P1_XTOL);
-            }
-            return done(root);
-        }
-        let m = worst(lo)?;
-        let message = format!("no p1 in [{lo}, {hi}] meets every joint limit: at p1 = {lo}, {}", describe(&m));
-        Ok(TaskResult::failed(f64::NAN, Some(m), ReasonCode::LimitExceeded, message))
     };
     run().unwrap_or_else(|e| TaskResult::error(f64::NAN, e))
-}
-
-/// Whether some controller tick of `traj` already breaks one of `limits` (by the usage rule of
-/// [`crate::limits::Range::usage`], so the exact extremes, which are at least every sample, break
-/// it too). False when no tick does, when a tick cannot be evaluated (the exact evaluation then
-/// reports the error) or when jerk is limited (the exact evaluation refuses it).
-fn surely_exceeds(traj: &Trajectory, robot: &DeltaRobot, limits: &JointLimits, eval: &Evaluation<'_>) -> bool {
-    if limits.get(Quantity::Jerk).is_some() {
-        return false;
-    }
-    let Ok(n) = traj.tick_count(eval.rate_hz) else { return false };
-    let over = |q: Quantity, v: &Vector3<f64>| {
-        limits.get(q).is_some_and(|r| (0..3).any(|j| r[j].usage(v[j], true) > 1.0 || r[j].usage(v[j], false) > 1.0))
-    };
-    let mut cur = Cursor::default();
-    for k in 0..n {
-        let Ok(c) = traj.at_time_with(k as f64 / eval.rate_hz, &mut cur) else { return false };
-        let Ok(s) = robot.joint_motion(&c.p, &c.v, &c.a) else { return false };
-        if over(Quantity::Position, &s.theta) || over(Quantity::Velocity, &s.omega) || over(Quantity::Acceleration, &s.alpha) {
-            return true;
-        }
-        if let Some(d) = eval.dynamics {
-            let Ok(tau) = d.torques_with_joints(robot, &c.p, &c.a, &s) else { return false };
-            if over(Quantity::Torque, &tau) {
-                return true;
-            }
-        }
-    }
-    false
-}
-
-/// A root of `f` on `[xa, xb]` (where `f` changes sign) by Brent's method: a line-by-line port of
-/// scipy's `brentq` (scipy/optimize/Zeros/brentq.c), so that the same evaluations give the same
-/// root; stops when the bracket is below `(xtol + rtol·|x|)/2` or `f` is exactly 0.
-pub fn brentq<F: FnMut(f64) -> Result<f64>>(mut f: F, xa: f64, xb: f64, xtol: f64, rtol: f64) -> Result<f64> {
-    let (mut xpre, mut xcur) = (xa, xb);
-    let (mut xblk, mut fblk, mut spre, mut scur) = (0.0, 0.0, 0.0, 0.0);
-    let mut fpre = f(xpre)?;
-    let mut fcur = f(xcur)?;
-    if fpre == 0.0 {
-        return Ok(xpre);
-    }
-    if fcur == 0.0 {
-        return Ok(xcur);
-    }
-    if fpre.is_sign_negative() == fcur.is_sign_negative() {
-        return Err(Error::InvalidInput(format!(
-            "brentq: f({xa}) = {fpre} and f({xb}) = {fcur} have the same sign: the interval does not bracket a root"
-        )));
-    }
-    for _ in 0..BRENT_MAXITER {
-        if fpre != 0.0 && fcur != 0.0 && fpre.is_sign_negative() != fcur.is_sign_negative() {
-            xblk = xpre;
-            fblk = fpre;
-            spre = xcur - xpre;
-            scur = spre;
-        }
-        if fblk.abs() < fcur.abs() {
-            xpre = xcur;
-            xcur = xblk;
-            xblk = xpre;
-            fpre = fcur;
-            fcur = fblk;
-            fblk = fpre;
-        }
-        let delta = (xtol + rtol * xcur.abs()) / 2.0;
-        let sbis = (xblk - xcur) / 2.0;
-        if fcur == 0.0 || sbis.abs() < delta {
-            return Ok(xcur);
-        }
-        if spre.abs() > delta && fcur.abs() < fpre.abs() {
-            let stry = if xpre == xblk {
-                // interpolate
-                -fcur * (xcur - xpre) / (fcur - fpre)
-            } else {
-                // extrapolate
-                let dpre = (fpre - fcur) / (xpre - xcur);
-                let dblk = (fblk - fcur) / (xblk - xcur);
-                -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
-            };
-            if 2.0 * stry.abs() < spre.abs().min(3.0 * sbis.abs() - delta) {
-                // good short step
-                spre = scur;
-                scur = stry;
-            } else {
-                spre = sbis;
-                scur = sbis;
-            }
-        } else {
-            spre = sbis;
-            scur = sbis;
-        }
-        xpre = xcur;
-        fpre = fcur;
-        if scur.abs() > delta {
-            xcur += scur;
-        } else {
-            xcur += if sbis > 0.0 { delta } else { -delta };
-        }
-        fcur = f(xcur)?;
-    }
-    Ok(xcur)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn brentq_finds_a_root_to_the_tolerance() {
-        let r = brentq(|x| Ok(x * x * x - 2.0), 0.0, 3.0, 1e-12, 1e-14).unwrap();
-        assert!((r - 2f64.cbrt()).abs() < 1e-11, "{r}");
-        assert!(brentq(|x| Ok(x * x + 1.0), 0.0, 1.0, 1e-6, 1e-12).is_err());
-        assert_eq!(brentq(|x| Ok(x - 1.0), 1.0, 2.0, 1e-6, 1e-12).unwrap(), 1.0);
-    }
-
-    #[test]
-    fn linspace_matches_numpy_end_points() {
-        assert_eq!(linspace(0.05, 2.0, P1_GRID, 0), 0.05);
-        assert_eq!(linspace(0.05, 2.0, P1_GRID, P1_GRID - 1), 2.0);
-        assert!((linspace(0.0, 1.0, 5, 2) - 0.5).abs() < 1e-15);
-    }
 
     #[test]
     fn a_malformed_batch_is_an_error_a_bad_task_is_a_result() {

@@ -37,10 +37,11 @@ pub mod task;
 mod py;
 
 pub use error::{Error, Result};
-pub use limits::extremes::JointExtremes;
-pub use limits::{Extreme, JointLimits, Margin, Quantity, Range};
+pub use limits::extremes::{Extremes, ExtremesRequest};
+pub use limits::{CartesianLimits, Extreme, JointLimits, Limits, Margin, Quantity, Range, LIMIT_TOL};
 pub use motion::cycle::{Cycle, Dwell, DwellAt, Step};
 pub use motion::{CartesianState, Cursor, Motion};
+pub use planners::any::AnyMotion;
 pub use planners::paper::{Speeds, Trajectory};
 pub use robot::dynamics::{DeltaDynamics, Energy, TorqueRows};
 pub use robot::kinematics::{DeltaRobot, JointState, SINGULARITY_TOL};

@@ -1,33 +1,44 @@
-//! The exact-extremes guarantee (rust/extremes.rs): every reported maximum and minimum is attained
-//! (the value at the reported time equals it) and no dense sample exceeds it by more than 1e-6
-//! relative, over random tasks with short phases and extreme p1 included.
+//! The exact-extremes guarantee (rust/limits/extremes.rs): every reported maximum and minimum, of
+//! the joint angles, rates, accelerations and jerks and of the TCP speed, acceleration and jerk, is
+//! attained (the value at the reported time equals it) and no dense sample exceeds it by more than
+//! 1e-6 relative, over random tasks with short phases and extreme p1 included.
 
-use deltaph::{DeltaRobot, Motion, PickPlace, Quantity, Trajectory};
+use deltaph::limits::extremes::{extremes, ExtremesRequest};
+use deltaph::{Cursor, DeltaRobot, Motion, PickPlace, Quantity, Trajectory};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
-const QS: [Quantity; 3] = [Quantity::Position, Quantity::Velocity, Quantity::Acceleration];
+const QS: [Quantity; 7] = [
+    Quantity::Position,
+    Quantity::Velocity,
+    Quantity::Acceleration,
+    Quantity::Jerk,
+    Quantity::TcpSpeed,
+    Quantity::TcpAcceleration,
+    Quantity::TcpJerk,
+];
 
-fn channel(tr: &Trajectory, robot: &DeltaRobot, t: f64, q: Quantity, j: usize) -> f64 {
-    let s = tr.joint_at(robot, t, &mut Default::default()).unwrap();
-    match q {
-        Quantity::Position => s.theta[j],
-        Quantity::Velocity => s.omega[j],
-        _ => s.alpha[j],
-    }
+/// Every channel of `QS` at `t`, `[quantity in QS][channel]`, computed here from the Cartesian
+/// state and the closed-form Cartesian jerk.
+fn channels(tr: &Trajectory, robot: &DeltaRobot, t: f64) -> [[f64; 3]; 7] {
+    let c = tr.at_time(t).unwrap();
+    let j = tr.jerk_at(t, &mut Cursor::default()).unwrap().unwrap();
+    let d = robot.joint_jerk(&c.p, &c.v, &c.a, &j).unwrap();
+    [d.theta.into(), d.d1.into(), d.d2.into(), d.d3.into(), [c.v.norm(), 0.0, 0.0], [c.a.norm(), 0.0, 0.0], [j.norm(), 0.0, 0.0]]
 }
 
 /// Checks the guarantee on `tr`, sampling every phase at `dense` points.
 fn check(tr: &Trajectory, robot: &DeltaRobot, dense: usize) -> Result<(), TestCaseError> {
-    let ex = tr.joint_extremes(robot, 1000.0).map_err(|e| TestCaseError::fail(e.to_string()))?;
-    let mut scale = [0.0f64; 3];
+    let request = QS.iter().fold(ExtremesRequest::kinematic(1000.0), |r, q| r.with(*q));
+    let ex = extremes(tr, robot, &request).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let mut scale = [0.0f64; 7];
     for (qi, q) in QS.into_iter().enumerate() {
-        for j in 0..3 {
+        for j in 0..q.channels() {
             let (mx, mn) = (ex.max(q, j).unwrap(), ex.min(q, j).unwrap());
             scale[qi] = scale[qi].max(mx.value.abs()).max(mn.value.abs());
             // Attained: the reported value is the function's value at the reported time.
             for e in [mx, mn] {
-                let v = channel(tr, robot, e.time, q, j);
+                let v = channels(tr, robot, e.time)[qi][j];
                 prop_assert!((v - e.value).abs() <= 1e-9 * (1.0 + v.abs()), "{q:?} j{j}: {} reported, {v} at t = {}", e.value, e.time);
             }
         }
@@ -36,10 +47,12 @@ fn check(tr: &Trajectory, robot: &DeltaRobot, dense: usize) -> Result<(), TestCa
         let (a, b) = (tr.piece_start(i), tr.piece_end(i));
         for k in 0..=dense {
             let t = a + (b - a) * k as f64 / dense as f64;
-            let s = tr.joint_at(robot, t, &mut Default::default()).unwrap();
-            for (qi, (q, v)) in QS.into_iter().zip([s.theta, s.omega, s.alpha]).enumerate() {
+            // Inside the piece (its end is the next piece's start, where the jerk jumps).
+            let t = if k == dense { b - 1e-12 * (b - a) } else { t };
+            let values = channels(tr, robot, t);
+            for (qi, (q, v)) in QS.into_iter().zip(values).enumerate() {
                 let tol = 1e-6 * scale[qi] + 1e-9;
-                for j in 0..3 {
+                for j in 0..q.channels() {
                     let (mx, mn) = (ex.max(q, j).unwrap().value, ex.min(q, j).unwrap().value);
                     prop_assert!(v[j] <= mx + tol && v[j] >= mn - tol, "{q:?} j{j} at t = {t} (phase {i}): {} outside [{mn}, {mx}]", v[j]);
                 }
@@ -90,7 +103,7 @@ fn short_phases_and_extreme_p1_do_not_hide_their_peak() {
     let fast = Trajectory::plan(&readme(0.02), 1000.0, 1000.0).unwrap();
     for (tr, at_least) in [(&short, 14_000.0), (&fast, 2.9e8)] {
         check(tr, &robot, 20_000).unwrap();
-        let ex = tr.joint_extremes(&robot, 1000.0).unwrap();
+        let ex = extremes(tr, &robot, &ExtremesRequest::kinematic(1000.0)).unwrap();
         let peak = (0..3)
             .map(|j| ex.max(Quantity::Acceleration, j).unwrap().value.abs().max(ex.min(Quantity::Acceleration, j).unwrap().value.abs()));
         assert!(peak.fold(0.0, f64::max) > at_least);

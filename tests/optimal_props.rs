@@ -3,14 +3,15 @@
 //! quantities come from `DeltaRobot::joint_jerk`, the path from the paper's `Trajectory`, and the
 //! no-jerk duration is compared with a brute-force forward/backward integration of ṡ(s).
 
+use deltaph::limits::extremes::{extremes, ExtremesRequest};
 use deltaph::planners::optimal::bound::lower_bound;
-use deltaph::planners::optimal::{plan_time_optimal, Bounds, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
-use deltaph::{Cursor, DeltaRobot, Error, Motion, PickPlace, Trajectory};
+use deltaph::planners::optimal::{plan_time_optimal, OptimalOptions, Planner};
+use deltaph::{CartesianLimits, Cursor, DeltaRobot, Error, Limits, Motion, PickPlace, Quantity, Range, Trajectory};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
 mod common;
-use common::brute_force_topp;
+use common::{brute_force_topp, dense_usage, limits, with_range};
 
 /// Tasks in the paper robot's workspace (both cases), any horizontal direction.
 fn task() -> impl Strategy<Value = PickPlace> {
@@ -33,29 +34,14 @@ fn options(nodes: usize) -> OptimalOptions {
     OptimalOptions { nodes, ..Default::default() }
 }
 
-/// Samples the motion at `rate` Hz (plus every breakpoint and its neighbours) and returns the
-/// worst use of the velocity, acceleration and jerk limits.
-fn dense_usage(plan: &OptimalPlan, robot: &DeltaRobot, lim: &OptimalLimits, rate: f64) -> [f64; 3] {
-    let m = &plan.motion;
-    let mut times: Vec<f64> = (0..=((m.duration() * rate) as usize)).map(|k| k as f64 / rate).collect();
-    for &b in m.breakpoints() {
-        times.extend_from_slice(&[b - 1e-9, b, b + 1e-9]);
-    }
-    let mut cur = ProfileCursor::default();
-    let mut worst = [0.0f64; 3];
-    let r = |v: f64, b: Bounds| if v >= 0.0 { v / b.hi } else { v / b.lo };
-    for &t in &times {
-        let st = m.at_time_with(t.clamp(0.0, m.duration()), &mut cur).unwrap();
-        let jd = robot.joint_jerk(&st.p, &st.v, &st.a, &st.j).unwrap();
-        for j in 0..3 {
-            worst[0] = worst[0].max(r(jd.d1[j], lim.velocity[j]));
-            worst[1] = worst[1].max(r(jd.d2[j], lim.acceleration[j]));
-            if let Some(jk) = lim.jerk {
-                worst[2] = worst[2].max(jd.d3[j].abs() / jk[j]);
-            }
-        }
-    }
-    worst
+/// The piece starts of a motion: where its jerk may jump.
+fn breakpoints<M: Motion>(m: &M) -> Vec<f64> {
+    (0..m.piece_count()).map(|i| m.piece_start(i)).chain(std::iter::once(m.duration())).collect()
+}
+
+/// `[velocity, acceleration, jerk]` of a dense usage.
+fn vaj(w: &[f64; Quantity::COUNT]) -> [f64; 3] {
+    [w[Quantity::Velocity.index()], w[Quantity::Acceleration.index()], w[Quantity::Jerk.index()]]
 }
 
 /// Distance from `p` to the paper's door path (its `Trajectory` with p1 = p2 = 1), by Newton on
@@ -94,18 +80,18 @@ proptest! {
     #[test]
     fn bang_bang_meets_limits(task in task(), v in 2.0f64..5.0, a in 30.0f64..120.0, asym in 0.7f64..1.0) {
         let robot = DeltaRobot::paper();
-        let mut lim = OptimalLimits::symmetric(v, a, None);
-        lim.velocity[1] = Bounds { lo: -v * asym, hi: v };
-        lim.acceleration[2] = Bounds { lo: -a, hi: a * asym };
+        let lim = with_range(limits(v, a, None), Quantity::Velocity, [Range { lo: -v, hi: v }, Range { lo: -v * asym, hi: v }, Range { lo: -v, hi: v }]);
+        let lim = with_range(lim, Quantity::Acceleration, [Range { lo: -a, hi: a }, Range { lo: -a, hi: a }, Range { lo: -a, hi: a * asym }]);
         let plan = plan_time_optimal(&task, &robot, &lim, &options(100)).unwrap();
-        let w = dense_usage(&plan, &robot, &lim, 10_000.0);
+        let w = vaj(&dense_usage(&plan.motion, &robot, &lim, 10_000.0));
         prop_assert!(w[0] <= 1.005 && w[1] <= 1.005, "{w:?}");
-        prop_assert!((plan.duration - plan.bound).abs() <= 1e-12);
+        prop_assert!(plan.margins.iter().all(|m| m.ok()), "exact extremes {:?}", plan.binding);
+        prop_assert!(plan.planner != Planner::TimeOptimal || (plan.duration - plan.bound).abs() <= 1e-9 * plan.duration);
         let m = &plan.motion;
         let (s0, s1) = (m.at_time(0.0).unwrap(), m.at_time(m.duration()).unwrap());
         prop_assert!((s0.p - task.pick).norm() < 1e-12 && (s1.p - task.place).norm() < 1e-9);
         prop_assert!(s0.v.norm() < 1e-12 && s1.v.norm() < 1e-9);
-        for &b in m.breakpoints() {
+        for b in breakpoints(m) {
             let (l, r) = (m.at_time(b - 1e-10).unwrap(), m.at_time(b + 1e-10).unwrap());
             prop_assert!((l.p - r.p).norm() < 1e-9 && (l.v - r.v).norm() < 1e-6);
         }
@@ -119,9 +105,8 @@ proptest! {
     #[test]
     fn bang_bang_matches_brute_force(task in task(), v in 2.0f64..5.0, a in 30.0f64..120.0, asym in 0.7f64..1.0) {
         let robot = DeltaRobot::paper();
-        let mut lim = OptimalLimits::symmetric(v, a, None);
-        lim.velocity[1] = Bounds { lo: -v * asym, hi: v };
-        lim.acceleration[2] = Bounds { lo: -a, hi: a * asym };
+        let lim = with_range(limits(v, a, None), Quantity::Velocity, [Range { lo: -v, hi: v }, Range { lo: -v * asym, hi: v }, Range { lo: -v, hi: v }]);
+        let lim = with_range(lim, Quantity::Acceleration, [Range { lo: -a, hi: a }, Range { lo: -a, hi: a }, Range { lo: -a, hi: a * asym }]);
         let plan = plan_time_optimal(&task, &robot, &lim, &options(300)).unwrap();
         let bf = brute_force_topp(&task, &robot, &lim, 400);
         prop_assert!((plan.duration / bf - 1.0).abs() < 0.01, "{} vs brute force {bf}", plan.duration);
@@ -138,11 +123,12 @@ proptest! {
     #[test]
     fn jerk_limited_meets_limits(task in jerk_task(), v in 2.5f64..5.0, a in 40.0f64..100.0, jk in 2000.0f64..12000.0) {
         let robot = DeltaRobot::paper();
-        let lim = OptimalLimits::symmetric(v, a, Some(jk));
+        let lim = limits(v, a, Some(jk));
         let plan = plan_time_optimal(&task, &robot, &lim, &options(300)).unwrap();
         prop_assert!(plan.jerk_limited);
-        let w = dense_usage(&plan, &robot, &lim, 10_000.0);
-        prop_assert!(w[0] <= 1.005 && w[1] <= 1.005 && w[2] <= 1.02, "{w:?}");
+        let w = vaj(&dense_usage(&plan.motion, &robot, &lim, 10_000.0));
+        prop_assert!(w[0] <= 1.005 && w[1] <= 1.005 && w[2] <= 1.005, "{w:?}");
+        prop_assert!(plan.margins.iter().all(|m| m.ok()), "exact extremes {:?}", plan.binding);
         prop_assert!(plan.duration >= plan.bound * (1.0 - 1e-9), "{} < bound {}", plan.duration, plan.bound);
         prop_assert!(plan.duration >= plan.lower_bound, "{} < lower bound {}", plan.duration, plan.lower_bound);
         let m = &plan.motion;
@@ -150,7 +136,7 @@ proptest! {
         prop_assert!(s0.v.norm() < 1e-12 && s1.v.norm() < 1e-9 && s0.a.norm() < 1e-9 && s1.a.norm() < 1e-6);
         let (e0, e1) = (m.at_time(1e-7).unwrap(), m.at_time(m.duration() - 1e-7).unwrap());
         prop_assert!(e0.a.norm() < 1e-3 && e1.a.norm() < 1e-3, "acceleration jumps at an end: {} {}", e0.a.norm(), e1.a.norm());
-        for &b in m.breakpoints() {
+        for b in breakpoints(m) {
             let (l, r) = (m.at_time(b - 1e-9).unwrap(), m.at_time(b + 1e-9).unwrap());
             prop_assert!((l.p - r.p).norm() < 1e-8 && (l.v - r.v).norm() < 1e-6 && (l.a - r.a).norm() < 1e-4, "at {b}: {:?} {:?}", l.a, r.a);
         }
@@ -172,12 +158,14 @@ proptest! {
 fn never_slower_than_the_papers_optimum() {
     let robot = DeltaRobot::paper();
     let (v, a) = (4.0, 70.0);
-    let limits = deltaph::JointLimits::symmetric(10.0, v, a).unwrap();
+    let limits = limits(v, a, None);
     let tasks = [([-0.14, 0.0, -0.78], [0.14, 0.0, -0.775], -0.75, 0.02), ([0.05, -0.08, -0.80], [-0.06, 0.07, -0.79], -0.76, 0.015)];
     for (pa, pg, zc, m) in tasks {
         // Slower vertical/horizontal accelerations keep the paper's plan within the limits.
         let task = PickPlace::new(Vector3::from(pa), Vector3::from(pg), zc, m, 8.0, 15.0).unwrap();
-        let used = |p1: f64| Trajectory::plan(&task, p1, p1).unwrap().peak_usage(&robot, &limits, 1000.0).unwrap().used;
+        let used = |p1: f64| {
+            deltaph::limits::extremes::peak_usage(&Trajectory::plan(&task, p1, p1).unwrap(), &robot, &limits, 1000.0).unwrap().used
+        };
         if used(0.05) > 1.0 {
             continue; // infeasible for the paper at any p1 in range
         }
@@ -206,7 +194,7 @@ fn never_slower_than_the_papers_optimum() {
             peak = peak.max(((al - prev) / dt).amax());
             prev = al;
         }
-        let lim = OptimalLimits::symmetric(v, a, Some(peak));
+        let lim = common::limits(v, a, Some(peak));
         let plan = plan_time_optimal(&task, &robot, &lim, &options(120)).unwrap();
         assert!(plan.duration <= paper.duration(), "{} > paper {} (p1 = {l}, jerk {peak})", plan.duration, paper.duration());
     }
@@ -222,18 +210,19 @@ proptest! {
     /// cost at the rest ends is in it.
     #[test]
     fn the_lower_bound_holds_for_the_papers_plans(task in task(), p1 in 0.2f64..1.5) {
-        use deltaph::limits::Quantity;
         let robot = DeltaRobot::paper();
         let Ok(paper) = Trajectory::plan(&task, p1, p1) else { return Ok(()) };
-        let ex = deltaph::limits::extremes::joint_extremes_for(&paper, &robot, None, true, 1000.0).unwrap();
+        let ex = extremes(&paper, &robot, &ExtremesRequest::kinematic(1000.0).with(Quantity::Jerk)).unwrap();
+        // Limits set to the plan's own exact extremes, each side as it is (asymmetric ranges).
         let range = |q: Quantity| {
-            [0, 1, 2].map(|j| Bounds { lo: ex.min(q, j).unwrap().value.min(-1e-9) * (1.0 + 1e-6), hi: ex.max(q, j).unwrap().value.max(1e-9) * (1.0 + 1e-6) })
+            [0, 1, 2].map(|j| Range { lo: ex.min(q, j).unwrap().value.min(-1e-9) * (1.0 + 1e-6), hi: ex.max(q, j).unwrap().value.max(1e-9) * (1.0 + 1e-6) })
         };
-        let jerk = range(Quantity::Jerk).map(|b| b.hi.max(-b.lo));
-        let lim = OptimalLimits { velocity: range(Quantity::Velocity), acceleration: range(Quantity::Acceleration), jerk: Some(jerk), ..OptimalLimits::symmetric(1.0, 1.0, None) };
+        let mut lim = with_range(limits(1.0, 1.0, Some(1.0)), Quantity::Velocity, range(Quantity::Velocity));
+        lim = with_range(lim, Quantity::Acceleration, range(Quantity::Acceleration));
+        lim = with_range(lim, Quantity::Jerk, range(Quantity::Jerk));
         let door = deltaph::task::door::DoorPath::new(&task).unwrap();
         let lb = lower_bound(&door, &robot, &lim).unwrap();
-        let topp = lower_bound(&door, &robot, &OptimalLimits { jerk: None, ..lim }).unwrap();
+        let topp = lower_bound(&door, &robot, &lim.without_jerk()).unwrap();
         prop_assert!(lb <= paper.duration(), "bound {lb} above the paper's plan {} (p1 = {p1})", paper.duration());
         prop_assert!(lb > topp * (1.0 + 1e-4), "bound {lb} not above the TOPP time {topp}");
     }
@@ -245,17 +234,16 @@ proptest! {
 fn infeasible_and_malformed_limits_are_errors() {
     let robot = DeltaRobot::paper();
     let task = PickPlace::new(Vector3::new(-0.14, 0.0, -0.78), Vector3::new(0.14, 0.0, -0.775), -0.75, 0.02, 15.0, 30.0).unwrap();
-    let mut lim = OptimalLimits::symmetric(4.0, 70.0, None);
-    lim.position = Some([Bounds { lo: -0.1, hi: 0.1 }; 3]);
+    let lim = with_range(limits(4.0, 70.0, None), Quantity::Position, [Range { lo: -0.1, hi: 0.1 }; 3]);
     match plan_time_optimal(&task, &robot, &lim, &options(60)) {
         Err(Error::InvalidTask(m)) => assert!(m.contains("position") && m.contains("joint") && m.contains("segment A-B"), "{m}"),
         other => panic!("expected InvalidTask, got {other:?}"),
     }
-    let mut bad = OptimalLimits::symmetric(4.0, 70.0, Some(-1.0));
-    assert!(matches!(plan_time_optimal(&task, &robot, &bad, &options(60)), Err(Error::InvalidInput(_))));
-    bad = OptimalLimits::symmetric(4.0, 70.0, None);
-    bad.velocity[0] = Bounds { lo: 0.5, hi: 4.0 };
-    assert!(matches!(plan_time_optimal(&task, &robot, &bad, &options(60)), Err(Error::InvalidInput(_))));
+    assert!(matches!(plan_time_optimal(&task, &robot, &limits(4.0, 70.0, None), &options(3)), Err(Error::InvalidInput(_))));
+    // A malformed range never reaches the planner: JointLimits refuses it.
+    let mut j = deltaph::JointLimits::symmetric(1.0, 4.0, 70.0).unwrap();
+    assert!(j.set(Quantity::Velocity, Some([Range { lo: 0.5, hi: 4.0 }; 3])).is_err());
+    assert!(j.set(Quantity::Jerk, Some([Range { lo: -1.0, hi: -0.5 }; 3])).is_err());
 }
 
 proptest! {
@@ -266,15 +254,81 @@ proptest! {
     #[test]
     fn tighter_limit_never_shortens_the_cycle(task in jerk_task(), v in 2.5f64..5.0, a in 40.0f64..100.0, jk in 2000.0f64..12000.0, which in 0usize..3) {
         let robot = DeltaRobot::paper();
-        let lim = OptimalLimits::symmetric(v, a, Some(jk));
+        let lim = limits(v, a, Some(jk));
         let plan = plan_time_optimal(&task, &robot, &lim, &options(300)).unwrap();
-        let mut tighter = lim;
-        match which {
-            0 => tighter.velocity = [Bounds::symmetric(0.9 * v); 3],
-            1 => tighter.acceleration = [Bounds::symmetric(0.9 * a); 3],
-            _ => tighter.jerk = Some([0.9 * jk; 3]),
-        }
+        let tighter = match which {
+            0 => limits(0.9 * v, a, Some(jk)),
+            1 => limits(v, 0.9 * a, Some(jk)),
+            _ => limits(v, a, Some(0.9 * jk)),
+        };
         let slower = plan_time_optimal(&task, &robot, &tighter, &options(300)).unwrap();
         prop_assert!(slower.duration >= plan.duration * (1.0 - 2e-3), "tighter limit {which}: {} < {}", slower.duration, plan.duration);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    /// Asymmetric velocity and acceleration ranges plan faster than the symmetric ranges they
+    /// contain (the smaller side on both sides), and each side holds on a dense resample and on
+    /// the exact extremes.
+    #[test]
+    fn asymmetric_limits_beat_the_symmetric_ones_they_contain(task in task(), v in 2.0f64..4.0, a in 40.0f64..90.0, wide in 1.5f64..3.0, side in 0usize..2, jerk in prop::option::of(3000.0f64..12000.0)) {
+        let robot = DeltaRobot::paper();
+        let sym = limits(v, a, jerk);
+        let r = |x: f64| if side == 0 { Range { lo: -x * wide, hi: x } } else { Range { lo: -x, hi: x * wide } };
+        let asym = with_range(with_range(sym, Quantity::Velocity, [r(v); 3]), Quantity::Acceleration, [r(a); 3]);
+        let fast = plan_time_optimal(&task, &robot, &asym, &options(300)).unwrap();
+        let slow = plan_time_optimal(&task, &robot, &sym, &options(300)).unwrap();
+        prop_assert!(fast.duration < slow.duration * (1.0 + 2e-3), "asymmetric {} vs symmetric {}", fast.duration, slow.duration);
+        let w = dense_usage(&fast.motion, &robot, &asym, 20_000.0);
+        prop_assert!(vaj(&w).iter().all(|u| *u <= 1.005), "{w:?}");
+        prop_assert!(fast.margins.iter().all(|m| m.ok()));
+    }
+}
+
+/// The reproducer of the refusals: the paper's robot, 20 cm at 1 cm rise with corners of 0.1 to
+/// 1 mm and a jerk limit. Every one plans, keeps its limits and lasts at least the lower bound.
+#[test]
+fn tiny_corners_with_a_jerk_limit_plan() {
+    let robot = DeltaRobot::paper();
+    let lim = with_range(limits(3.0, 70.0, Some(8000.0)), Quantity::Position, [Range { lo: -1.5, hi: 1.5 }; 3]);
+    for m in [1e-3, 5e-4, 3e-4, 2e-4, 1e-4] {
+        let task = PickPlace::new(Vector3::new(-0.1, 0.0, -0.8), Vector3::new(0.1, 0.0, -0.8), -0.79, m, 15.0, 30.0).unwrap();
+        let plan = plan_time_optimal(&task, &robot, &lim, &OptimalOptions::default()).unwrap();
+        assert!(plan.margins.iter().all(|x| x.ok()), "corner {m}: {:?}", plan.binding);
+        let w = vaj(&dense_usage(&plan.motion, &robot, &lim, 100_000.0));
+        assert!(w.iter().all(|u| *u <= 1.005), "corner {m}: {w:?}");
+        assert!(
+            plan.duration >= plan.lower_bound && plan.duration < 2.0 * plan.lower_bound,
+            "corner {m}: {} vs bound {}",
+            plan.duration,
+            plan.lower_bound
+        );
+    }
+}
+
+/// TCP limits hold on the exact extremes (the fit covers them) and on a dense resample, and a TCP
+/// speed limit slows the motion.
+#[test]
+fn tcp_limits_hold_on_the_exact_extremes() {
+    let robot = DeltaRobot::paper();
+    let task = PickPlace::new(Vector3::new(-0.025, 0.0, -0.78), Vector3::new(0.025, 0.0, -0.775), -0.75, 0.03, 15.0, 30.0).unwrap();
+    let free = plan_time_optimal(&task, &robot, &limits(4.0, 70.0, Some(8000.0)), &OptimalOptions::default()).unwrap();
+    for (speed, acc, jerk) in
+        [(Some(0.3), None, None), (None, Some(8.0), None), (None, None, Some(400.0)), (Some(0.5), Some(10.0), Some(800.0))]
+    {
+        let tcp = CartesianLimits::new(speed, acc, jerk).unwrap();
+        let lim = Limits::new(limits(4.0, 70.0, Some(8000.0)).joint, tcp, None).unwrap();
+        let plan = plan_time_optimal(&task, &robot, &lim, &OptimalOptions::default()).unwrap();
+        assert!(plan.duration > free.duration, "{tcp:?} did not slow the motion");
+        for m in plan.margins.iter().filter(|m| !m.quantity.is_joint()) {
+            assert!(m.ok(), "{m:?}");
+        }
+        assert!(plan.margins.iter().any(|m| !m.quantity.is_joint() && m.used > 0.99), "no TCP limit binds: {:?}", plan.binding);
+        let w = dense_usage(&plan.motion, &robot, &lim, 100_000.0);
+        for q in Quantity::TCP {
+            assert!(w[q.index()] <= 1.0 + 1e-6, "{q:?}: {}", w[q.index()]);
+        }
     }
 }

@@ -3,19 +3,14 @@
 //! rows), tightening the torque limit or adding payload never shortens the cycle, and without jerk
 //! the duration agrees with a brute-force TOPP whose torque comes from `DeltaDynamics::torques`.
 
-use deltaph::planners::optimal::{plan_time_optimal, Bounds, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor, TorqueLimit};
-use deltaph::robot::dynamics::{DeltaDynamics, CODOUREY_SPLIT};
-use deltaph::{DeltaRobot, Error, PickPlace};
+use deltaph::planners::optimal::{plan_time_optimal, OptimalOptions, OptimalPlan};
+use deltaph::robot::dynamics::DeltaDynamics;
+use deltaph::{Cursor, DeltaRobot, Error, Limits, Motion, PickPlace, Quantity, Range};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
 mod common;
-use common::brute_force_topp;
-
-/// A plausible lumped model of the paper's robot (kg, kg·m², m).
-fn paper_dyn(payload: f64) -> DeltaDynamics {
-    DeltaDynamics::new(0.045, 0.6, 0.13, 0.08, 0.25, 0.4, payload, CODOUREY_SPLIT, 9.81).unwrap()
-}
+use common::{brute_force_topp, limits, paper_dynamics as paper_dyn};
 
 /// Tasks in the paper robot's workspace, any horizontal direction.
 fn task() -> impl Strategy<Value = PickPlace> {
@@ -38,10 +33,11 @@ fn dense_torque(plan: &OptimalPlan, robot: &DeltaRobot, dynamics: &DeltaDynamics
     let m = &plan.motion;
     let rate = 10_000.0;
     let mut times: Vec<f64> = (0..=((m.duration() * rate) as usize)).map(|k| k as f64 / rate).collect();
-    for &b in m.breakpoints() {
+    for i in 0..m.piece_count() {
+        let b = m.piece_start(i);
         times.extend_from_slice(&[b - 1e-9, b, b + 1e-9]);
     }
-    let mut cur = ProfileCursor::default();
+    let mut cur = Cursor::default();
     let (mut peak, mut rest) = (0.0f64, 0.0f64);
     for &t in &times {
         let st = m.at_time_with(t.clamp(0.0, m.duration()), &mut cur).unwrap();
@@ -53,8 +49,10 @@ fn dense_torque(plan: &OptimalPlan, robot: &DeltaRobot, dynamics: &DeltaDynamics
     (peak, rest)
 }
 
-fn with_torque(lim: OptimalLimits, tau: f64, dynamics: DeltaDynamics) -> OptimalLimits {
-    OptimalLimits { torque: Some(TorqueLimit { range: [Bounds::symmetric(tau); 3], dynamics }), ..lim }
+fn with_torque(lim: Limits, tau: f64, dynamics: DeltaDynamics) -> Limits {
+    let mut joint = lim.joint;
+    joint.set(Quantity::Torque, Some([Range::symmetric("torque", tau).unwrap(); 3])).unwrap();
+    Limits::new(joint, lim.tcp, Some(dynamics)).unwrap()
 }
 
 proptest! {
@@ -67,7 +65,7 @@ proptest! {
     fn torque_limits_hold_and_never_shorten(task in task(), v in 2.5f64..5.0, a in 40.0f64..120.0, frac in 0.55f64..0.9, jerk in prop::option::of(4000.0f64..20000.0)) {
         let robot = DeltaRobot::paper();
         let dynamics = paper_dyn(0.5);
-        let base = OptimalLimits::symmetric(v, a, jerk);
+        let base = limits(v, a, jerk);
         let free = plan_time_optimal(&task, &robot, &base, &options()).unwrap();
         let (peak, rest) = dense_torque(&free, &robot, &dynamics);
         let tau = rest + frac * (peak - rest);
@@ -108,7 +106,7 @@ proptest! {
     fn torque_limited_matches_brute_force(task in task(), frac in 0.3f64..0.85, payload in 0.5f64..4.0) {
         let robot = DeltaRobot::paper();
         let dynamics = paper_dyn(payload);
-        let base = OptimalLimits::symmetric(4.0, 80.0, None);
+        let base = limits(4.0, 80.0, None);
         let free = plan_time_optimal(&task, &robot, &base, &options()).unwrap();
         let (peak, rest) = dense_torque(&free, &robot, &dynamics);
         let tau = rest + frac * (peak - rest);
@@ -128,7 +126,7 @@ fn torque_broken_at_rest_is_named() {
     let task = PickPlace::new(Vector3::new(-0.1, 0.0, -0.8), Vector3::new(0.1, 0.0, -0.8), -0.78, 0.01, 15.0, 30.0).unwrap();
     let dynamics = paper_dyn(0.5);
     let rest = dynamics.torques(&robot, &task.pick, &Vector3::zeros(), &Vector3::zeros()).unwrap().amax();
-    let lim = with_torque(OptimalLimits::symmetric(4.0, 80.0, None), 0.5 * rest, dynamics);
+    let lim = with_torque(limits(4.0, 80.0, None), 0.5 * rest, dynamics);
     match plan_time_optimal(&task, &robot, &lim, &options()) {
         Err(Error::InvalidTask(m)) => {
             assert!(m.contains("joint torque limit of joint") && m.contains("at rest") && m.contains("lighter payload"), "{m}");
@@ -154,24 +152,22 @@ fn static_torques_are_the_torques_at_rest() {
 /// and without jerk and torque (after the final stretch too).
 #[test]
 fn plan_extremes_are_those_of_the_motion() {
-    use deltaph::limits::extremes::joint_extremes_for;
-    use deltaph::limits::Quantity;
+    use deltaph::limits::extremes::{extremes, ExtremesRequest};
     let robot = DeltaRobot::paper();
     let dynamics = paper_dyn(1.0);
     let task = PickPlace::new(Vector3::new(-0.1, 0.04, -0.8), Vector3::new(0.11, -0.02, -0.78), -0.75, 0.02, 15.0, 30.0).unwrap();
     for jerk in [None, Some(8000.0)] {
         for tau in [None, Some(25.0)] {
-            let base = OptimalLimits::symmetric(4.0, 70.0, jerk);
+            let base = limits(4.0, 70.0, jerk);
             let lim = match tau {
                 Some(t) => with_torque(base, t, dynamics),
                 None => base,
             };
             let plan = plan_time_optimal(&task, &robot, &lim, &options()).unwrap();
-            let d = tau.map(|_| dynamics);
-            let ex = joint_extremes_for(&plan.motion, &robot, d.as_ref(), jerk.is_some(), 1000.0).unwrap();
+            let ex = extremes(&plan.motion, &robot, &ExtremesRequest::for_limits(&lim, 1000.0)).unwrap();
             for q in Quantity::ALL {
                 assert_eq!(ex.get(q).is_some(), plan.extremes.get(q).is_some(), "{q:?} ({jerk:?}, {tau:?})");
-                for j in 0..3 {
+                for j in 0..q.channels() {
                     for (a, b) in [(ex.max(q, j), plan.extremes.max(q, j)), (ex.min(q, j), plan.extremes.min(q, j))] {
                         if let (Some(a), Some(b)) = (a, b) {
                             let scale = a.value.abs().max(1e-9);

@@ -16,23 +16,37 @@ u_i = (cos φ_i cos θ_i, sin φ_i cos θ_i, −sin θ_i); the elbow-out solutio
 
 Finite differences (``resample``). Every stencil is a *mean-value* stencil: its Peano kernel is
 non-negative with unit integral, so the difference is a weighted average of the true derivative
-over the stencil's span (h = 1/rate):
+over the stencil's span (h = 1/rate = 10 µs, H = m·h):
 
 - θ̇_k ≈ (θ_{k+1} − θ_{k−1})/(2h): the average of θ̇ over [t_{k−1}, t_{k+1}] (box kernel);
 - θ̈_k ≈ (θ_{k+1} − 2θ_k + θ_{k−1})/h²: an average of θ̈ with the hat kernel on [t_{k−1}, t_{k+1}];
-- θ⃛_{k+½} ≈ (θ_{k+2} − 3θ_{k+1} + 3θ_k − θ_{k−1})/h³, the first difference of the second
-  difference: an average of θ⃛ with the quadratic B-spline kernel on [t_{k−1}, t_{k+2}], reported
-  at t_k + h/2.
+- θ⃛(t_k + H/2) ≈ (θ(t_k + 2H) − 3θ(t_k + H) + 3θ(t_k) − θ(t_k − H))/H³, the first difference
+  of the second difference: an average of θ⃛ with the quadratic B-spline kernel on
+  [t_k − H, t_k + 2H], evaluated at every 100 kHz tick for m = 1, 2 and 4.
 
-So no reported value is larger in magnitude than the true derivative somewhere in its span: near a
-jerk jump (the door path's jerk jumps at piece boundaries) the jerk is a smeared value between the
-two sides, never an overshoot; for vectors the norm of the average is at most the average of the
-norms, so the same holds for the TCP speed, acceleration and jerk. Higher-order central stencils have
-negative weights and overshoot at jumps, which would report violations that are not there. These
-stencils are second-order accurate: at 100 kHz a smooth peak is underestimated by about
-h²/6·|f'''| relative to |f'| (1e-7 of the peak for a Delta's motions), far below the 1.005 the
-campaign tolerates, and round-off adds about 8·ε·|θ|/h³ ≈ 2 rad/s³ to the jerk. The ends are handled
-by sampling four ticks outside [0, T], where deltaph's motions are at rest at the pick and the place.
+So, for exact samples, no value is larger in magnitude than the true derivative somewhere in its
+span: near a jerk jump (the door path's jerk jumps at piece boundaries) the jerk is a smeared value
+between the two sides, never an overshoot; for vectors the norm of the average is at most the
+average of the norms, so the same holds for the TCP speed, acceleration and jerk. Higher-order
+central stencils have negative weights and overshoot at jumps, which would report violations that
+are not there. These stencils are second-order accurate: a smooth velocity or acceleration peak is
+underestimated by about h²/6·|f'''|/|f'| (1e-7 of the peak for a Delta's motions); a jerk peak
+right at a jump by 1e-3 to 5e-3 of it (the kernel cannot sit on the jump; the self-test measures it).
+
+Sampling noise. The samples are not exact: the positions deltaph returns carry round-off, normally
+about 1 ulp, but up to ~40 ulp (5e-15 m) in some phases of long time-optimal motions (measured on
+tiny corners near the end of a 96 s motion). A third difference amplifies noise e by Σ|c_i| = 8 over
+H³: at H = 10 µs, 40 rad/s³ of spurious joint jerk there, 20 m/s³ of TCP jerk, 5 % of an
+800 rad/s³ limit, which would be false alarms. So the jerk channels are *noise-corrected lower
+bounds*: the local noise σ is estimated robustly from the sixth differences of the samples
+(``_local_sigma``), each stencil's value is moved towards zero by NOISE_SIGMAS·√20·σ/H³ (√20 the
+norm of its coefficients; 6 standard deviations), and the largest of the three steps' bounds is
+kept. Where the noise is at round-off, m = 1 or 2 wins (best resolution at jumps); where it is
+large, m = 4 does (64 times less noise, a kernel 120 µs wide). ``Extremes.noise`` records the
+estimates. θ̇ and θ̈ need no correction (their noise is at most 2e-10 rad/s and 4e-5 rad/s²).
+
+The ends are handled by sampling 2·4 + 2 ticks outside [0, T], where deltaph's motions are at rest
+at the pick and the place.
 """
 
 from __future__ import annotations
@@ -46,6 +60,9 @@ import numpy as np
 TWO_PI = 2.0 * math.pi
 RATE_HZ = 100_000.0
 CHUNK = 200_000  # samples per chunk of `resample` (about 60 MB of temporaries at most)
+JERK_STRIDES = (1, 2, 4)  # the jerk stencil's steps in 100 kHz ticks (module docstring: "Sampling noise")
+NOISE_SIGMAS = 6.0  # the noise bound subtracted from the jerk stencils, in estimated standard deviations
+NOISE_WINDOW = 64  # samples per window of the local noise estimate
 QUANTITIES = ("position", "velocity", "acceleration", "jerk")  # JointLimits attribute names …
 CHANNEL_OF = {"position": "theta", "velocity": "omega", "acceleration": "alpha", "jerk": "jerk", "torque": "torque"}  # … → channels
 ORDER = {"velocity": 1, "acceleration": 2, "jerk": 3}  # time-stretch exponent of each rate quantity
@@ -81,7 +98,8 @@ class RobotDims:
 
 @dataclass(frozen=True)
 class DynParams:
-    """Codourey's lumped model's parameters (kg, kg·m², m, m/s²), as rust/dynamics.rs documents them."""
+    """Codourey's lumped model's parameters (kg, kg·m², m, m/s²), as the Rust core's dynamics module
+    docs (rust/robot/dynamics.rs) describe them."""
 
     arm_inertia: float
     arm_mass: float
@@ -182,6 +200,19 @@ def _arm_vectors(d: RobotDims, pts: np.ndarray, theta: np.ndarray) -> tuple[np.n
     return q, u, du
 
 
+def _arm_q(d: RobotDims, pts: np.ndarray, theta: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+    """``_arm_vectors``' q_i as three (N, 3 arms) component arrays, and q_i·u_i' (N, 3), with fewer
+    temporaries (the resample's inner loop)."""
+    c, s = _arm_frames(d)
+    ct, st = np.cos(theta), np.sin(theta)
+    off, rf = d.base_radius - d.platform_radius, d.upper_arm
+    radial = off + rf * ct
+    qx = pts[:, 0:1] - c * radial
+    qy = pts[:, 1:2] - s * radial
+    qz = pts[:, 2:3] + rf * st
+    return (qx, qy, qz), -st * (c * qx + s * qy) - ct * qz
+
+
 def jacobian(robot_dims: Any, p: Any, theta: np.ndarray | None = None) -> np.ndarray:
     """J (N, 3, 3) with θ̇ = J ṗ: from |q_i|² = r_e², θ̇_i = q_i·ṗ / (r_f q_i·u_i')."""
     d = RobotDims.of(robot_dims)
@@ -218,18 +249,36 @@ def joint_motion(robot_dims: Any, p: Any, v: Any, a: Any) -> tuple[np.ndarray, n
     return th, om, num / den
 
 
-# --- dynamics (Codourey's lumped model, rust/dynamics.rs's module docs) -------------------------
+# --- dynamics (Codourey's lumped model, as the Rust core's dynamics module docs describe it) ------
+
+
+def jp_transpose_apply(jac: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """J_pᵀ f = (J⁻¹)ᵀ f = the solution x of Jᵀ x = f, per row, by Cramer's rule on the rows J_i
+    of J: x = (f·(J_1×J_2), f·(J_2×J_0), f·(J_0×J_1)) / (J_0·(J_1×J_2)). Inf/NaN at a singular J."""
+    j0, j1, j2 = jac[:, 0, :], jac[:, 1, :], jac[:, 2, :]
+    c0, c1, c2 = np.cross(j1, j2), np.cross(j2, j0), np.cross(j0, j1)
+    det = np.einsum("ni,ni->n", j0, c0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.stack([np.einsum("ni,ni->n", f, c) for c in (c0, c1, c2)], axis=1) / det[:, None]
 
 
 def torques(
-    dyn_params: Any, robot_dims: Any, p: Any, a: Any, theta: np.ndarray, omega: np.ndarray | None = None, alpha: Any = None
+    dyn_params: Any,
+    robot_dims: Any,
+    p: Any,
+    a: Any,
+    theta: np.ndarray,
+    omega: np.ndarray | None = None,
+    alpha: Any = None,
+    jac: np.ndarray | None = None,
 ) -> np.ndarray:
     """Motor torques (N, 3) (N·m, positive turning the arm down): τ = I_b·θ̈ + ∂U_arms/∂θ + J_pᵀ·m·(p̈ − g).
 
     ``U_arms = −g·moment·Σ sin θ_i`` so ∂U_arms/∂θ_i = −g·moment·cos θ_i; g = (0, 0, −g);
-    J_p = ∂p/∂θ = J⁻¹ with this module's own J, so J_pᵀ f = solve(Jᵀ, f). ``omega`` is accepted
-    for symmetry and unused: the lumped model has no velocity term beyond what θ̈ and p̈ carry.
-    ``alpha`` None means θ̈ = 0 (with a = 0: the static, gravity torque).
+    J_p = ∂p/∂θ = J⁻¹ with this module's own J (``jac`` if given), so J_pᵀ f solves Jᵀ x = f.
+    ``omega`` is accepted for symmetry and unused: the lumped model has no velocity term beyond
+    what θ̈ and p̈ carry. ``a`` None means p̈ = 0 and ``alpha`` None θ̈ = 0 (both: the static,
+    gravity torque).
     """
     del omega
     d, m = RobotDims.of(robot_dims), DynParams.of(dyn_params)
@@ -238,9 +287,7 @@ def torques(
     th = np.asarray(theta, dtype=np.float64).reshape(-1, 3)
     al = np.zeros_like(th) if alpha is None else np.asarray(alpha, dtype=np.float64).reshape(-1, 3)
     force = m.moving_mass * (acc - np.array([0.0, 0.0, -m.gravity]))
-    jt = np.swapaxes(jacobian(d, pts, th), -1, -2)
-    with np.errstate(all="ignore"):
-        jp_t_f = np.linalg.solve(jt, force[..., None])[..., 0]
+    jp_t_f = jp_transpose_apply(jacobian(d, pts, th) if jac is None else jac, force)
     gravity_arms = -m.gravity * m.arm_moment(d.upper_arm) * np.cos(th)
     return m.lumped_inertia(d.upper_arm) * al + gravity_arms + jp_t_f
 
@@ -274,7 +321,12 @@ class Channel:
         if values.shape[0] == 0:
             return
         vals = values if values.ndim == 2 else values[:, None]
-        i_hi, i_lo = np.nanargmax(vals, axis=0), np.nanargmin(vals, axis=0)
+        if bool(np.isnan(vals).any()):
+            if bool(np.isnan(vals).all(axis=0).any()):
+                return
+            i_hi, i_lo = np.nanargmax(vals, axis=0), np.nanargmin(vals, axis=0)
+        else:
+            i_hi, i_lo = np.argmax(vals, axis=0), np.argmin(vals, axis=0)
         cols = np.arange(vals.shape[1])
         hi, lo = vals[i_hi, cols], vals[i_lo, cols]
         mx, mn = np.atleast_1d(self.max), np.atleast_1d(self.min)
@@ -284,6 +336,17 @@ class Channel:
         mn, tmn = np.where(down, lo, mn), np.where(down, times[i_lo], tmn)
         shape = self.max.shape
         self.max, self.min, self.t_max, self.t_min = mx.reshape(shape), mn.reshape(shape), tmx.reshape(shape), tmn.reshape(shape)
+
+    def update_sides(self, hi: np.ndarray, t_hi: np.ndarray, lo: np.ndarray, t_lo: np.ndarray) -> None:
+        """Like ``update`` with separate candidates (and times) for the max and the min side."""
+        if hi.shape[0] == 0:
+            return
+        cols = np.arange(hi.shape[1])
+        i_hi, i_lo = np.argmax(hi, axis=0), np.argmin(lo, axis=0)
+        v_hi, v_lo = hi[i_hi, cols], lo[i_lo, cols]
+        up, down = v_hi > self.max, v_lo < self.min
+        self.max, self.t_max = np.where(up, v_hi, self.max), np.where(up, t_hi[i_hi, cols], self.t_max)
+        self.min, self.t_min = np.where(down, v_lo, self.min), np.where(down, t_lo[i_lo, cols], self.t_min)
 
     def peak(self) -> np.ndarray:
         """max(|max|, |min|)."""
@@ -307,6 +370,8 @@ class Extremes:
     torque_limits: np.ndarray | None = None
     torque_x: np.ndarray | None = None
     min_arm_measure: float = float("inf")
+    jerk_strides: tuple[int, ...] = JERK_STRIDES
+    noise: dict[str, Any] = field(default_factory=lambda: {"theta": np.zeros(3), "p": 0.0})
 
     def __getitem__(self, name: str) -> Channel:
         return self.channels[name]
@@ -317,6 +382,8 @@ class Extremes:
             out[k] = {"max": np.asarray(ch.max).tolist(), "min": np.asarray(ch.min).tolist(), "t_max": np.asarray(ch.t_max).tolist()}
         out["unreachable_at"] = None if math.isnan(self.unreachable_at) else self.unreachable_at
         out["min_arm_measure"] = self.min_arm_measure
+        out["jerk_strides"] = list(self.jerk_strides)
+        out["noise"] = {k: np.asarray(v).tolist() for k, v in self.noise.items()}
         return out
 
 
@@ -344,37 +411,44 @@ def resample(
     dynamics: Any = None,
     torque_limits: Any = None,
     chunk: int = CHUNK,
+    jerk_strides: tuple[int, ...] = JERK_STRIDES,
 ) -> Extremes:
-    """The extremes of ``traj`` on a uniform grid t_k = k/rate (k from −4 to ⌈T·rate⌉ + 4: every
-    tick of ``np.arange(0, T, 1/rate)`` and four at rest on either side), plus θ at T itself.
+    """The extremes of ``traj`` on a uniform grid t_k = k/rate: every tick of
+    ``np.arange(0, T, 1/rate)`` and ``2·max(jerk_strides) + 2`` more at rest on either side, plus θ
+    at T itself.
 
-    Positions come only from ``traj.sample(times)[0]``; θ from ``inverse_kinematics``; θ̇, θ̈, θ⃛
-    and the TCP's |ṗ|, |p̈|, |p⃛| from the mean-value stencils of the module docstring; with
-    ``dynamics`` the torques of ``torques`` at every tick, split into the static part and the rest
-    (which scales 1/k² under a k-fold time stretch); with ``torque_limits`` (a limits attribute,
-    ``((lo, hi),)*3``) also the stretch bound ``torque_x``. The grid is processed in chunks of
-    ``chunk`` samples keeping running extremes only, so a 300 s motion at 100 kHz (3e7 samples)
-    needs the memory of one chunk.
+    Positions come only from ``traj.sample(times)[0]``; θ from ``inverse_kinematics``; θ̇, θ̈ and
+    the TCP's |ṗ|, |p̈| from the 100 kHz mean-value stencils of the module docstring; θ⃛ and |p⃛|
+    from the third-difference stencil at each step H = m/rate of ``jerk_strides``, evaluated at every
+    tick, less the local noise bound, the largest of these lower bounds kept (module docstring:
+    "Sampling noise"). With ``dynamics`` the torques of ``torques`` at every tick, split into the
+    static part and the rest (which scales 1/k² under a k-fold time stretch); with
+    ``torque_limits`` (a limits attribute, ``((lo, hi),)*3``) also the stretch bound ``torque_x``.
+    The grid is processed in chunks of ``chunk`` samples keeping running extremes only, so a 300 s
+    motion at 100 kHz (3e7 samples) needs the memory of one chunk.
     """
     dims = RobotDims.of(robot_dims)
     dyn = None if dynamics is None else DynParams.of(dynamics)
     lims = limit_pairs(torque_limits)
+    strides = tuple(int(m) for m in jerk_strides)
+    if not strides or min(strides) < 1:
+        raise ValueError(f"jerk_strides must be positive tick counts, got {jerk_strides}")
+    big_m = max(strides)
     t_end = float(traj.duration)
     h = 1.0 / float(rate_hz)
-    k_lo, k_hi = -4, int(math.ceil(t_end * rate_hz)) + 4
-    ex = Extremes(t_end, float(rate_hz))
+    k_lo, k_hi = -(2 * big_m + 2), int(math.ceil(t_end * rate_hz)) + 2 * big_m + 2
+    ex = Extremes(t_end, float(rate_hz), jerk_strides=strides)
     names = ["theta", "omega", "alpha", "jerk", "tcp_speed", "tcp_accel", "tcp_jerk"] + (["torque", "torque_static"] if dyn else [])
     for n in names:
         ex.channels[n] = Channel.empty(1 if n.startswith("tcp") else 3)
     if dyn is not None and lims is not None:
         ex.torque_limits, ex.torque_x = lims, np.full((3, 2), np.inf)
-    # Centres c of θ̇, θ̈ (and of the jerk's left point) run over [k_lo + 1, k_hi − 1); a chunk of
-    # centres [c0, c1) needs the samples [c0 − 1, c1 + 2).
-    c0 = k_lo + 1
-    while c0 < k_hi - 1:
-        c1 = min(c0 + chunk, k_hi - 1)
-        ks = np.arange(c0 - 1, min(c1 + 2, k_hi + 1))
-        ts = ks * h
+    # Centres c run over [k_lo + M, k_hi − 2M] (M the largest stride); a chunk of centres
+    # [c0, c1) needs the samples [c0 − M, c1 + 2M).
+    c0, c_end = k_lo + big_m, k_hi - 2 * big_m + 1
+    while c0 < c_end:
+        c1 = min(c0 + chunk, c_end)
+        ts = np.arange(c0 - big_m, c1 + 2 * big_m) * h
         p = np.asarray(traj.sample(ts)[0], dtype=np.float64)
         th = inverse_kinematics(dims, p)
         _accumulate(ex, dims, dyn, lims, ts, p, th, h, c1 - c0)
@@ -385,42 +459,101 @@ def resample(
     return ex
 
 
+def _local_sigma(x: np.ndarray) -> np.ndarray:
+    """Per sample and column, a robust estimate of the standard deviation of the sampling noise e
+    of x = f + e: median|Δ⁶x|/(0.6745·√924) over windows of ``NOISE_WINDOW`` samples, the largest
+    of each window and its two neighbours. The sixth difference of a Delta's motion at 100 kHz is
+    far below round-off, and a jerk jump touches only 7 consecutive values, which the median
+    ignores (a jump-dense window only inflates the estimate: the safe side)."""
+    n, cols = x.shape
+    d6 = np.abs(np.diff(x, 6, axis=0))
+    if d6.shape[0] < 1:
+        return np.zeros((n, cols))
+    w = NOISE_WINDOW
+    nw = max(1, -(-d6.shape[0] // w))
+    # The last window is filled up with its own last values (a median of mostly real samples).
+    full = np.concatenate([d6, np.repeat(d6[-1:], nw * w - d6.shape[0], axis=0)])
+    med = np.median(full.reshape(nw, w, cols), axis=1)
+    wide = np.maximum(med, np.maximum(np.vstack([med[:1], med[:-1]]), np.vstack([med[1:], med[-1:]])))
+    idx = np.minimum(np.maximum(np.arange(n) - 3, 0) // w, nw - 1)
+    return wide[idx] / (0.6745 * math.sqrt(924.0))
+
+
 def _accumulate(
-    ex: Extremes, dims: RobotDims, dyn: DynParams | None, lims: np.ndarray | None, ts: np.ndarray, p: np.ndarray, th: np.ndarray, h: float, n: int
+    ex: Extremes,
+    dims: RobotDims,
+    dyn: DynParams | None,
+    lims: np.ndarray | None,
+    ts: np.ndarray,
+    p: np.ndarray,
+    th: np.ndarray,
+    h: float,
+    n: int,
 ) -> None:
-    """One chunk: samples ts[0 .. n + 2] (centres ts[1 .. n]); updates the running extremes."""
+    """One chunk: samples ts[0 .. n + 3M), centres ts[M .. M + n); updates the running extremes."""
+    big_m = max(ex.jerk_strides)
     bad = np.isnan(th).any(axis=1)
     if bool(bad.any()) and math.isnan(ex.unreachable_at):
         ex.unreachable_at = float(ts[np.argmax(bad)])
-    mid = slice(1, n + 1)
-    tc = ts[mid]
-    ex.channels["theta"].update(th[mid], tc)
-    om = (th[2 : n + 2] - th[0:n]) / (2.0 * h)
-    al = (th[2 : n + 2] - 2.0 * th[1 : n + 1] + th[0:n]) / (h * h)
-    m = len(ts) - 3  # jerk at centres whose k + 2 sample exists
-    je = (th[3 : m + 3] - 3.0 * th[2 : m + 2] + 3.0 * th[1 : m + 1] - th[0:m]) / (h**3)
-    tj = ts[1 : m + 1] + 0.5 * h
-    vel = (p[2 : n + 2] - p[0:n]) / (2.0 * h)
-    acc = (p[2 : n + 2] - 2.0 * p[1 : n + 1] + p[0:n]) / (h * h)
-    jp = (p[3 : m + 3] - 3.0 * p[2 : m + 2] + 3.0 * p[1 : m + 1] - p[0:m]) / (h**3)
+    i = slice(big_m, big_m + n)
+    lo1, hi1 = slice(big_m - 1, big_m + n - 1), slice(big_m + 1, big_m + n + 1)
+    tc = ts[i]
+    ex.channels["theta"].update(th[i], tc)
+    om = (th[hi1] - th[lo1]) / (2.0 * h)
+    al = (th[hi1] - 2.0 * th[i] + th[lo1]) / (h * h)
+    vel = (p[hi1] - p[lo1]) / (2.0 * h)
+    acc = (p[hi1] - 2.0 * p[i] + p[lo1]) / (h * h)
     ex.channels["omega"].update(om, tc)
     ex.channels["alpha"].update(al, tc)
-    ex.channels["jerk"].update(je, tj)
     ex.channels["tcp_speed"].update(np.linalg.norm(vel, axis=1), tc)
     ex.channels["tcp_accel"].update(np.linalg.norm(acc, axis=1), tc)
-    ex.channels["tcp_jerk"].update(np.linalg.norm(jp, axis=1), tj)
-    ok = ~bad[mid]
+    sig_th = _local_sigma(np.where(np.isnan(th), 0.0, th))
+    sig_p = np.max(_local_sigma(p), axis=1)
+    ex.noise["theta"] = np.maximum(ex.noise["theta"], np.max(sig_th, axis=0))
+    ex.noise["p"] = max(ex.noise["p"], float(np.max(sig_p)))
+    jerk_hi = np.full((n, 3), -np.inf)
+    jerk_lo = np.full((n, 3), np.inf)
+    tcp_j = np.full(n, -np.inf)
+    t_hi, t_lo, t_tcp = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n)
+    for m in ex.jerk_strides:
+        # θ(t+2H) − 3θ(t+H) + 3θ(t) − θ(t−H) over H³ with H = m·h, the centre t the left point.
+        a, b, c, d = slice(big_m - m, big_m - m + n), i, slice(big_m + m, big_m + m + n), slice(big_m + 2 * m, big_m + 2 * m + n)
+        big_h3 = (m * h) ** 3
+        je = (th[d] - 3.0 * th[c] + 3.0 * th[b] - th[a]) / big_h3
+        jp = np.linalg.norm((p[d] - 3.0 * p[c] + 3.0 * p[b] - p[a]) / big_h3, axis=1)
+        # The noise of the stencil: Σ|c_i|·|e_i| ≤ 8·max|e| ≤ NOISE_SIGMAS·√20 σ (Gaussian model).
+        bound_th = NOISE_SIGMAS * math.sqrt(20.0) * np.maximum(sig_th[a], sig_th[d]) / big_h3
+        bound_p = NOISE_SIGMAS * math.sqrt(20.0 * 3.0) * np.maximum(sig_p[a], sig_p[d]) / big_h3
+        t_m = tc + 0.5 * m * h
+        cand_hi, cand_lo, cand_p = je - bound_th, je + bound_th, jp - bound_p
+        up, down, upp = cand_hi > jerk_hi, cand_lo < jerk_lo, cand_p > tcp_j
+        jerk_hi, t_hi = np.where(up, cand_hi, jerk_hi), np.where(up, t_m[:, None], t_hi)
+        jerk_lo, t_lo = np.where(down, cand_lo, jerk_lo), np.where(down, t_m[:, None], t_lo)
+        tcp_j, t_tcp = np.where(upp, cand_p, tcp_j), np.where(upp, t_m, t_tcp)
+        if m == 1:
+            ex.noise["jerk_bound_stride1"] = np.maximum(ex.noise.get("jerk_bound_stride1", np.zeros(3)), np.max(bound_th, axis=0))
+            ex.noise["tcp_jerk_bound_stride1"] = max(ex.noise.get("tcp_jerk_bound_stride1", 0.0), float(np.max(bound_p)))
+    # A lower bound of the max may sit below a lower bound of the min near zero jerk: that is fine,
+    # both are bounds on the true extremes of their own side.
+    ch = ex.channels["jerk"]
+    ch.update_sides(jerk_hi, t_hi, jerk_lo, t_lo)
+    ex.channels["tcp_jerk"].update(np.maximum(tcp_j, 0.0), t_tcp)
+    q, qdu = _arm_q(dims, p[i], th[i])
+    with np.errstate(invalid="ignore"):
+        measure = np.abs(qdu) / np.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2)
+    ok = ~bad[i]
     if bool(ok.any()):
-        ex.min_arm_measure = min(ex.min_arm_measure, float(np.min(arm_singularity(dims, p[mid][ok], th[mid][ok]))))
+        ex.min_arm_measure = min(ex.min_arm_measure, float(np.min(measure[ok])))
     if dyn is None:
         return
-    tau_s = torques(dyn, dims, p[mid], None, th[mid], None, None)
-    tau = torques(dyn, dims, p[mid], acc, th[mid], om, al)
+    jac = np.stack(q, axis=-1) / (dims.upper_arm * qdu)[..., None]
+    tau_s = torques(dyn, dims, p[i], None, th[i], None, None, jac=jac)
+    tau = torques(dyn, dims, p[i], acc, th[i], om, al, jac=jac)
     ex.channels["torque"].update(tau, tc)
     ex.channels["torque_static"].update(tau_s, tc)
     if lims is not None and ex.torque_x is not None:
-        good = np.isfinite(tau).all(axis=1)
-        ex.torque_x = np.minimum(ex.torque_x, _torque_x_bound(tau_s[good], (tau - tau_s)[good], lims))
+        fin = np.isfinite(tau).all(axis=1)
+        ex.torque_x = np.minimum(ex.torque_x, _torque_x_bound(tau_s[fin], (tau - tau_s)[fin], lims))
 
 
 # --- limit use and the stretch a motion needs -----------------------------------------------------
@@ -583,9 +716,11 @@ def position_and_rest_feasible(task: Any, robot: Any, limits: Any, dynamics: Any
                 if u > worst_tq:
                     worst_tq = u
                     if u >= 1.0 and not reason:
-                        reason = f"joint {j + 1} static torque {ts_tau[:, j].min():.4f}..{ts_tau[:, j].max():.4f} N·m reaches [{lo:g}, {hi:g}]"
-    position_ok = reachable and worst_pos <= 1.0
-    static_ok = reachable and (tq is None or worst_tq < 1.0)
+                        reason = (
+                            f"joint {j + 1} static torque {ts_tau[:, j].min():.4f}..{ts_tau[:, j].max():.4f} N·m reaches [{lo:g}, {hi:g}]"
+                        )
+    position_ok = bool(reachable and worst_pos <= 1.0)
+    static_ok = bool(reachable and (tq is None or worst_tq < 1.0))
     return RestFeasibility(
         feasible=reachable and position_ok and static_ok,
         reachable=reachable,
@@ -654,7 +789,12 @@ def _self_test() -> None:  # noqa: C901  (a list of independent checks)
     # The 100 kHz finite differences against deltaph's exact extremes on a paper plan.
     robot = deltaph.DeltaRobot.paper()
     task = deltaph.PickPlace(
-        pick=(-0.140, 0.0, -0.780), place=(0.140, 0.0, -0.775), clearance_z=-0.750, transition=0.020, vertical_accel=15.0, horizontal_accel=30.0
+        pick=(-0.140, 0.0, -0.780),
+        place=(0.140, 0.0, -0.775),
+        clearance_z=-0.750,
+        transition=0.020,
+        vertical_accel=15.0,
+        horizontal_accel=30.0,
     )
     dyn = deltaph.DeltaDynamics(0.02, 0.4, 0.12, 0.05, 0.2, 0.3, 0.1)
     traj = deltaph.plan(task, 0.5)
@@ -665,11 +805,20 @@ def _self_test() -> None:  # noqa: C901  (a list of independent checks)
         peak_exact = np.maximum(np.abs(exact.max[row]), np.abs(exact.min[row]))
         rel = (peak_fd - peak_exact) / peak_exact
         print(f"{q:6s} 100 kHz peak / exact peak − 1 per joint: " + ", ".join(f"{r:+.2e}" for r in rel))
-        assert np.all(rel <= 1e-6) and np.all(rel >= -(3e-3 if q == "jerk" else 1e-5)), q
+        assert np.all(rel <= 1e-6) and np.all(rel >= -(5e-3 if q == "jerk" else 1e-5)), q
     # Chunking does not change anything.
     ex2 = resample(traj, robot, dynamics=dyn, torque_limits=((-30.0, 30.0),) * 3)
     for q in ex.channels:
-        assert np.allclose(ex[q].max, ex2[q].max, rtol=1e-12, atol=1e-9) and np.allclose(ex[q].min, ex2[q].min, rtol=1e-12, atol=1e-9), q
+        # The jerk channels' noise correction depends on the windows of the noise estimate, which
+        # the chunk seams move: equal to within the stride-1 noise bound.
+        tol = (
+            float(np.max(ex.noise["jerk_bound_stride1"]))
+            if q == "jerk"
+            else ex.noise["tcp_jerk_bound_stride1"]
+            if q == "tcp_jerk"
+            else 1e-9
+        )
+        assert np.allclose(ex[q].max, ex2[q].max, rtol=1e-12, atol=tol) and np.allclose(ex[q].min, ex2[q].min, rtol=1e-12, atol=tol), q
     # The stretch: a motion run k times slower (both accelerations / k²) has its rates / k^order.
     lim = deltaph.JointLimits(position=1.5, velocity=(-2.0, 5.0), acceleration=60.0, jerk=2000.0, torque=8.0)
     ex_t = resample(traj, robot, dynamics=dyn, torque_limits=lim.torque)
@@ -677,10 +826,12 @@ def _self_test() -> None:  # noqa: C901  (a list of independent checks)
     slow = deltaph.plan(deltaph.PickPlace(**(task.to_dict() | {"vertical_accel": 15.0 / k**2, "horizontal_accel": 30.0 / k**2})), 0.5)
     ex_s = resample(slow, robot, dynamics=dyn, torque_limits=lim.torque)
     key, u = worst(usage(ex_s, lim, deltaph.CartesianLimits(speed=1.0)))
-    print(f"stretch_needed = {k:.6f}; the slowed plan's most-used limit: {key} at {u:.6f}; slowed duration / k·T = {slow.duration / (k * traj.duration):.12f}")
+    ratio = slow.duration / (k * traj.duration)
+    print(f"stretch_needed = {k:.6f}; the slowed plan's most-used limit: {key} at {u:.6f}; slowed duration / k·T = {ratio:.12f}")
     assert abs(slow.duration / (k * traj.duration) - 1.0) < 1e-9 and 0.999 < u <= 1.0 + 1e-5
     feas = position_and_rest_feasible(task, robot, lim, dyn)
-    print(f"feasible at rest: {feas.feasible} (position use {feas.worst_position_use:.3f}, static torque use {feas.worst_static_torque_use:.3f})")
+    pos_use, tq_use = feas.worst_position_use, feas.worst_static_torque_use
+    print(f"feasible at rest: {feas.feasible} (position use {pos_use:.3f}, static torque use {tq_use:.3f})")
     assert feas.feasible
     assert not position_and_rest_feasible(task, robot, lim.replace(position=0.3), dyn).feasible
     assert not position_and_rest_feasible(task, robot, lim.replace(torque=0.5), dyn).static_torque_ok

@@ -2,7 +2,8 @@
 
 use deltaph::geometry::curve::{gauss_legendre, ParamCurve, ParamCurveArclen, Vec2};
 use deltaph::geometry::ph::PhQuintic;
-use deltaph::{Case, Cursor, DeltaRobot, Error, JointLimits, Motion, PickPlace, Quantity, Range, Trajectory};
+use deltaph::limits::extremes::{extremes, peak_usage, ExtremesRequest};
+use deltaph::{Case, Cursor, DeltaRobot, Error, JointLimits, Limits, Motion, PickPlace, Quantity, Range, Trajectory};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
@@ -199,7 +200,7 @@ fn refined_extremes_are_not_below_dense_sampling() {
     let task = PickPlace::new(Vector3::new(-0.025, 0.0, -0.78), Vector3::new(0.025, 0.0, -0.775), -0.75, 0.03, 15.0, 30.0).unwrap();
     let robot = DeltaRobot::paper();
     let tr = Trajectory::plan(&task, 0.7, 0.7).unwrap();
-    let ex = tr.joint_extremes(&robot, 1000.0).unwrap();
+    let ex = extremes(&tr, &robot, &ExtremesRequest::kinematic(1000.0)).unwrap();
     let dense = 200_000;
     let mut cur = Cursor::default();
     for k in 0..=dense {
@@ -261,23 +262,23 @@ fn peak_usage_equals_the_usage_of_the_full_extremes() {
     let lo = [[-0.4; 3], [-3.0; 3], [-70.0; 3]];
     let hi = [[0.45; 3], [3.2; 3], [65.0; 3]];
     let range = |q: usize| [0, 1, 2].map(|j| Range { lo: lo[q][j], hi: hi[q][j] });
-    let limits = JointLimits::new(range(0), range(1), range(2)).unwrap();
+    let limits = Limits::joint(JointLimits::new(range(0), range(1), range(2)).unwrap()).unwrap();
     for k in 0..40 {
         let p1 = 0.05 * k as f64;
         let tr = Trajectory::plan(&task, p1, p1).unwrap();
-        let ex = tr.joint_extremes(&robot, 1000.0).unwrap();
-        // The usage rule written out independently: (value − mid)/(limit − mid), worst of all.
+        let ex = extremes(&tr, &robot, &ExtremesRequest::kinematic(1000.0)).unwrap();
+        // The usage rule written out independently: the fraction of the side's limit from zero
+        // (every range here holds zero), never negative, worst of all.
         let mut worst = f64::NEG_INFINITY;
         for (q, quantity) in [Quantity::Position, Quantity::Velocity, Quantity::Acceleration].into_iter().enumerate() {
             for j in 0..3 {
-                let mid = 0.5 * (lo[q][j] + hi[q][j]);
-                worst = worst.max((ex.max(quantity, j).unwrap().value - mid) / (hi[q][j] - mid));
-                worst = worst.max((ex.min(quantity, j).unwrap().value - mid) / (lo[q][j] - mid));
+                worst = worst.max((ex.max(quantity, j).unwrap().value / hi[q][j]).max(0.0));
+                worst = worst.max((ex.min(quantity, j).unwrap().value / lo[q][j]).max(0.0));
             }
         }
-        let peak = tr.peak_usage(&robot, &limits, 1000.0).unwrap();
+        let peak = peak_usage(&tr, &robot, &limits, 1000.0).unwrap();
         assert!((peak.used - worst).abs() < 1e-12, "p1 = {p1}: {peak:?} vs {worst}");
-        let margins = limits.margins(&ex).unwrap();
+        let margins = ex.margins(&limits, &tr).unwrap();
         assert_eq!(margins.len(), 18);
         assert!(margins.iter().all(|m| m.used <= peak.used));
     }

@@ -1,4 +1,6 @@
-//! Exact extremes of the joint quantities over a motion, and the limit usage computed from them.
+//! Exact extremes of the joint quantities (θ, θ̇, θ̈, θ⃛, τ) and the TCP norms (|ṗ|, |p̈|, |p⃛|) over a
+//! motion, and the margins of [`Limits`] computed from them: one entry point, [`extremes`], with an
+//! [`ExtremesRequest`] saying which quantities, with which dynamics, refined or not.
 //!
 //! **The guarantee.** Every reported maximum and minimum is within 1e-6 relative (of the channel's
 //! largest magnitude, or absolute 1e-9 for a channel that stays near zero) of the true extreme over
@@ -18,184 +20,257 @@
 //! three-sample window and only the sampled local extremes are kept, so the memory used does not
 //! grow with the rate.
 
-use crate::error::Result;
-use crate::limits::{Extreme, JointLimits, Margin, Quantity};
+use super::{Extreme, Limits, Margin, Quantity};
+use crate::error::{Error, Result};
 use crate::motion::{Cursor, Motion};
 use crate::robot::dynamics::DeltaDynamics;
-use crate::robot::kinematics::{DeltaRobot, JointState};
+use crate::robot::kinematics::DeltaRobot;
 
 /// Fewest samples in any piece.
 pub const MIN_SAMPLES_PER_PIECE: usize = 64;
 /// Most samples in any piece, whatever the rate: denser sampling adds nothing to the refined result.
 pub const MAX_SAMPLES_PER_PIECE: usize = 4096;
 
-/// Values of every quantity of every joint at one time: `[quantity index][joint index]`.
+/// Values of every channel at one time: `[quantity index][joint index]` (a TCP norm in column 0).
 pub type Channels = [[f64; 3]; Quantity::COUNT];
 
-/// The maxima and minima of the joint quantities over a motion, and when they occur.
+/// Which extremes to compute: the one request every caller fills in.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointExtremes {
-    /// `max[quantity index][joint index]`.
+pub struct ExtremesRequest {
+    /// The quantities wanted (`[quantity index]`); position, velocity and acceleration always come.
+    pub quantities: [bool; Quantity::COUNT],
+    /// The model for torque (required when torque is asked for).
+    pub dynamics: Option<DeltaDynamics>,
+    /// The controller rate: pieces longer than [`MIN_SAMPLES_PER_PIECE`] ticks are sampled at
+    /// least once per tick (Hz).
+    pub rate_hz: f64,
+    /// Refine every sampled local extreme (the exact extremes); `false` gives the sampled ones
+    /// only, each attained, so a maximum is a lower bound of the true one (a sixth of the cost).
+    pub refine: bool,
+}
+
+impl ExtremesRequest {
+    /// θ, θ̇, θ̈ at `rate_hz`, refined.
+    pub fn kinematic(rate_hz: f64) -> Self {
+        let mut quantities = [false; Quantity::COUNT];
+        for q in [Quantity::Position, Quantity::Velocity, Quantity::Acceleration] {
+            quantities[q.index()] = true;
+        }
+        ExtremesRequest { quantities, dynamics: None, rate_hz, refine: true }
+    }
+    /// Every quantity `limits` limits (θ, θ̇, θ̈ always), with its dynamics, at `rate_hz`, refined.
+    pub fn for_limits(limits: &Limits, rate_hz: f64) -> Self {
+        let mut r = ExtremesRequest::kinematic(rate_hz);
+        for q in limits.quantities() {
+            r.quantities[q.index()] = true;
+        }
+        r.dynamics = limits.dynamics;
+        r
+    }
+    /// The same request with `quantity` added.
+    pub fn with(mut self, quantity: Quantity) -> Self {
+        self.quantities[quantity.index()] = true;
+        self
+    }
+    /// The same request with torque computed by `dynamics`.
+    pub fn with_dynamics(mut self, dynamics: DeltaDynamics) -> Self {
+        self.dynamics = Some(dynamics);
+        self.with(Quantity::Torque)
+    }
+    /// Whether `quantity` is asked for.
+    pub fn has(&self, quantity: Quantity) -> bool {
+        self.quantities[quantity.index()]
+    }
+}
+
+/// The maxima and minima of the requested channels over a motion, and when they occur.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extremes {
+    /// `max[quantity index][channel]`.
     max: [[Extreme; 3]; Quantity::COUNT],
-    /// `min[quantity index][joint index]`.
+    /// `min[quantity index][channel]`.
     min: [[Extreme; 3]; Quantity::COUNT],
     /// Which quantities were computed.
     present: [bool; Quantity::COUNT],
 }
 
-impl JointExtremes {
-    /// `(max, min)` per joint of `quantity`, if it was computed.
+impl Extremes {
+    /// `(max, min)` per channel of `quantity` (3 joints, or the TCP norm in entry 0), if computed.
     pub fn get(&self, quantity: Quantity) -> Option<(&[Extreme; 3], &[Extreme; 3])> {
         let q = quantity.index();
         self.present[q].then(|| (&self.max[q], &self.min[q]))
     }
-    /// The maximum of `quantity` of joint index `joint` (0-2); panics-free: `None` if not computed.
-    pub fn max(&self, quantity: Quantity, joint: usize) -> Option<Extreme> {
-        self.get(quantity).and_then(|(mx, _)| mx.get(joint).copied())
+    /// The maximum of `quantity` on channel `k` (a joint index 0-2, or 0 for a TCP norm), if computed.
+    pub fn max(&self, quantity: Quantity, k: usize) -> Option<Extreme> {
+        self.get(quantity).and_then(|(mx, _)| (k < quantity.channels()).then(|| mx[k]))
     }
-    /// The minimum of `quantity` of joint index `joint` (0-2), if computed.
-    pub fn min(&self, quantity: Quantity, joint: usize) -> Option<Extreme> {
-        self.get(quantity).and_then(|(_, mn)| mn.get(joint).copied())
+    /// The minimum of `quantity` on channel `k`, if computed.
+    pub fn min(&self, quantity: Quantity, k: usize) -> Option<Extreme> {
+        self.get(quantity).and_then(|(_, mn)| (k < quantity.channels()).then(|| mn[k]))
     }
     /// No quantity computed (a placeholder until the extremes are known).
     pub fn none() -> Self {
         let e = Extreme { value: f64::NAN, time: f64::NAN };
-        JointExtremes { max: [[e; 3]; Quantity::COUNT], min: [[e; 3]; Quantity::COUNT], present: [false; Quantity::COUNT] }
+        Extremes { max: [[e; 3]; Quantity::COUNT], min: [[e; 3]; Quantity::COUNT], present: [false; Quantity::COUNT] }
+    }
+    /// Whether any quantity was computed.
+    pub fn is_empty(&self) -> bool {
+        !self.present.iter().any(|p| *p)
     }
     /// The extremes of the same motion stretched uniformly in time, `t → k·t` (`k > 0`): θ stays,
-    /// θ̇ scales by 1/k, θ̈ by 1/k², θ⃛ by 1/k³, the times by k. `None` when torque is present
+    /// each other quantity scales by `1/k^order`, the times by k. `None` when torque is present
     /// (its gravity part does not scale) or `k` is not a finite number > 0.
     pub fn stretched(&self, k: f64) -> Option<Self> {
         if self.present[Quantity::Torque.index()] || !(k.is_finite() && k > 0.0) {
             return None;
         }
         let mut out = *self;
-        for (q, order) in [(Quantity::Velocity, 1), (Quantity::Acceleration, 2), (Quantity::Jerk, 3), (Quantity::Position, 0)] {
-            let f = k.powi(-order);
+        for q in Quantity::ALL {
+            let f = k.powi(-q.order());
             for e in out.max[q.index()].iter_mut().chain(out.min[q.index()].iter_mut()) {
                 *e = Extreme { value: e.value * f, time: e.time * k };
             }
         }
         Some(out)
     }
+
+    /// The margin of every limit of `limits` against these extremes, in order of quantity, channel,
+    /// then upper before lower (a TCP norm: its upper side only), with where along `motion` each
+    /// extreme occurs. A quantity that is limited but was not computed is an error.
+    pub fn margins<M: Motion + ?Sized>(&self, limits: &Limits, motion: &M) -> Result<Vec<Margin>> {
+        let mut out = Vec::with_capacity(6 * Quantity::COUNT);
+        for q in limits.quantities() {
+            let Some((max, min)) = self.get(q) else {
+                return Err(Error::InvalidInput(format!(
+                    "a {} limit is set but the motion's {} was not computed{}",
+                    q.name(),
+                    q.name(),
+                    if q == Quantity::Torque { " (torque needs dynamics)" } else { "" }
+                )));
+            };
+            for k in 0..q.channels() {
+                let Some(r) = limits.range(q, k) else { continue };
+                let sides: &[(bool, Extreme)] = if q.is_joint() { &[(true, max[k]), (false, min[k])] } else { &[(true, max[k])] };
+                for &(upper, e) in sides {
+                    out.push(Margin {
+                        quantity: q,
+                        joint: if q.is_joint() { k + 1 } else { 0 },
+                        upper,
+                        value: e.value,
+                        limit: r.side(upper),
+                        used: r.usage(e.value, upper),
+                        time: e.time,
+                        s: motion.arc_length_at(e.time),
+                        segment: motion.segment_at(e.time),
+                    });
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// The most-used limit (the first of equals in [`margins`](Self::margins) order; a NaN use wins).
+    pub fn peak<M: Motion + ?Sized>(&self, limits: &Limits, motion: &M) -> Result<Margin> {
+        let all = self.margins(limits, motion)?;
+        let mut best = all[0];
+        for m in &all[1..] {
+            if m.used > best.used || m.used.is_nan() {
+                best = *m;
+            }
+        }
+        Ok(best)
+    }
 }
 
-/// The joint position, velocity and acceleration channels of a joint state.
-#[inline]
-pub fn kinematic_channels(s: &JointState) -> Channels {
-    let mut c = [[0.0; 3]; Quantity::COUNT];
-    c[Quantity::Position.index()] = s.theta.into();
-    c[Quantity::Velocity.index()] = s.omega.into();
-    c[Quantity::Acceleration.index()] = s.alpha.into();
-    c
+/// The exact extremes (or, with `refine = false`, the sampled ones) of the channels `request` asks
+/// for over `motion` on `robot`: the one entry point (see the module docs for the guarantee).
+pub fn extremes<M: Motion + ?Sized>(motion: &M, robot: &DeltaRobot, request: &ExtremesRequest) -> Result<Extremes> {
+    if request.has(Quantity::Torque) && request.dynamics.is_none() {
+        return Err(Error::InvalidInput("torque extremes need dynamics=DeltaDynamics(...)".into()));
+    }
+    let mut present = request.quantities;
+    for q in [Quantity::Position, Quantity::Velocity, Quantity::Acceleration] {
+        present[q.index()] = true;
+    }
+    if request.dynamics.is_some() {
+        present[Quantity::Torque.index()] = true;
+    }
+    let eval = |t: f64, cur: &mut Cursor| channels(motion, robot, request.dynamics.as_ref(), &present, t, cur);
+    search(motion, request.rate_hz, present, eval, request.refine)
 }
 
-/// The exact extremes of θ, θ̇, θ̈ of `motion` on `robot` (see the module docs for the guarantee).
-/// `rate_hz` is the controller rate: pieces longer than [`MIN_SAMPLES_PER_PIECE`] ticks are sampled
-/// at least once per tick.
-pub fn joint_extremes<M: Motion + ?Sized>(motion: &M, robot: &DeltaRobot, rate_hz: f64) -> Result<JointExtremes> {
-    joint_extremes_for(motion, robot, None, false, rate_hz)
+/// The most-used limit of `motion` on `robot` under `limits` (exact extremes at `rate_hz`).
+pub fn peak_usage<M: Motion + ?Sized>(motion: &M, robot: &DeltaRobot, limits: &Limits, rate_hz: f64) -> Result<Margin> {
+    extremes(motion, robot, &ExtremesRequest::for_limits(limits, rate_hz))?.peak(limits, motion)
 }
 
-/// The exact extremes of θ, θ̇, θ̈ and, with `dynamics`, the motor torques of `motion` on `robot`.
-pub fn joint_extremes_with<M: Motion + ?Sized>(
-    motion: &M,
-    robot: &DeltaRobot,
-    dynamics: Option<&DeltaDynamics>,
-    rate_hz: f64,
-) -> Result<JointExtremes> {
-    joint_extremes_for(motion, robot, dynamics, false, rate_hz)
+/// Every margin of `limits` on `motion` (exact extremes at `rate_hz`), in the order of
+/// [`Extremes::margins`].
+pub fn margins<M: Motion + ?Sized>(motion: &M, robot: &DeltaRobot, limits: &Limits, rate_hz: f64) -> Result<Vec<Margin>> {
+    extremes(motion, robot, &ExtremesRequest::for_limits(limits, rate_hz))?.margins(limits, motion)
 }
 
-/// The exact extremes of θ, θ̇, θ̈, with `jerk` the joint jerk θ⃛ and with `dynamics` the motor
-/// torques. The jerk is the kinematics' closed form (`DeltaRobot::joint_jerk`) where the motion
-/// knows its Cartesian jerk ([`Motion::jerk_at`]), else a fourth-order central difference of θ̈
-/// inside the piece (one-sided at its ends, relative step 1e-4 of the piece).
-pub fn joint_extremes_for<M: Motion + ?Sized>(
-    motion: &M,
-    robot: &DeltaRobot,
-    dynamics: Option<&DeltaDynamics>,
-    jerk: bool,
-    rate_hz: f64,
-) -> Result<JointExtremes> {
-    let present = [true, true, true, jerk, dynamics.is_some()];
-    extremes_of(motion, rate_hz, present, |t, cur| channels(motion, robot, dynamics, jerk, t, cur))
-}
-
-/// Every channel of `motion` at `t`.
+/// Every present channel of `motion` at `t`.
 fn channels<M: Motion + ?Sized>(
     motion: &M,
     robot: &DeltaRobot,
     dynamics: Option<&DeltaDynamics>,
-    jerk: bool,
+    present: &[bool; Quantity::COUNT],
     t: f64,
     cur: &mut Cursor,
 ) -> Result<Channels> {
     let c = motion.at_time_with(t, cur)?;
     let s = robot.joint_motion(&c.p, &c.v, &c.a).map_err(|e| motion.at_context(e, t))?;
-    let mut ch = kinematic_channels(&s);
+    let mut ch = [[0.0; 3]; Quantity::COUNT];
+    ch[Quantity::Position.index()] = s.theta.into();
+    ch[Quantity::Velocity.index()] = s.omega.into();
+    ch[Quantity::Acceleration.index()] = s.alpha.into();
     if let Some(d) = dynamics {
         ch[Quantity::Torque.index()] = d.torques_with_joints(robot, &c.p, &c.a, &s).map_err(|e| motion.at_context(e, t))?.into();
     }
-    if jerk {
-        ch[Quantity::Jerk.index()] = match motion.jerk_at(t, &mut Cursor::default())? {
-            Some(j) => robot.joint_jerk(&c.p, &c.v, &c.a, &j).map_err(|e| motion.at_context(e, t))?.d3.into(),
-            None => numeric_jerk(motion, robot, t)?,
+    ch[Quantity::TcpSpeed.index()][0] = c.v.norm();
+    ch[Quantity::TcpAcceleration.index()][0] = c.a.norm();
+    let (joint_jerk, tcp_jerk) = (present[Quantity::Jerk.index()], present[Quantity::TcpJerk.index()]);
+    if joint_jerk || tcp_jerk {
+        let cj = match motion.jerk_at(t, &mut Cursor::default())? {
+            Some(j) => j,
+            None => numeric_jerk(motion, t)?,
         };
+        ch[Quantity::TcpJerk.index()][0] = cj.norm();
+        if joint_jerk {
+            ch[Quantity::Jerk.index()] = robot.joint_jerk(&c.p, &c.v, &c.a, &cj).map_err(|e| motion.at_context(e, t))?.d3.into();
+        }
     }
     Ok(ch)
 }
 
-/// θ⃛ at `t` by differentiating θ̈ inside the piece that holds `t`: a five-point central difference,
-/// or a one-sided four-point one within two steps of the piece's ends.
-fn numeric_jerk<M: Motion + ?Sized>(motion: &M, robot: &DeltaRobot, t: f64) -> Result<[f64; 3]> {
+/// The Cartesian jerk at `t` by differentiating the acceleration inside the piece that holds `t`:
+/// a five-point central difference, or a one-sided four-point one within two steps of the piece's
+/// ends (relative step 1e-4 of the piece).
+fn numeric_jerk<M: Motion + ?Sized>(motion: &M, t: f64) -> Result<nalgebra::Vector3<f64>> {
     let i = motion.piece_index(t);
     let (a, b) = (motion.piece_start(i), motion.piece_end(i));
     let h = 1e-4 * (b - a).max(f64::MIN_POSITIVE);
-    let alpha = |x: f64| -> Result<nalgebra::Vector3<f64>> { Ok(motion.joint_at(robot, x, &mut Cursor::default())?.alpha) };
-    let d = if t - 2.0 * h >= a && t + 2.0 * h <= b {
-        (alpha(t - 2.0 * h)? - alpha(t - h)? * 8.0 + alpha(t + h)? * 8.0 - alpha(t + 2.0 * h)?) / (12.0 * h)
+    let acc = |x: f64| -> Result<nalgebra::Vector3<f64>> { Ok(motion.at_time_with(x, &mut Cursor::default())?.a) };
+    Ok(if t - 2.0 * h >= a && t + 2.0 * h <= b {
+        (acc(t - 2.0 * h)? - acc(t - h)? * 8.0 + acc(t + h)? * 8.0 - acc(t + 2.0 * h)?) / (12.0 * h)
     } else if t + 3.0 * h <= b {
-        (alpha(t)? * -11.0 + alpha(t + h)? * 18.0 - alpha(t + 2.0 * h)? * 9.0 + alpha(t + 3.0 * h)? * 2.0) / (6.0 * h)
+        (acc(t)? * -11.0 + acc(t + h)? * 18.0 - acc(t + 2.0 * h)? * 9.0 + acc(t + 3.0 * h)? * 2.0) / (6.0 * h)
     } else {
         let t = t.min(b);
-        (alpha(t)? * 11.0 - alpha(t - h)? * 18.0 + alpha(t - 2.0 * h)? * 9.0 - alpha(t - 3.0 * h)? * 2.0) / (6.0 * h)
-    };
-    Ok(d.into())
+        (acc(t)? * 11.0 - acc(t - h)? * 18.0 + acc(t - 2.0 * h)? * 9.0 - acc(t - 3.0 * h)? * 2.0) / (6.0 * h)
+    })
 }
 
-/// The most-used limit of `motion` on `robot` (from the exact extremes).
-pub fn peak_usage<M: Motion + ?Sized>(motion: &M, robot: &DeltaRobot, limits: &JointLimits, rate_hz: f64) -> Result<Margin> {
-    peak_usage_with(motion, robot, None, limits, rate_hz, true)
-}
-
-/// The most-used limit, torque included when `dynamics` is given and jerk when `limits` has a jerk
-/// limit. With `refine = false`, from the sampled extremes only: a lower bound of the true usage.
-pub fn peak_usage_with<M: Motion + ?Sized>(
-    motion: &M,
-    robot: &DeltaRobot,
-    dynamics: Option<&DeltaDynamics>,
-    limits: &JointLimits,
-    rate_hz: f64,
-    refine: bool,
-) -> Result<Margin> {
-    let jerk = limits.get(Quantity::Jerk).is_some();
-    let present = [true, true, true, jerk, dynamics.is_some()];
-    let eval = |t: f64, cur: &mut Cursor| channels(motion, robot, dynamics, jerk, t, cur);
-    let ex = if refine { extremes_of(motion, rate_hz, present, eval)? } else { sampled_extremes_of(motion, rate_hz, present, eval)? };
-    limits.peak(&ex)
-}
-
-/// Every margin of `limits` (jerk and torque included as the limits and `dynamics` ask).
-pub fn margins_with<M: Motion + ?Sized>(
-    motion: &M,
-    robot: &DeltaRobot,
-    dynamics: Option<&DeltaDynamics>,
-    limits: &JointLimits,
-    rate_hz: f64,
-) -> Result<Vec<Margin>> {
-    let jerk = limits.get(Quantity::Jerk).is_some();
-    limits.margins(&joint_extremes_for(motion, robot, dynamics, jerk, rate_hz)?)
+/// The extremes of the `present` channels of any evaluation `eval` over `motion`'s pieces (the
+/// search behind [`extremes`], for callers with channels of their own, e.g. a clearance check's
+/// acceleration bound). With `refine`, exact (see the module docs); else the sampled extremes.
+pub fn extremes_of<M, F>(motion: &M, rate_hz: f64, present: [bool; Quantity::COUNT], eval: F, refine: bool) -> Result<Extremes>
+where
+    M: Motion + ?Sized,
+    F: Fn(f64, &mut Cursor) -> Result<Channels>,
+{
+    search(motion, rate_hz, present, eval, refine)
 }
 
 /// A sampled local maximum of one channel, waiting to be refined.
@@ -218,33 +293,7 @@ struct Candidate {
     gain: f64,
 }
 
-/// The extremes of the `present` channels of `eval` over `motion`.
-///
-/// Every piece is sampled on its own (see the module docs); each sampled local maximum of each
-/// channel (and each side) becomes a [`Candidate`]; then, channel by channel, candidates are refined
-/// by Brent's method in order of their upper bound `value + gain` for as long as that bound can still
-/// beat the channel's best value. Memory grows with the number of sampled local maxima, never with
-/// the rate.
-pub fn extremes_of<M, F>(motion: &M, rate_hz: f64, present: [bool; Quantity::COUNT], eval: F) -> Result<JointExtremes>
-where
-    M: Motion + ?Sized,
-    F: Fn(f64, &mut Cursor) -> Result<Channels>,
-{
-    search(motion, rate_hz, present, eval, true)
-}
-
-/// The sampled extremes only, without refinement: each is attained, so a maximum here is a lower
-/// bound of the true maximum (and a minimum an upper bound of the true minimum). A usage above 1
-/// here proves a limit broken at a sixth of the cost of the exact search.
-pub fn sampled_extremes_of<M, F>(motion: &M, rate_hz: f64, present: [bool; Quantity::COUNT], eval: F) -> Result<JointExtremes>
-where
-    M: Motion + ?Sized,
-    F: Fn(f64, &mut Cursor) -> Result<Channels>,
-{
-    search(motion, rate_hz, present, eval, false)
-}
-
-fn search<M, F>(motion: &M, rate_hz: f64, present: [bool; Quantity::COUNT], eval: F, refine: bool) -> Result<JointExtremes>
+fn search<M, F>(motion: &M, rate_hz: f64, present: [bool; Quantity::COUNT], eval: F, refine: bool) -> Result<Extremes>
 where
     M: Motion + ?Sized,
     F: Fn(f64, &mut Cursor) -> Result<Channels>,
@@ -274,7 +323,7 @@ where
             win[2] = (t, v);
             for (side, sign) in [(0usize, 1.0f64), (1, -1.0)] {
                 for q in (0..Quantity::COUNT).filter(|&q| present[q]) {
-                    for j in 0..3 {
+                    for j in 0..Quantity::ALL[q].channels() {
                         let s = |w: &(f64, Channels)| sign * w.1[q][j];
                         let slot = &mut best[side][q][j];
                         if s(&win[2]) > slot.value {
@@ -326,9 +375,9 @@ where
             *slot = Extreme { value: v, time: t };
         }
     }
-    let mut out = JointExtremes { max: [[none; 3]; Quantity::COUNT], min: [[none; 3]; Quantity::COUNT], present };
+    let mut out = Extremes { max: [[none; 3]; Quantity::COUNT], min: [[none; 3]; Quantity::COUNT], present };
     for q in (0..Quantity::COUNT).filter(|&q| present[q]) {
-        for j in 0..3 {
+        for j in 0..Quantity::ALL[q].channels() {
             out.max[q][j] = best[0][q][j];
             out.min[q][j] = Extreme { value: -best[1][q][j].value, time: best[1][q][j].time };
         }

@@ -445,9 +445,10 @@ mod tests {
     fn extremes_cover_every_move() {
         let cy = sample_cycle();
         let robot = crate::robot::kinematics::DeltaRobot::paper();
-        let ex = cy.joint_extremes(&robot, 1000.0).unwrap();
+        let req = crate::limits::extremes::ExtremesRequest::kinematic(1000.0);
+        let ex = crate::limits::extremes::extremes(&cy, &robot, &req).unwrap();
         for m in cy.moves() {
-            let e = m.joint_extremes(&robot, 1000.0).unwrap();
+            let e = crate::limits::extremes::extremes(m, &robot, &req).unwrap();
             for j in 0..3 {
                 let q = crate::limits::Quantity::Velocity;
                 assert!(ex.max(q, j).unwrap().value >= e.max(q, j).unwrap().value - 1e-9);

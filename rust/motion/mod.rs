@@ -70,6 +70,17 @@ pub trait Motion {
         Ok(None)
     }
 
+    /// Arc length (m) along the path of the move that holds time `t` (NaN when the motion does not
+    /// know it): where a [`Margin`](crate::limits::Margin) happens.
+    fn arc_length_at(&self, _t: f64) -> f64 {
+        f64::NAN
+    }
+
+    /// The path segment that holds time `t`, e.g. `"B-C"` (empty when the motion does not know it).
+    fn segment_at(&self, _t: f64) -> &'static str {
+        ""
+    }
+
     /// Fewest samples the exact extremes search takes in each piece (see [`crate::limits::extremes`]).
     fn min_samples_per_piece(&self) -> usize {
         crate::limits::extremes::MIN_SAMPLES_PER_PIECE
@@ -144,16 +155,6 @@ pub trait Motion {
             }
         }
         Ok(out)
-    }
-
-    /// The exact extremes of θ, θ̇, θ̈ per joint ([`crate::limits::extremes::joint_extremes`]).
-    fn joint_extremes(&self, robot: &DeltaRobot, rate_hz: f64) -> Result<crate::limits::extremes::JointExtremes> {
-        crate::limits::extremes::joint_extremes(self, robot, rate_hz)
-    }
-
-    /// The most-used limit over the motion ([`crate::limits::extremes::peak_usage`]).
-    fn peak_usage(&self, robot: &DeltaRobot, limits: &crate::limits::JointLimits, rate_hz: f64) -> Result<crate::limits::Margin> {
-        crate::limits::extremes::peak_usage(self, robot, limits, rate_hz)
     }
 }
 

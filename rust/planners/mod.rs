@@ -1,5 +1,10 @@
 //! The planners: the paper's phases and speed laws ([`paper`]) and the time-optimal
-//! parameterisation of the same door path ([`optimal`]).
+//! parameterisation of the same door path ([`optimal`]), the exact fit both end with ([`fit`]),
+//! and [`AnyMotion`], any of their motions.
 
+pub mod any;
+pub mod fit;
 pub mod optimal;
 pub mod paper;
+
+pub use any::AnyMotion;

@@ -19,7 +19,7 @@ use nalgebra::Vector3;
 /// A PH corner with what the third derivative needs: the hodograph `w(γ) = u(γ) + i v(γ)` of the
 /// transition (`u = μ0 (1−γ)² + μ2 γ²`, `v = v2 γ²`, eq. 15-16) and its local frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct PhPiece {
+pub struct PhCorner {
     curve: PhQuintic,
     start_dir: Vec2,
     turn_dir: Vec2,
@@ -28,19 +28,40 @@ struct PhPiece {
     v2: f64,
 }
 
-/// One geometric piece of the door path.
+/// One segment of the door path, in its vertical plane: the one segment type of deltaph.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[allow(clippy::large_enum_variant)]
-enum Piece {
-    Line { p0: Vec2, dir: Vec2, len: f64 },
-    Ph(PhPiece),
+pub enum Segment {
+    /// A straight stroke or the top: from `p0` along the unit `dir` for `len` m.
+    Line {
+        /// Start point (plane coordinates).
+        p0: Vec2,
+        /// Unit direction.
+        dir: Vec2,
+        /// Length (m).
+        len: f64,
+    },
+    /// A quintic PH corner transition (eq. 14-20).
+    Ph(PhCorner),
 }
 
-impl Piece {
-    fn length(&self) -> f64 {
+impl Segment {
+    /// Arc length (m).
+    pub fn length(&self) -> f64 {
         match self {
-            Piece::Line { len, .. } => *len,
-            Piece::Ph(c) => c.curve.arclen(),
+            Segment::Line { len, .. } => *len,
+            Segment::Ph(c) => c.curve.arclen(),
+        }
+    }
+    /// True for a PH corner.
+    pub fn is_curved(&self) -> bool {
+        matches!(self, Segment::Ph(_))
+    }
+    /// The PH curve of a corner.
+    pub fn ph(&self) -> Option<&PhQuintic> {
+        match self {
+            Segment::Ph(c) => Some(&c.curve),
+            Segment::Line { .. } => None,
         }
     }
 }
@@ -81,7 +102,7 @@ impl DoorCursor {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DoorPath {
     frame: PlaneFrame,
-    pieces: [Piece; 5],
+    segments: [Segment; 5],
     names: [&'static str; 5],
     /// Global arc length at the start of each piece; `starts[count]` is the total length.
     starts: [f64; 6],
@@ -99,7 +120,7 @@ impl DoorPath {
         let a = Vec2::new(0.0, task.pick.z);
         let g = Vec2::new(w, task.place.z);
         let case = task.case();
-        let mut list: [(&'static str, Option<Piece>); 5] = [("", None); 5];
+        let mut list: [(&'static str, Option<Segment>); 5] = [("", None); 5];
         match case {
             Case::One => {
                 let b = Vec2::new(0.0, zc);
@@ -129,7 +150,7 @@ impl DoorPath {
             }
         }
         let dummy = line(a, a);
-        let mut out = DoorPath { frame: task.frame(), pieces: [dummy; 5], names: [""; 5], starts: [0.0; 6], count: 0, case };
+        let mut out = DoorPath { frame: task.frame(), segments: [dummy; 5], names: [""; 5], starts: [0.0; 6], count: 0, case };
         let mut s = 0.0;
         for (name, piece) in list.iter() {
             let Some(piece) = piece else { continue };
@@ -137,7 +158,7 @@ impl DoorPath {
             if !(len > 0.0) {
                 continue; // a zero-length top (w = 2m) or vertical stroke
             }
-            out.pieces[out.count] = *piece;
+            out.segments[out.count] = *piece;
             out.names[out.count] = name;
             out.starts[out.count] = s;
             s += len;
@@ -172,7 +193,15 @@ impl DoorPath {
     }
     /// True for the PH segments (where the curvature and its derivatives are not zero).
     pub fn is_curved(&self, segment: usize) -> bool {
-        matches!(self.pieces.get(segment), Some(Piece::Ph(_)))
+        matches!(self.segments.get(segment), Some(Segment::Ph(_)))
+    }
+    /// The segments in order.
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments[..self.count]
+    }
+    /// The 3-D point at arc length `s` (clamped to the path).
+    pub fn point_at(&self, s: f64) -> Vector3<f64> {
+        self.eval_no_d3(s, &mut DoorCursor::default()).p
     }
     /// The index of the segment holding arc length `s` (clamped to the path).
     pub fn segment_at(&self, s: f64) -> usize {
@@ -219,11 +248,41 @@ impl DoorPath {
             i += 1;
             cursor.gamma = 0.0;
         }
+        self.eval_local::<D3>(i, s - self.starts[i], cursor)
+    }
+
+    /// The point at arc length `local` from the start of segment `segment` (clamped to the
+    /// segment), with its derivatives on that segment: a motion whose pieces follow the segments
+    /// evaluates each piece on its own segment, so that a derivative that jumps at a joint (the
+    /// third, at a line/PH joint) jumps exactly at the piece boundary.
+    #[inline]
+    pub fn eval_on(&self, segment: usize, local: f64, cursor: &mut DoorCursor) -> PathPoint {
+        self.eval_on_to::<true>(segment, local, cursor)
+    }
+
+    /// As [`eval_on`](Self::eval_on) without the third derivative.
+    #[inline]
+    pub fn eval_on_no_d3(&self, segment: usize, local: f64, cursor: &mut DoorCursor) -> PathPoint {
+        self.eval_on_to::<false>(segment, local, cursor)
+    }
+
+    #[inline(always)]
+    fn eval_on_to<const D3: bool>(&self, segment: usize, local: f64, cursor: &mut DoorCursor) -> PathPoint {
+        let i = segment.min(self.count - 1);
+        if cursor.segment != i {
+            cursor.segment = i;
+            cursor.gamma = 0.5;
+        }
+        let len = self.starts[i + 1] - self.starts[i];
+        self.eval_local::<D3>(i, local.clamp(0.0, len), cursor)
+    }
+
+    #[inline(always)]
+    fn eval_local<const D3: bool>(&self, i: usize, local: f64, cursor: &mut DoorCursor) -> PathPoint {
         cursor.segment = i;
-        let local = s - self.starts[i];
-        let (q, d1, d2, d3) = match &self.pieces[i] {
-            Piece::Line { p0, dir, len } => (p0 + local.min(*len) * dir, *dir, Vec2::zeros(), Vec2::zeros()),
-            Piece::Ph(c) => {
+        let (q, d1, d2, d3) = match &self.segments[i] {
+            Segment::Line { p0, dir, len } => (p0 + local.min(*len) * dir, *dir, Vec2::zeros(), Vec2::zeros()),
+            Segment::Ph(c) => {
                 let g = c.curve.inv_arclen(local, cursor.gamma);
                 cursor.gamma = g;
                 let (d1, d2, d3) = c.derivatives::<D3>(g);
@@ -235,18 +294,18 @@ impl DoorPath {
     }
 }
 
-fn line(p0: Vec2, p1: Vec2) -> Piece {
+fn line(p0: Vec2, p1: Vec2) -> Segment {
     let l = Line { p0, p1 };
     let len = l.arclen();
-    Piece::Line { p0, dir: if len > 0.0 { (p1 - p0) / len } else { Vec2::zeros() }, len }
+    Segment::Line { p0, dir: if len > 0.0 { (p1 - p0) / len } else { Vec2::zeros() }, len }
 }
 
-fn ph(curve: PhQuintic, start_dir: Vec2, turn_dir: Vec2) -> Piece {
+fn ph(curve: PhQuintic, start_dir: Vec2, turn_dir: Vec2) -> Segment {
     let (mu0, mu2, v2) = curve.coefficients();
-    Piece::Ph(PhPiece { curve, start_dir: start_dir.normalize(), turn_dir: turn_dir.normalize(), mu0, mu2, v2 })
+    Segment::Ph(PhCorner { curve, start_dir: start_dir.normalize(), turn_dir: turn_dir.normalize(), mu0, mu2, v2 })
 }
 
-impl PhPiece {
+impl PhCorner {
     /// `dp/ds`, `d²p/ds²`, `d³p/ds³` at curve parameter `γ`.
     ///
     /// With the hodograph `P' = 2uv·x̂ + (u² − v²)·ŷ` (x̂ the turn, ŷ the start direction) and

@@ -14,23 +14,32 @@
 //!
 //! Hence `T ≥ reach(s_a) + T_TOPP(s_a → s_b) + reach_end(s_b)` for all `s_a ≤ s_b`, and the bound is
 //! the largest of these over the grid nodes. Without a jerk limit it is the TOPP time itself.
-//! The TOPP profile is TOPP-RA's with each stage's limits at its own node only
-//! ([`reachability_collocated`], a relaxation between the nodes) on a uniform grid of
-//! [`BOUND_NODES`] nodes. That is the bound's tolerance: on the paper's cells and the 25/305/25 mm
-//! move it lands within 2e-4 of the converged (80 000-node) time, on either side. (The planner's
-//! own grid keeps the limits at both ends of every stage: 0.4 % slower on Case 1, so no bound.)
+//!
+//! Everything is a relaxation of the limits the motion must keep: the ranges as they are
+//! (asymmetric ones included), the TCP norm bounds by circumscribed polygons ([`Fit::Outside`]:
+//! every acceleration the circle allows is allowed), and the TOPP profile is TOPP-RA's with each
+//! stage's limits at its own node only ([`reachability_collocated`], which relaxes the limits
+//! between the nodes). That discretisation errs by O(1/N) either way, so the TOPP time is taken on
+//! uniform grids of [`BOUND_NODES`] and twice as many nodes, and the finer one's value is lowered
+//! by their difference (its first-order error estimate, Richardson): on the paper's cells and the
+//! 25/305/25 mm move that lands 1e-4 to 5e-4 below the converged (80 000-node) TOPP time, and the
+//! property tests hold it against every verified plan of both planners over random tasks.
+//! (The planner's own grid keeps the limits at both ends of every stage: 0.4 % slower on Case 1,
+//! so no bound.)
 //!
 //! The bound ignores what the jerk limit costs in the middle of the path (where the path
 //! acceleration changes sign, or a corner changes the joints' accelerations), so a plan can stay
 //! above it by a few percent even when it is optimal.
 
-use super::constraints::{ConstraintSet, Node, OptimalLimits};
+use super::constraints::{ConstraintSet, Fit, Node};
 use super::reachability::reachability_collocated;
+use super::verify::{node_rows, Tightening};
 use crate::error::Result;
+use crate::limits::{Limits, Quantity, Range};
 use crate::robot::kinematics::DeltaRobot;
 use crate::task::door::DoorPath;
 
-/// Nodes of the uniform grid the bound's TOPP profile is computed on.
+/// Nodes of the coarser uniform grid the bound's TOPP profile is computed on.
 pub const BOUND_NODES: usize = 1000;
 
 /// The shortest time for one joint to move by `d ≥ 0` from rest with zero acceleration, the end
@@ -80,21 +89,33 @@ pub fn reach_time(d: f64, v: f64, a: f64, j: f64) -> f64 {
 
 /// The lower bound of the module docs for `door` on `robot` under `limits` (the jerk limit ignored
 /// when there is none; the position limits play no part).
-pub fn lower_bound(door: &DoorPath, robot: &DeltaRobot, limits: &OptimalLimits) -> Result<f64> {
-    let s: Vec<f64> = (0..=BOUND_NODES).map(|k| door.length() * k as f64 / BOUND_NODES as f64).collect();
+pub fn lower_bound(door: &DoorPath, robot: &DeltaRobot, limits: &Limits) -> Result<f64> {
+    let coarse = on_grid(door, robot, limits, BOUND_NODES)?;
+    let (fine_topp, fine) = on_grid(door, robot, limits, 2 * BOUND_NODES)?;
+    let error = (coarse.0 - fine_topp).abs();
+    Ok(fine - error)
+}
+
+/// `(TOPP time, bound)` on a uniform grid of `nodes` nodes.
+fn on_grid(door: &DoorPath, robot: &DeltaRobot, limits: &Limits, nodes: usize) -> Result<(f64, f64)> {
+    let s: Vec<f64> = (0..=nodes).map(|k| door.length() * k as f64 / nodes as f64).collect();
     let s = &s[..];
-    let nodes = super::nodes(door, robot, s, &OptimalLimits { position: None, ..*limits })?;
-    let no_jerk = OptimalLimits { jerk: None, tcp_jerk: None, ..*limits };
-    let rows = super::node_rows(&ConstraintSet::new(&no_jerk), &nodes, &super::Tightening::new(s.len()));
+    let mut free = *limits;
+    let _ = free.joint.set(Quantity::Position, None);
+    let nodes = super::grid::nodes(door, robot, s, &free)?;
+    let rows = node_rows(&ConstraintSet::new(&limits.without_jerk(), Fit::Outside, false), &nodes, &Tightening::new(s.len()));
     // No feasible speed here means a limit broken at rest at one of these nodes (that the
     // planner's own grid may have stepped over): the same error as the planner's.
-    let topp = reachability_collocated(s, &rows).ok_or_else(|| super::infeasible_at(door, s, &rows, limits))?;
+    let topp = reachability_collocated(s, &rows).ok_or_else(|| match super::infeasible_at(door, s, &rows, limits) {
+        super::Failure::Infeasible(e) => e,
+        super::Failure::Numerical(m) => crate::error::Error::InvalidTask(m),
+    })?;
     Ok(lower_bound_of(s, &topp.x, &nodes, limits))
 }
 
-/// The bound from a TOPP profile `x = ṡ²` at the grid nodes `s` (rest at both ends) and the joint
-/// angles at those nodes.
-fn lower_bound_of(s: &[f64], x: &[f64], nodes: &[Node], limits: &OptimalLimits) -> f64 {
+/// `(TOPP time, bound)` from a TOPP profile `x = ṡ²` at the grid nodes `s` (rest at both ends) and
+/// the joint angles at those nodes.
+fn lower_bound_of(s: &[f64], x: &[f64], nodes: &[Node], limits: &Limits) -> (f64, f64) {
     let n = s.len() - 1;
     // TOPP time to each node: constant path acceleration over each stage.
     let mut t = vec![0.0; n + 1];
@@ -103,12 +124,15 @@ fn lower_bound_of(s: &[f64], x: &[f64], nodes: &[Node], limits: &OptimalLimits) 
         t[k + 1] = t[k] + if sum > 0.0 { 2.0 * (s[k + 1] - s[k]) / sum } else { f64::INFINITY };
     }
     let total = t[n];
-    let Some(jerk) = limits.jerk else { return total };
+    let Some(jerk) = limits.joint.get(Quantity::Jerk) else { return (total, total) };
+    let inf = Range { lo: f64::NEG_INFINITY, hi: f64::INFINITY };
+    let vel = limits.joint.get(Quantity::Velocity).copied().unwrap_or([inf; 3]);
+    let acc = limits.joint.get(Quantity::Acceleration).copied().unwrap_or([inf; 3]);
     let reach = |k: usize, from: usize, reversed: bool| -> f64 {
         (0..3)
             .map(|q| {
                 let d = nodes[k].joint.theta[q] - nodes[from].joint.theta[q];
-                let (v, a) = (limits.velocity[q], limits.acceleration[q]);
+                let (v, a, j) = (vel[q], acc[q], jerk[q]);
                 // Backwards in time the velocity changes sign and the acceleration does not.
                 let (vmax, amax) = match (d > 0.0, reversed) {
                     (true, false) => (v.hi, a.hi),
@@ -116,7 +140,9 @@ fn lower_bound_of(s: &[f64], x: &[f64], nodes: &[Node], limits: &OptimalLimits) 
                     (true, true) => (-v.lo, a.hi),
                     (false, true) => (v.hi, -a.lo),
                 };
-                reach_time(d.abs(), vmax, amax, jerk[q])
+                // The greedy move ramps its acceleration up with the jerk of one side and down with
+                // the other's: the larger magnitude for both keeps this a bound.
+                reach_time(d.abs(), vmax, amax, j.hi.max(-j.lo))
             })
             .fold(0.0, f64::max)
     };
@@ -127,7 +153,7 @@ fn lower_bound_of(s: &[f64], x: &[f64], nodes: &[Node], limits: &OptimalLimits) 
         best_start = best_start.max(reach(k, 0, false) - t[k]);
         best = best.max(best_start + reach(k, n, true) - (total - t[k]));
     }
-    total + best
+    (total, total + best)
 }
 
 #[cfg(test)]

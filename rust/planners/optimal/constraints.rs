@@ -1,72 +1,35 @@
 //! The constraint set of the time-optimal parameterisation: at every grid node, rows that are
 //! linear in `x = ṡ²` and `u = s̈`, `lo ≤ a·u + b·x ≤ hi`, and the jerk rows
-//! `|√x · (c_du·u' + c_u·u + c_x·x)| ≤ j` (with `u' = du/ds`, so that `s⃛ = √x·u'`).
+//! `lo ≤ √x · (c_du·u' + c_u·u + c_x·x) ≤ hi` (with `u' = du/ds`, so that `s⃛ = √x·u'`), all built
+//! from the one limit vocabulary ([`crate::limits::Limits`]), asymmetric ranges as they are.
 //!
 //! Where the rows come from:
-//! - joint velocity `θ̇ = θ'ṡ`: `b = θ'²` as an upper bound on `x` (`x·θ'² ≤ v²`, the limit of the
-//!   side `θ'` points to);
-//! - joint acceleration `θ̈ = θ'u + θ''x`: `a = θ'`, `b = θ''`;
-//! - TCP speed `|ṗ| = ṡ` (`|p'| = 1`): `x ≤ v²`;
-//! - TCP acceleration `p̈ = p'u + p''x` (in the path's vertical plane, `p' ⟂ p''`): the circle
-//!   `|p̈| ≤ A` replaced by its inscribed regular polygon (conservative);
-//! - joint jerk `θ⃛ = √x(θ'u' + 3θ''u + θ'''x)` and TCP jerk `p⃛ = √x(p'u' + 3p''u + p'''x)` (the
-//!   latter through the inscribed polygon of its plane): [`JerkRow`]s, handled by the jerk stage.
-//!
-//! - joint torque of the lumped dynamics (issue 11), `τ = A(s)u + B(s)x + C(s)` exactly
+//! - joint velocity `θ̇ = θ'ṡ`: `b = θ'²` as an upper bound on `x` (`x·θ'² ≤ v²`, `v` the limit of
+//!   the side `θ'` points to, since `ṡ ≥ 0`);
+//! - joint acceleration `θ̈ = θ'u + θ''x`: `a = θ'`, `b = θ''`, the range as it is;
+//! - joint torque of the lumped dynamics, `τ = A(s)u + B(s)x + C(s)` exactly
 //!   ([`crate::robot::dynamics::DeltaDynamics::torque_rows`], `C` the gravity torque at rest):
-//!   `lo − C ≤ A·u + B·x ≤ hi − C`.
+//!   `lo − C ≤ A·u + B·x ≤ hi − C`;
+//! - TCP speed `|ṗ| = ṡ` (`|p'| = 1`): `x ≤ v²`;
+//! - TCP acceleration `p̈ = p'u + p''x` (in the path's vertical plane): the circle `|p̈| ≤ A` by a
+//!   regular polygon of its plane, inscribed ([`Fit::Inside`], conservative: what the planner
+//!   keeps) or circumscribed ([`Fit::Outside`], a relaxation: what a lower bound needs);
+//! - joint jerk `θ⃛ = √x(θ'u' + 3θ''u + θ'''x)` and TCP jerk `p⃛ = √x(p'u' + 3p''u + p'''x)` (the
+//!   latter through the polygon of its plane): [`JerkRow`]s, handled by the jerk stage.
 //!
 //! A new kind of row is one more [`RowSource`] implementation.
 
 // Solver internals: every type is documented, its plain numeric fields (rows, coefficients) are not.
 #![allow(missing_docs)]
 
-use crate::robot::dynamics::{DeltaDynamics, TorqueRows};
+use crate::limits::{Limits, Quantity, Range};
+use crate::robot::dynamics::TorqueRows;
 use crate::robot::kinematics::JointDerivatives;
 use crate::task::door::PathPoint;
 use nalgebra::Vector3;
 
-/// Which limit a row or a measured extreme belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Quantity {
-    JointPosition,
-    JointVelocity,
-    JointAcceleration,
-    JointJerk,
-    /// Motor torque (N·m): an affine function of `(x, u)`, not a pure power of the time scale.
-    JointTorque,
-    TcpSpeed,
-    TcpAcceleration,
-    TcpJerk,
-}
-
-impl Quantity {
-    /// Lower-case name for messages.
-    pub fn name(self) -> &'static str {
-        match self {
-            Quantity::JointPosition => "joint position",
-            Quantity::JointVelocity => "joint velocity",
-            Quantity::JointAcceleration => "joint acceleration",
-            Quantity::JointJerk => "joint jerk",
-            Quantity::JointTorque => "joint torque",
-            Quantity::TcpSpeed => "TCP speed",
-            Quantity::TcpAcceleration => "TCP acceleration",
-            Quantity::TcpJerk => "TCP jerk",
-        }
-    }
-    /// The power of the time scale: a uniform stretch `t → k·t` divides this quantity by `k^order`
-    /// (for torque, its part beyond the gravity torque at rest, which is a function of `s` alone).
-    pub fn order(self) -> i32 {
-        match self {
-            Quantity::JointPosition => 0,
-            Quantity::JointVelocity | Quantity::TcpSpeed => 1,
-            Quantity::JointAcceleration | Quantity::TcpAcceleration | Quantity::JointTorque => 2,
-            Quantity::JointJerk | Quantity::TcpJerk => 3,
-        }
-    }
-}
-
-/// A limit: the quantity and, for joint limits, the 0-based joint.
+/// Which limit a row or a measured extreme belongs to: the quantity and, for joint limits, the
+/// 0-based joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct LimitId {
     pub quantity: Quantity,
@@ -77,99 +40,8 @@ pub struct LimitId {
 impl std::fmt::Display for LimitId {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self.joint {
-            Some(j) => write!(f, "{} of joint {}", self.quantity.name(), j + 1),
-            None => f.write_str(self.quantity.name()),
-        }
-    }
-}
-
-/// A closed interval `[lo, hi]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Bounds {
-    pub lo: f64,
-    pub hi: f64,
-}
-
-impl Bounds {
-    /// `[−x, x]`.
-    pub fn symmetric(x: f64) -> Self {
-        Bounds { lo: -x, hi: x }
-    }
-}
-
-/// The limits of the time-optimal planner (SI units: rad, rad/s, rad/s², rad/s³, m/s, m/s², m/s³).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OptimalLimits {
-    /// Per-joint velocity range; `lo < 0 < hi` (the motion starts and ends at rest).
-    pub velocity: [Bounds; 3],
-    /// Per-joint acceleration range; `lo < 0 < hi`.
-    pub acceleration: [Bounds; 3],
-    /// Per-joint symmetric jerk limit (> 0); `None` gives the bang-bang time-optimal profile.
-    pub jerk: Option<[f64; 3]>,
-    /// Per-joint position range; checked along the path (a path outside it is infeasible).
-    pub position: Option<[Bounds; 3]>,
-    /// Bound on the TCP speed `|ṗ|`.
-    pub tcp_speed: Option<f64>,
-    /// Bound on the TCP acceleration `|p̈|`.
-    pub tcp_acceleration: Option<f64>,
-    /// Bound on the TCP jerk `|p⃛|` (needs a joint jerk limit too: it is a jerk-stage row).
-    pub tcp_jerk: Option<f64>,
-    /// Per-joint motor torque ranges (N·m) under a dynamic model.
-    pub torque: Option<TorqueLimit>,
-}
-
-/// Motor torque limits and the model that computes the torques.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TorqueLimit {
-    /// Per-joint torque range (N·m), `lo < hi` (gravity makes it asymmetric in use; the range may be too).
-    pub range: [Bounds; 3],
-    /// The lumped rigid-body model (payload included).
-    pub dynamics: DeltaDynamics,
-}
-
-impl OptimalLimits {
-    /// The planner's limits from the public [`crate::limits::JointLimits`]: velocity,
-    /// acceleration and jerk ranges by their smaller side (the planner's rows are symmetric about
-    /// zero, so this is conservative), the position and torque ranges as they are.
-    ///
-    /// Errors: `InvalidInput` when `l` has a torque limit and `dynamics` is `None` (the torques
-    /// cannot be computed without the model).
-    pub fn from_joint_limits(l: &crate::limits::JointLimits, dynamics: Option<&DeltaDynamics>) -> crate::error::Result<Self> {
-        use crate::limits::Quantity;
-        let sym = |q: Quantity| l.get(q).map(|r| r.map(|x| Bounds::symmetric((-x.lo).min(x.hi))));
-        let torque = match (l.get(Quantity::Torque), dynamics) {
-            (None, _) => None,
-            (Some(r), Some(d)) => Some(TorqueLimit { range: r.map(|x| Bounds { lo: x.lo, hi: x.hi }), dynamics: *d }),
-            (Some(_), None) => {
-                return Err(crate::error::Error::InvalidInput(
-                    "limits.torque is set: pass dynamics=DeltaDynamics(...) so that the torques can be computed".into(),
-                ))
-            }
-        };
-        Ok(OptimalLimits {
-            velocity: sym(Quantity::Velocity).unwrap_or([Bounds::symmetric(f64::INFINITY); 3]),
-            acceleration: sym(Quantity::Acceleration).unwrap_or([Bounds::symmetric(f64::INFINITY); 3]),
-            jerk: sym(Quantity::Jerk).map(|b| b.map(|x| x.hi)),
-            position: l.get(Quantity::Position).map(|r| r.map(|x| Bounds { lo: x.lo, hi: x.hi })),
-            tcp_speed: None,
-            tcp_acceleration: None,
-            tcp_jerk: None,
-            torque,
-        })
-    }
-
-    /// The same symmetric velocity, acceleration and (optional) jerk limit on every joint, no
-    /// position or TCP limits.
-    pub fn symmetric(velocity: f64, acceleration: f64, jerk: Option<f64>) -> Self {
-        OptimalLimits {
-            velocity: [Bounds::symmetric(velocity); 3],
-            acceleration: [Bounds::symmetric(acceleration); 3],
-            jerk: jerk.map(|j| [j; 3]),
-            position: None,
-            tcp_speed: None,
-            tcp_acceleration: None,
-            tcp_jerk: None,
-            torque: None,
+            Some(j) => write!(f, "{} of joint {}", self.quantity.label(), j + 1),
+            None => f.write_str(self.quantity.label()),
         }
     }
 }
@@ -200,13 +72,14 @@ pub struct Row {
     pub limit: LimitId,
 }
 
-/// One jerk row `|√x·(c_du·u' + c_u·u + c_x·x)| ≤ limit` at a node.
+/// One jerk row `lo ≤ √x·(c_du·u' + c_u·u + c_x·x) ≤ hi` at a node (`lo < 0 < hi`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JerkRow {
     pub c_du: f64,
     pub c_u: f64,
     pub c_x: f64,
-    pub limit: f64,
+    pub lo: f64,
+    pub hi: f64,
     pub id: LimitId,
 }
 
@@ -219,25 +92,36 @@ pub trait RowSource: Send + Sync {
     fn jerk_rows(&self, _node: &Node, _left: bool, _out: &mut Vec<JerkRow>) {}
 }
 
+/// How a norm bound (a circle in the path's plane) becomes rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fit {
+    /// The inscribed polygon: every point it allows is within the circle (the planner's rows).
+    Inside,
+    /// The circumscribed polygon: every point of the circle is allowed (a relaxation, for bounds).
+    Outside,
+}
+
 /// Joint velocity: `x·θ'² ≤ v²` with `v` the limit on the side of `θ'`.
-pub struct JointVelocity(pub [Bounds; 3]);
+pub struct JointVelocity(pub [Range; 3]);
 /// Joint acceleration: `lo ≤ θ'u + θ''x ≤ hi`.
-pub struct JointAcceleration(pub [Bounds; 3]);
-/// Joint jerk: `|√x(θ'u' + 3θ''u + θ'''x)| ≤ j`.
-pub struct JointJerk(pub [f64; 3]);
+pub struct JointAcceleration(pub [Range; 3]);
+/// Joint jerk: `lo ≤ √x(θ'u' + 3θ''u + θ'''x) ≤ hi`.
+pub struct JointJerk(pub [Range; 3]);
 /// Joint torque: `lo − c ≤ a·u + b·x ≤ hi − c` from the node's [`TorqueRows`].
-pub struct JointTorque(pub [Bounds; 3]);
+pub struct JointTorque(pub [Range; 3]);
 /// TCP speed: `x ≤ v²`.
 pub struct TcpSpeed(pub f64);
-/// TCP acceleration, the inscribed polygon of `|p'u + p''x| ≤ A` with `sides` sides.
+/// TCP acceleration, the polygon of `|p'u + p''x| ≤ A` with `sides` sides.
 pub struct TcpAcceleration {
     pub limit: f64,
     pub sides: usize,
+    pub fit: Fit,
 }
-/// TCP jerk, the inscribed polygon of `|√x(p'u' + 3p''u + p'''x)| ≤ J` with `sides` sides.
+/// TCP jerk, the polygon of `|√x(p'u' + 3p''u + p'''x)| ≤ J` with `sides` sides.
 pub struct TcpJerk {
     pub limit: f64,
     pub sides: usize,
+    pub fit: Fit,
 }
 
 impl RowSource for JointVelocity {
@@ -245,7 +129,7 @@ impl RowSource for JointVelocity {
         for j in 0..3 {
             let d = node.joint.d1[j];
             let v = if d >= 0.0 { self.0[j].hi } else { -self.0[j].lo };
-            let limit = LimitId { quantity: Quantity::JointVelocity, joint: Some(j) };
+            let limit = LimitId { quantity: Quantity::Velocity, joint: Some(j) };
             out.push(Row { a: 0.0, b: d * d, lo: f64::NEG_INFINITY, hi: v * v, limit });
         }
     }
@@ -254,7 +138,7 @@ impl RowSource for JointVelocity {
 impl RowSource for JointAcceleration {
     fn rows(&self, node: &Node, out: &mut Vec<Row>) {
         for j in 0..3 {
-            let limit = LimitId { quantity: Quantity::JointAcceleration, joint: Some(j) };
+            let limit = LimitId { quantity: Quantity::Acceleration, joint: Some(j) };
             out.push(Row { a: node.joint.d1[j], b: node.joint.d2[j], lo: self.0[j].lo, hi: self.0[j].hi, limit });
         }
     }
@@ -265,8 +149,9 @@ impl RowSource for JointJerk {
     fn jerk_rows(&self, node: &Node, left: bool, out: &mut Vec<JerkRow>) {
         let d3 = if left { node.joint_d3_left } else { node.joint.d3 };
         for j in 0..3 {
-            let id = LimitId { quantity: Quantity::JointJerk, joint: Some(j) };
-            out.push(JerkRow { c_du: node.joint.d1[j], c_u: 3.0 * node.joint.d2[j], c_x: d3[j], limit: self.0[j], id });
+            let id = LimitId { quantity: Quantity::Jerk, joint: Some(j) };
+            let r = self.0[j];
+            out.push(JerkRow { c_du: node.joint.d1[j], c_u: 3.0 * node.joint.d2[j], c_x: d3[j], lo: r.lo, hi: r.hi, id });
         }
     }
 }
@@ -275,7 +160,7 @@ impl RowSource for JointTorque {
     fn rows(&self, node: &Node, out: &mut Vec<Row>) {
         let Some(t) = node.torque else { return };
         for j in 0..3 {
-            let limit = LimitId { quantity: Quantity::JointTorque, joint: Some(j) };
+            let limit = LimitId { quantity: Quantity::Torque, joint: Some(j) };
             out.push(Row { a: t.a[j], b: t.b[j], lo: self.0[j].lo - t.c[j], hi: self.0[j].hi - t.c[j], limit });
         }
     }
@@ -293,6 +178,14 @@ impl RowSource for TcpSpeed {
 fn polygon(sides: usize, k: usize, h: &Vector3<f64>) -> Vector3<f64> {
     let phi = std::f64::consts::TAU * (k as f64 + 0.5) / sides as f64;
     phi.cos() * h + phi.sin() * Vector3::z()
+}
+
+/// The apothem of the polygon for a circle of radius `r`.
+fn apothem(r: f64, sides: usize, fit: Fit) -> f64 {
+    match fit {
+        Fit::Inside => r * (std::f64::consts::PI / sides as f64).cos(),
+        Fit::Outside => r,
+    }
 }
 
 /// The horizontal unit direction of the path's plane, from a tangent or curvature vector.
@@ -313,7 +206,7 @@ impl RowSource for TcpAcceleration {
     fn rows(&self, node: &Node, out: &mut Vec<Row>) {
         let limit = LimitId { quantity: Quantity::TcpAcceleration, joint: None };
         let sides = self.sides.max(4);
-        let inner = self.limit * (std::f64::consts::PI / sides as f64).cos();
+        let inner = apothem(self.limit, sides, self.fit);
         let h = plane_dir(node);
         for k in 0..sides {
             let n = polygon(sides, k, &h);
@@ -327,13 +220,13 @@ impl RowSource for TcpJerk {
     fn jerk_rows(&self, node: &Node, left: bool, out: &mut Vec<JerkRow>) {
         let id = LimitId { quantity: Quantity::TcpJerk, joint: None };
         let sides = self.sides.max(4);
-        // The polygon is symmetric, so the |…| of a jerk row covers the opposite side: half of them.
-        let inner = self.limit * (std::f64::consts::PI / sides as f64).cos();
+        // The polygon is symmetric, so the two sides of a jerk row cover opposite directions: half of them.
+        let inner = apothem(self.limit, sides, self.fit);
         let h = plane_dir(node);
         let d3 = if left { node.d3_left } else { node.point.d3 };
         for k in 0..sides / 2 {
             let n = polygon(sides, k, &h);
-            out.push(JerkRow { c_du: n.dot(&node.point.d1), c_u: 3.0 * n.dot(&node.point.d2), c_x: n.dot(&d3), limit: inner, id });
+            out.push(JerkRow { c_du: n.dot(&node.point.d1), c_u: 3.0 * n.dot(&node.point.d2), c_x: n.dot(&d3), lo: -inner, hi: inner, id });
         }
     }
 }
@@ -343,25 +236,37 @@ pub struct ConstraintSet {
     pub sources: Vec<Box<dyn RowSource>>,
 }
 
+/// Sides of the TCP polygons: the inscribed one is within 0.22% of the circle.
+pub const TCP_POLYGON_SIDES: usize = 48;
+
 impl ConstraintSet {
-    /// The sources for `limits` (TCP polygons with 48 sides: within 0.22% of the circle).
-    pub fn new(limits: &OptimalLimits) -> Self {
-        let mut sources: Vec<Box<dyn RowSource>> =
-            vec![Box::new(JointVelocity(limits.velocity)), Box::new(JointAcceleration(limits.acceleration))];
-        if let Some(t) = limits.torque {
-            sources.push(Box::new(JointTorque(t.range)));
+    /// The sources for `limits`, TCP norms fitted by `fit`, jerk rows only when `jerk`.
+    pub fn new(limits: &Limits, fit: Fit, jerk: bool) -> Self {
+        let sides = TCP_POLYGON_SIDES;
+        let mut sources: Vec<Box<dyn RowSource>> = Vec::new();
+        let j = &limits.joint;
+        if let Some(v) = j.get(Quantity::Velocity) {
+            sources.push(Box::new(JointVelocity(*v)));
         }
-        if let Some(v) = limits.tcp_speed {
+        if let Some(a) = j.get(Quantity::Acceleration) {
+            sources.push(Box::new(JointAcceleration(*a)));
+        }
+        if let (Some(t), Some(_)) = (j.get(Quantity::Torque), limits.dynamics) {
+            sources.push(Box::new(JointTorque(*t)));
+        }
+        if let Some(v) = limits.tcp.speed {
             sources.push(Box::new(TcpSpeed(v)));
         }
-        if let Some(a) = limits.tcp_acceleration {
-            sources.push(Box::new(TcpAcceleration { limit: a, sides: 48 }));
+        if let Some(a) = limits.tcp.acceleration {
+            sources.push(Box::new(TcpAcceleration { limit: a, sides, fit }));
         }
-        if let Some(j) = limits.jerk {
-            sources.push(Box::new(JointJerk(j)));
-        }
-        if let Some(j) = limits.tcp_jerk {
-            sources.push(Box::new(TcpJerk { limit: j, sides: 48 }));
+        if jerk {
+            if let Some(r) = j.get(Quantity::Jerk) {
+                sources.push(Box::new(JointJerk(*r)));
+            }
+            if let Some(l) = limits.tcp.jerk {
+                sources.push(Box::new(TcpJerk { limit: l, sides, fit }));
+            }
         }
         ConstraintSet { sources }
     }

@@ -7,7 +7,7 @@
 //! rest with zero acceleration as `s ∝ t³` (a constant-jerk arc), which ties `u_1 = 2x_1/(3s_1)`
 //! and `u_{N−1} = −2x_{N−1}/(3(L − s_{N−1}))` and gives `s⃛ = 2x^{3/2}/(9d²)` there.
 //!
-//! The jerk rows `|√x · g(x, u)| ≤ j` (`g = c_du·u' + c_u·u + c_x·x`, linear) are applied at both
+//! The jerk rows `lo ≤ √x · g(x, u) ≤ hi` (`g = c_du·u' + c_u·u + c_x·x`, linear) are applied at both
 //! ends of every stage. `√x` is the one non-linear factor; for `g > 0` the row reads
 //! `g ≤ j/√x`, and `j/√x` is convex, so its tangent at the previous iterate `x̂`,
 //! `j/√x̂ · (3 − x/x̂)/2`, lies below it everywhere: every LP solution satisfies the true jerk rows,
@@ -142,20 +142,18 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_
                 }
             }
         }
-        // A jerk row √x_k · (Σ coef·var) within ±j, linearised at x̂_k.
-        let mut jerk = |k: usize, g: &[(usize, f64)], j: f64| {
+        // A jerk row lo ≤ √x_k · (Σ coef·var) ≤ hi, each side linearised at x̂_k: for g > 0 the row
+        // reads g ≤ hi/√x, whose tangent hi/√x̂·(3 − x/x̂)/2 lies below it; the same for −g and −lo.
+        let mut jerk = |k: usize, g: &[(usize, f64)], lo: f64, hi: f64| {
             let xh = x[k].max(1e-9 * xscale);
-            let slope = j * 0.5 / (xh * xh.sqrt());
-            let level = j * 1.5 / xh.sqrt();
-            let mut up: Vec<(usize, f64)> = g.to_vec();
-            let mut dn: Vec<(usize, f64)> = g.iter().map(|&(v, c)| (v, -c)).collect();
-            for e in [&mut up, &mut dn] {
+            for (sign, j) in [(1.0, hi), (-1.0, -lo)] {
+                let slope = j * 0.5 / (xh * xh.sqrt());
+                let level = j * 1.5 / xh.sqrt();
+                let mut e: Vec<(usize, f64)> = g.iter().map(|&(v, c)| (v, sign * c)).collect();
                 match e.iter_mut().find(|(v, _)| *v == xv(k)) {
                     Some(entry) => entry.1 += slope,
                     None => e.push((xv(k), slope)),
                 }
-            }
-            for e in [up, dn] {
                 if let Some(r) = SparseRow::new(&e, level).normalised().filter(|r| r.rhs < slack) {
                     ineq.push(r);
                 }
@@ -165,10 +163,10 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_
         for i in 1..n - 1 {
             let d = s[i + 1] - s[i];
             for r in &right[i] {
-                jerk(i, &[(uv(i + 1), r.c_du / d), (uv(i), -r.c_du / d + r.c_u), (xv(i), r.c_x)], r.limit);
+                jerk(i, &[(uv(i + 1), r.c_du / d), (uv(i), -r.c_du / d + r.c_u), (xv(i), r.c_x)], r.lo, r.hi);
             }
             for r in &left[i + 1] {
-                jerk(i + 1, &[(uv(i + 1), r.c_du / d + r.c_u), (uv(i), -r.c_du / d), (xv(i + 1), r.c_x)], r.limit);
+                jerk(i + 1, &[(uv(i + 1), r.c_du / d + r.c_u), (uv(i), -r.c_du / d), (xv(i + 1), r.c_x)], r.lo, r.hi);
             }
         }
         // The end stages: s⃛ = 2x^{3/2}/(9d²) = √x · (2/(9d²))·x, and ṡ = 0 at the path ends.
@@ -176,11 +174,11 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_
             let k = 2.0 / (9.0 * d * d);
             let inner = if node == 1 { &left[1] } else { &right[n - 1] };
             for r in inner {
-                jerk(node, &[(xv(node), r.c_du * k + r.c_x), (uv(node), r.c_u)], r.limit);
+                jerk(node, &[(xv(node), r.c_du * k + r.c_x), (uv(node), r.c_u)], r.lo, r.hi);
             }
             let outer = if node == 1 { &right[0] } else { &left[n] };
             for r in outer {
-                jerk(node, &[(xv(node), r.c_du * k)], r.limit);
+                jerk(node, &[(xv(node), r.c_du * k)], r.lo, r.hi);
             }
         }
         let c = gradient(&x, 1e-6 * xscale);

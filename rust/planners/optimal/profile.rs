@@ -259,12 +259,21 @@ pub struct OptimalMotion {
     task: PickPlace,
     path: DoorPath,
     law: TimingLaw,
+    /// The door segment of each piece: every piece lies on one segment (the segment joints are
+    /// grid nodes), and is evaluated on it, so that p''' jumps exactly at a piece boundary.
+    segments: Vec<u8>,
 }
 
 impl OptimalMotion {
     /// The motion along `path` with timing `law`.
     pub fn new(task: PickPlace, path: DoorPath, law: TimingLaw) -> Self {
-        OptimalMotion { task, path, law }
+        let segments = (0..law.pieces())
+            .map(|k| {
+                let (a, b) = (law.on_piece(k, 0.0).s, law.on_piece(k, law.piece_duration(k)).s);
+                path.segment_at(0.5 * (a + b)) as u8
+            })
+            .collect();
+        OptimalMotion { task, path, law, segments }
     }
     /// Cycle time `T` (s).
     pub fn duration(&self) -> f64 {
@@ -282,6 +291,10 @@ impl OptimalMotion {
     pub fn law(&self) -> &TimingLaw {
         &self.law
     }
+    /// The same motion `k` times slower.
+    pub fn stretched(&self, k: f64) -> Self {
+        OptimalMotion { task: self.task, path: self.path, law: self.law.stretched(k), segments: self.segments.clone() }
+    }
     /// The times where the timing law changes piece (piece starts and the end): the jerk may
     /// jump there; the exact-extremes search samples every piece separately.
     pub fn breakpoints(&self) -> &[f64] {
@@ -296,7 +309,7 @@ impl OptimalMotion {
             return Err(Error::InvalidInput("time must not be NaN".to_string()));
         }
         let st = self.law.at(t, &mut cursor.piece);
-        Ok(self.state(st, &mut cursor.door))
+        Ok(self.state(cursor.piece, st, &mut cursor.door))
     }
 
     /// As [`at_time_with`](Self::at_time_with) with a fresh cursor.
@@ -304,10 +317,22 @@ impl OptimalMotion {
         self.at_time_with(t, &mut ProfileCursor::default())
     }
 
-    /// The TCP state for a path state: `v = p'ṡ`, `a = p''ṡ² + p's̈`, `j = p'''ṡ³ + 3p''ṡs̈ + p's⃛`.
+    /// The path point at arc length `s` of piece `piece`, on the piece's segment.
+    #[inline(always)]
+    fn eval<const D3: bool>(&self, piece: usize, s: f64, door: &mut DoorCursor) -> crate::task::door::PathPoint {
+        let seg = self.segments.get(piece).map_or_else(|| self.path.segment_at(s), |&g| g as usize);
+        let local = s - self.path.joints()[seg];
+        if D3 {
+            self.path.eval_on(seg, local, door)
+        } else {
+            self.path.eval_on_no_d3(seg, local, door)
+        }
+    }
+
+    /// The TCP state for a path state on piece `piece`: `v = p'ṡ`, `a = p''ṡ² + p's̈`, `j = p'''ṡ³ + 3p''ṡs̈ + p's⃛`.
     #[inline]
-    pub fn state(&self, st: PathTime, door: &mut DoorCursor) -> MotionState {
-        let q = self.path.eval(st.s, door);
+    pub fn state(&self, piece: usize, st: PathTime, door: &mut DoorCursor) -> MotionState {
+        let q = self.eval::<true>(piece, st.s, door);
         let (v, a) = (st.sd, st.sdd);
         MotionState {
             p: q.p,
@@ -410,7 +435,7 @@ impl Motion for OptimalMotion {
         }
         let st = self.law.at(t, &mut cursor.piece);
         let mut door = DoorCursor::new(cursor.segment, cursor.gamma);
-        let q = self.path.eval_no_d3(st.s, &mut door);
+        let q = self.eval::<false>(cursor.piece, st.s, &mut door);
         (cursor.segment, cursor.gamma) = door.parts();
         Ok(CartesianState { p: q.p, v: q.d1 * st.sd, a: q.d2 * (st.sd * st.sd) + q.d1 * st.sdd })
     }
@@ -419,21 +444,35 @@ impl Motion for OptimalMotion {
         let s = OptimalMotion::at_time_with(self, t, &mut pc)?;
         Ok(Some(s.j))
     }
+    fn arc_length_at(&self, t: f64) -> f64 {
+        if t.is_nan() {
+            return f64::NAN;
+        }
+        self.law.at(t, &mut 0).s
+    }
+    fn segment_at(&self, t: f64) -> &'static str {
+        self.path.name_at(self.arc_length_at(t))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planners::optimal::{plan_time_optimal, OptimalLimits, OptimalOptions};
-    use crate::DeltaRobot;
+    use crate::planners::optimal::{plan_time_optimal, OptimalOptions};
+    use crate::planners::AnyMotion;
+    use crate::{DeltaRobot, JointLimits, Limits};
 
     /// The `Motion` sampling path (p, v, a without the third derivative) is the full state's p, v,
     /// a, forwards with a resumed cursor and backwards.
     #[test]
     fn motion_sampling_equals_the_full_state() {
         let task = PickPlace::new(Vector3::new(-0.12, 0.03, -0.78), Vector3::new(0.1, -0.02, -0.775), -0.75, 0.02, 15.0, 30.0).unwrap();
-        let lim = OptimalLimits::symmetric(4.0, 70.0, Some(8000.0));
-        let m = plan_time_optimal(&task, &DeltaRobot::paper(), &lim, &OptimalOptions { nodes: 120, ..Default::default() }).unwrap().motion;
+        let lim = Limits::joint(JointLimits::symmetric(1.5, 4.0, 70.0).unwrap().with_jerk(8000.0).unwrap()).unwrap();
+        let AnyMotion::Optimal(m) =
+            plan_time_optimal(&task, &DeltaRobot::paper(), &lim, &OptimalOptions { nodes: 120, ..Default::default() }).unwrap().motion
+        else {
+            panic!("the time-optimal profile is faster than the slowed paper plan here")
+        };
         let n = 2000;
         let times: Vec<f64> = (0..=n)
             .map(|k| m.duration() * k as f64 / n as f64)

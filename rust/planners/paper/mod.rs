@@ -8,19 +8,16 @@
 //! two Newton steps on the PH curves).
 
 use crate::error::{Error, Result};
-use crate::geometry::curve::{Line, ParamCurveArclen, Vec2};
-use crate::geometry::ph::PhQuintic;
-use crate::limits::{JointLimits, Margin};
 use crate::motion::{CartesianState, Cursor, Motion};
-use crate::robot::dynamics::DeltaDynamics;
-use crate::robot::kinematics::DeltaRobot;
-use crate::task::pick_place::{Case, PickPlace, PlaneFrame, Segment};
+use crate::task::door::{DoorCursor, DoorPath};
+use crate::task::pick_place::{Case, PickPlace, PlaneFrame};
 use nalgebra::Vector3;
 use speed_law::SpeedLaw;
 
+pub mod optimize;
 pub mod speed_law;
 
-/// One phase: a path segment traversed with one speed law.
+/// One phase: a stretch of the door path traversed with one speed law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Phase {
     /// The paper's phase number and its end points, e.g. `"2 B-C"`.
@@ -29,8 +26,14 @@ pub struct Phase {
     pub start_time: f64,
     /// The phase's speed law.
     pub law: SpeedLaw,
-    /// The path segment it runs along.
-    pub segment: Segment,
+    /// Arc length of the door path where the phase starts (m).
+    pub start_s: f64,
+    /// Arc length from the start of its door segment where the phase starts (m).
+    pub local_s: f64,
+    /// Arc length of the phase (m).
+    pub length: f64,
+    /// The door-path segment it runs along (its index in [`DoorPath::segments`]).
+    pub segment: usize,
 }
 
 impl Phase {
@@ -40,7 +43,7 @@ impl Phase {
     }
     /// Arc length of the phase (m).
     pub fn length(&self) -> f64 {
-        self.segment.length()
+        self.length
     }
     /// Path speed at the phase start (m/s).
     pub fn start_speed(&self) -> f64 {
@@ -49,6 +52,10 @@ impl Phase {
     /// Path speed at the phase end (m/s).
     pub fn end_speed(&self) -> f64 {
         self.law.at(self.law.duration()).v
+    }
+    /// The phase's end points without its number, e.g. `"B-C"`.
+    pub fn points(&self) -> &'static str {
+        self.name.split_once(' ').map_or(self.name, |(_, p)| p)
     }
 }
 
@@ -67,7 +74,7 @@ pub struct Speeds {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
     task: PickPlace,
-    frame: PlaneFrame,
+    door: DoorPath,
     case: Case,
     p1: f64,
     p2: f64,
@@ -103,31 +110,22 @@ pub fn check_ratio(name: &str, p: f64) -> Result<()> {
     Ok(())
 }
 
-/// The phases of one case before they are laid end to end.
+/// The phases of one case before they are laid end to end: name, length, speed law.
 struct Layout {
-    phases: [(&'static str, Segment, SpeedLaw); 6],
+    phases: [(&'static str, f64, SpeedLaw); 6],
     count: usize,
     speeds: Speeds,
     w_k1: f64,
     w_k2: f64,
 }
 
-fn line(p0: Vec2, p1: Vec2) -> Segment {
-    Segment::Line(Line { p0, p1 })
-}
-
-const UP: Vec2 = Vec2::new(0.0, 1.0);
-const DOWN: Vec2 = Vec2::new(0.0, -1.0);
-const AHEAD: Vec2 = Vec2::new(1.0, 0.0);
-
 /// Case 1 (w ≥ 2m): `V_B = √(4 a1 j1 / 3)`, `V_F = √(4 a1 j2 / 3)` (from `a1max = 3V_B²/(4 j1)`),
 /// `V_max² = (4 a3/3)(w/2 − m) + (2 a1/3)(j1 + j2)` and `w_k1 = (w/2 − m) + a1 (j2 − j1)/(2 a3)`,
-/// `w_k2 = w − 2m − w_k1` (from `a3max = a4max`, Section 3.3).
-fn case_one(task: &PickPlace, p1: f64, p2: f64) -> Result<Layout> {
+/// `w_k2 = w − 2m − w_k1` (from `a3max = a4max`, Section 3.3). `l_ph` is the corners' length (eq. 17).
+fn case_one(task: &PickPlace, p1: f64, p2: f64, l_ph: f64) -> Result<Layout> {
     let (w, m) = (task.horizontal_distance(), task.transition);
     let (j1, j2) = (task.j1(), task.j2());
     let (a1, a3) = (task.vertical_accel, task.horizontal_accel);
-    let zc = task.clearance_z;
     let v_b = (4.0 * a1 * j1 / 3.0).sqrt();
     let v_f = (4.0 * a1 * j2 / 3.0).sqrt();
     let top = w - 2.0 * m;
@@ -148,29 +146,19 @@ fn case_one(task: &PickPlace, p1: f64, p2: f64) -> Result<Layout> {
         return Err(Error::InvalidTask(format!(
             "the straight top C-E ({top:.6} m = w − 2·transition) is too short to change speed between V_B = {v_b:.6} \
              and V_F = {v_f:.6} m/s at horizontal_accel = {a3} m/s² (w_k1 = {wk1:.3e} m, w_k2 = {wk2:.3e} m; \
-             eq. 43 needs V_B, V_F <= V_max): {fix}"
+             eq. 43 needs V_B, V_F <= V_max): {fix}; or plan with the time-optimal planner, which needs no horizontal_accel"
         )));
     }
     let w_k1 = wk1.max(0.0).min(top);
     let w_k2 = (top - w_k1).max(0.0);
-    let a = Vec2::new(0.0, task.pick.z);
-    let b = Vec2::new(0.0, zc);
-    let c = Vec2::new(m, zc + m);
-    let d = Vec2::new(m + w_k1, zc + m);
-    let e = Vec2::new(w - m, zc + m);
-    let f = Vec2::new(w, zc);
-    let g = Vec2::new(w, task.place.z);
-    let bc = PhQuintic::symmetric(b, UP, AHEAD, m)?;
-    let ef = PhQuintic::symmetric(e, AHEAD, DOWN, m)?;
-    let l_ph = bc.arclen();
     Ok(Layout {
         phases: [
-            ("1 A-B", line(a, b), SpeedLaw::cubic(0.0, v_b, j1)),
-            ("2 B-C", Segment::Ph(bc), SpeedLaw::quartic_mid(v_b, p1 * v_b, l_ph)),
-            ("3 C-D", line(c, d), SpeedLaw::cubic(v_b, v_max, w_k1)),
-            ("4 D-E", line(d, e), SpeedLaw::cubic(v_max, v_f, w_k2)),
-            ("5 E-F", Segment::Ph(ef), SpeedLaw::quartic_mid(v_f, p2 * v_f, l_ph)),
-            ("6 F-G", line(f, g), SpeedLaw::cubic(v_f, 0.0, j2)),
+            ("1 A-B", j1, SpeedLaw::cubic(0.0, v_b, j1)),
+            ("2 B-C", l_ph, SpeedLaw::quartic_mid(v_b, p1 * v_b, l_ph)),
+            ("3 C-D", w_k1, SpeedLaw::cubic(v_b, v_max, w_k1)),
+            ("4 D-E", w_k2, SpeedLaw::cubic(v_max, v_f, w_k2)),
+            ("5 E-F", l_ph, SpeedLaw::quartic_mid(v_f, p2 * v_f, l_ph)),
+            ("6 F-G", j2, SpeedLaw::cubic(v_f, 0.0, j2)),
         ],
         count: 6,
         speeds: Speeds { v_b, v_f, v_max },
@@ -182,29 +170,20 @@ fn case_one(task: &PickPlace, p1: f64, p2: f64) -> Result<Layout> {
 /// Case 2 (w < 2m): the legs become `w/2`, the vertical strokes `j1 + m − w/2` and `j2 + m − w/2`,
 /// and `V_B = V_F` from the pick stroke (eq. 40-41, 47) — so when `j2 < j1` the place stroke peaks
 /// above `vertical_accel`, by the ratio of the strokes.
-fn case_two(task: &PickPlace, p1: f64, p2: f64) -> Result<Layout> {
+fn case_two(task: &PickPlace, p1: f64, p2: f64, l_ph: f64) -> Layout {
     let (w, m) = (task.horizontal_distance(), task.transition);
     let (j1, j2) = (task.j1(), task.j2());
     let a1 = task.vertical_accel;
-    let zc = task.clearance_z;
     let h = 0.5 * w;
     let (l1, l6) = (j1 + m - h, j2 + m - h);
     let v_b = (4.0 * a1 * l1 / 3.0).sqrt();
-    let a = Vec2::new(0.0, task.pick.z);
-    let b = Vec2::new(0.0, task.pick.z + l1);
-    let c = Vec2::new(h, zc + m);
-    let f = Vec2::new(w, task.place.z + l6);
-    let g = Vec2::new(w, task.place.z);
-    let bc = PhQuintic::symmetric(b, UP, AHEAD, h)?;
-    let ef = PhQuintic::symmetric(c, AHEAD, DOWN, h)?;
-    let l_ph = bc.arclen();
-    let unused = ("", line(a, a), SpeedLaw::cubic(0.0, 1.0, 0.0));
-    Ok(Layout {
+    let unused = ("", 0.0, SpeedLaw::cubic(0.0, 1.0, 0.0));
+    Layout {
         phases: [
-            ("1 A-B", line(a, b), SpeedLaw::cubic(0.0, v_b, l1)),
-            ("2 B-C", Segment::Ph(bc), SpeedLaw::quartic_mid(v_b, p1 * v_b, l_ph)),
-            ("5 E-F", Segment::Ph(ef), SpeedLaw::quartic_mid(v_b, p2 * v_b, l_ph)),
-            ("6 F-G", line(f, g), SpeedLaw::cubic(v_b, 0.0, l6)),
+            ("1 A-B", l1, SpeedLaw::cubic(0.0, v_b, l1)),
+            ("2 B-C", l_ph, SpeedLaw::quartic_mid(v_b, p1 * v_b, l_ph)),
+            ("5 E-F", l_ph, SpeedLaw::quartic_mid(v_b, p2 * v_b, l_ph)),
+            ("6 F-G", l6, SpeedLaw::cubic(v_b, 0.0, l6)),
             unused,
             unused,
         ],
@@ -212,7 +191,7 @@ fn case_two(task: &PickPlace, p1: f64, p2: f64) -> Result<Layout> {
         speeds: Speeds { v_b, v_f: v_b, v_max: v_b },
         w_k1: 0.0,
         w_k2: 0.0,
-    })
+    }
 }
 
 impl Trajectory {
@@ -222,21 +201,30 @@ impl Trajectory {
         check_ratio("p1", p1)?;
         check_ratio("p2", p2)?;
         let case = task.case();
+        let door = DoorPath::new(task)?;
+        // Both corners are the same curve (eq. 17 depends on the legs only).
+        let l_ph = door.segments().iter().find(|g| g.is_curved()).map_or(0.0, |g| g.length());
         let layout = match case {
-            Case::One => case_one(task, p1, p2)?,
-            Case::Two => case_two(task, p1, p2)?,
+            Case::One => case_one(task, p1, p2, l_ph)?,
+            Case::Two => case_two(task, p1, p2, l_ph),
         };
-        // Lay the phases end to end, dropping empty ones (a zero-length C-D or D-E).
+        // Lay the phases end to end along the door path, dropping empty ones (a zero-length C-D
+        // or D-E).
         let first = layout.phases[0];
-        let mut phases = [Phase { name: "", start_time: 0.0, law: first.2, segment: first.1 }; 6];
+        let mut phases = [Phase { name: "", start_time: 0.0, law: first.2, start_s: 0.0, local_s: 0.0, length: 0.0, segment: 0 }; 6];
         let (mut t, mut s, mut count) = (0.0, 0.0, 0);
-        for &(name, segment, law) in layout.phases.iter().take(layout.count) {
+        for &(name, length, law) in layout.phases.iter().take(layout.count) {
             if !(law.duration() > 0.0) {
+                s += length;
                 continue;
             }
-            phases[count] = Phase { name, start_time: t, law, segment };
+            let segment = door.segment_at(s + 0.5 * length);
+            // Phase 4 starts inside C-E, after phase 3; every other phase starts its segment.
+            let local_s =
+                if count > 0 && phases[count - 1].segment == segment { phases[count - 1].local_s + phases[count - 1].length } else { 0.0 };
+            phases[count] = Phase { name, start_time: t, law, start_s: s, local_s, length, segment };
             t += law.duration();
-            s += segment.length();
+            s += length;
             count += 1;
         }
         if !(t.is_finite() && t > 0.0) {
@@ -244,14 +232,14 @@ impl Trajectory {
         }
         Ok(Trajectory {
             task: *task,
-            frame: task.frame(),
+            door,
             case,
             p1,
             p2,
             phases,
             count,
             duration: t,
-            path_length: s,
+            path_length: door.length(),
             speeds: layout.speeds,
             w_k1: layout.w_k1,
             w_k2: layout.w_k2,
@@ -283,7 +271,32 @@ impl Trajectory {
     }
     /// The vertical plane of the path.
     pub fn frame(&self) -> &PlaneFrame {
-        &self.frame
+        self.door.frame()
+    }
+    /// The same plan run `k` times slower (`k > 0`): the task with both accelerations divided by
+    /// `k²` (the speeds scale by `1/k`, every phase time by `k`, eq. 26-41).
+    pub fn stretched(&self, k: f64) -> Result<Trajectory> {
+        let t = &self.task;
+        let k2 = k * k;
+        let slow = PickPlace::new(t.pick, t.place, t.clearance_z, t.transition, t.vertical_accel / k2, t.horizontal_accel / k2)?;
+        Trajectory::plan(&slow, self.p1, self.p2)
+    }
+    /// The door path the phases run along.
+    pub fn door(&self) -> &DoorPath {
+        &self.door
+    }
+    /// The phase that holds time `t` (clamped to the motion), resuming from `piece`.
+    #[inline]
+    fn phase_at(&self, t: f64, piece: usize) -> usize {
+        let ph = self.phases();
+        let mut i = piece.min(self.count - 1);
+        if ph[i].start_time > t {
+            i = 0;
+        }
+        while i + 1 < self.count && ph[i + 1].start_time <= t {
+            i += 1;
+        }
+        i
     }
 }
 
@@ -318,40 +331,43 @@ impl Motion for Trajectory {
         if t >= self.duration {
             return Ok(rest(self.task.place));
         }
-        let ph = self.phases();
-        let mut i = cursor.piece.min(self.count - 1);
-        if ph[i].start_time > t {
-            i = 0;
-            cursor.gamma = 0.0;
-        }
-        while i + 1 < self.count && ph[i + 1].start_time <= t {
-            i += 1;
-            cursor.gamma = 0.0;
-        }
-        let phase = &ph[i];
+        let i = self.phase_at(t, cursor.piece);
+        let phase = &self.phases[i];
         let st = phase.law.at(t - phase.start_time);
-        let s = st.s.max(0.0).min(phase.segment.length());
-        let (q, v, a, g) = phase.segment.state(s, st.v, st.a, cursor.gamma);
+        let mut door = DoorCursor::new(cursor.segment, cursor.gamma);
+        let q = self.door.eval_on_no_d3(phase.segment, phase.local_s + st.s.clamp(0.0, phase.length), &mut door);
+        (cursor.segment, cursor.gamma) = door.parts();
         cursor.piece = i;
-        cursor.gamma = g;
-        Ok(CartesianState { p: self.frame.point(q), v: self.frame.vector(v), a: self.frame.vector(a) })
+        Ok(CartesianState { p: q.p, v: q.d1 * st.v, a: q.d2 * (st.v * st.v) + q.d1 * st.a })
     }
-}
-
-/// The most-used limit of `task` planned at each of `p1s` (with p2 = p1), each a
-/// [`Motion::peak_usage`] (with `refine = false` a lower bound from the samples only): the batch
-/// planner of the optimisers and sweeps, spread over every core. One task's failure is its own entry.
-pub fn peak_usage_many(
-    task: &PickPlace,
-    robot: &DeltaRobot,
-    dynamics: Option<&DeltaDynamics>,
-    p1s: &[f64],
-    limits: &JointLimits,
-    rate_hz: f64,
-    refine: bool,
-) -> Vec<Result<Margin>> {
-    use rayon::prelude::*;
-    p1s.par_iter()
-        .map(|&p| crate::limits::extremes::peak_usage_with(&Trajectory::plan(task, p, p)?, robot, dynamics, limits, rate_hz, refine))
-        .collect()
+    /// `p⃛ = p'''ṡ³ + 3p''ṡs̈ + p's⃛`, in closed form from the speed law and the door path.
+    fn jerk_at(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
+        if t.is_nan() {
+            return Err(Error::InvalidInput("time must not be NaN".to_string()));
+        }
+        if !(t > 0.0 && t < self.duration) {
+            return Ok(Some(Vector3::zeros()));
+        }
+        let i = self.phase_at(t, cursor.piece);
+        let phase = &self.phases[i];
+        let st = phase.law.at(t - phase.start_time);
+        let mut door = DoorCursor::new(cursor.segment, cursor.gamma);
+        let q = self.door.eval_on(phase.segment, phase.local_s + st.s.clamp(0.0, phase.length), &mut door);
+        (cursor.segment, cursor.gamma) = door.parts();
+        cursor.piece = i;
+        Ok(Some(q.d3 * (st.v * st.v * st.v) + q.d2 * (3.0 * st.v * st.a) + q.d1 * st.j))
+    }
+    fn arc_length_at(&self, t: f64) -> f64 {
+        if !(t > 0.0) {
+            return 0.0;
+        }
+        if t >= self.duration {
+            return self.path_length;
+        }
+        let phase = &self.phases[self.phase_at(t, 0)];
+        phase.start_s + phase.law.at(t - phase.start_time).s.clamp(0.0, phase.length)
+    }
+    fn segment_at(&self, t: f64) -> &'static str {
+        self.phases[self.phase_at(t, 0)].points()
+    }
 }

@@ -20,6 +20,8 @@ pub struct PathState {
     pub v: f64,
     /// Tangential acceleration (m/s²).
     pub a: f64,
+    /// Tangential jerk (m/s³).
+    pub j: f64,
 }
 
 impl SpeedLaw {
@@ -62,7 +64,9 @@ impl SpeedLaw {
         let v = c[0] + phi * (c[1] + phi * (c[2] + phi * (c[3] + phi * c[4])));
         let s = self.duration * phi * (c[0] + phi * (c[1] / 2.0 + phi * (c[2] / 3.0 + phi * (c[3] / 4.0 + phi * c[4] / 5.0))));
         let a = if self.duration > 0.0 { (c[1] + phi * (2.0 * c[2] + phi * (3.0 * c[3] + phi * 4.0 * c[4]))) / self.duration } else { 0.0 };
-        PathState { s, v, a }
+        let j =
+            if self.duration > 0.0 { (2.0 * c[2] + phi * (6.0 * c[3] + phi * 12.0 * c[4])) / (self.duration * self.duration) } else { 0.0 };
+        PathState { s, v, a, j }
     }
 }
 

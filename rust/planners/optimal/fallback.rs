@@ -1,0 +1,127 @@
+//! The paper's plan slowed uniformly to the limits: what every time-optimal plan is held against.
+//!
+//! Any paper plan meets every limit once slowed enough (a time stretch scales every rate,
+//! acceleration and jerk down, and the torque towards its gravity part), so for every task that is
+//! feasible at rest this is a valid motion; the planner returns it when the time-optimal profile
+//! is slower (or fails). A paper plan `k` times slower is the same plan with both task
+//! accelerations divided by `k²` ([`Trajectory::stretched`]), so the fallback is itself a paper
+//! plan ("paper, time-scaled").
+//!
+//! Which paper plan: the paper optimiser's p1 under every limit but jerk ([`optimize_p1`], the
+//! least-violating p1 when none meets them), and the best p1 of a golden-section search over
+//! [`DEFAULT_BOUNDS`], each slowed to every limit ([`fit`]). A proof skips the search when it
+//! cannot win: only the PH phases depend on p1, and T_all falls with p1, so for every p1 in the
+//! bounds the slowed plan lasts at least `T_all(hi)·k_lines`, where `k_lines` is the stretch its
+//! straight-line phases alone need (a lower bound from attained samples).
+
+use crate::error::Result;
+use crate::limits::{Limits, Quantity};
+use crate::motion::{Cursor, Motion};
+use crate::planners::any::AnyMotion;
+use crate::planners::fit::{fit, Fitted};
+use crate::planners::paper::optimize::{optimize_p1, DEFAULT_BOUNDS};
+use crate::planners::paper::Trajectory;
+use crate::robot::kinematics::DeltaRobot;
+use crate::task::pick_place::PickPlace;
+
+/// Samples per straight-line phase of the floor.
+const FLOOR_SAMPLES: usize = 128;
+/// Evaluations of the golden-section search over p1.
+const GOLDEN_STEPS: usize = 12;
+
+/// The slowed paper plan and the p1 it runs at.
+#[derive(Debug, Clone)]
+pub struct PaperFallback {
+    /// The plan, fitted to every limit.
+    pub fitted: Fitted<AnyMotion>,
+    /// Its p1 (= p2).
+    pub p1: f64,
+}
+
+/// A lower bound on the duration of the paper plan at any p1 in [`DEFAULT_BOUNDS`] slowed to
+/// `limits` (see the module docs); `None` when the paper plan cannot be made for the task.
+pub fn floor(task: &PickPlace, robot: &DeltaRobot, limits: &Limits) -> Option<f64> {
+    let top = Trajectory::plan(task, DEFAULT_BOUNDS.1, DEFAULT_BOUNDS.1).ok()?;
+    let mut k = 1.0f64;
+    let mut cur = Cursor::default();
+    for ph in top.phases().iter().filter(|ph| !top.door().is_curved(ph.segment)) {
+        for i in 0..FLOOR_SAMPLES {
+            // Inside the phase: its end is the next (p1-dependent) phase's start.
+            let t = ph.start_time + ph.duration() * i as f64 / FLOOR_SAMPLES as f64;
+            let c = top.at_time_with(t, &mut cur).ok()?;
+            let j = top.jerk_at(t, &mut cur).ok()?.unwrap_or_default();
+            let d = robot.joint_jerk(&c.p, &c.v, &c.a, &j).ok()?;
+            let mut take = |q: Quantity, values: [f64; 3]| {
+                for (ch, v) in values.iter().enumerate().take(q.channels()) {
+                    if let Some(r) = limits.range(q, ch) {
+                        let used = r.usage(*v, *v >= 0.0);
+                        k = k.max(used.powf(1.0 / q.order() as f64));
+                    }
+                }
+            };
+            take(Quantity::Velocity, d.d1.into());
+            take(Quantity::Acceleration, d.d2.into());
+            take(Quantity::Jerk, d.d3.into());
+            take(Quantity::TcpSpeed, [c.v.norm(), 0.0, 0.0]);
+            take(Quantity::TcpAcceleration, [c.a.norm(), 0.0, 0.0]);
+            take(Quantity::TcpJerk, [j.norm(), 0.0, 0.0]);
+        }
+    }
+    Some(top.duration() * k)
+}
+
+/// The best slowed paper plan (see the module docs); `None` when the paper's plan cannot be made
+/// for the task (e.g. a top too short for its `horizontal_accel`, eq. 43).
+///
+/// Errors: what no timing can fix (a position limit the path breaks, a torque limit broken at
+/// rest), and kinematic errors of the path.
+pub fn paper_fallback(task: &PickPlace, robot: &DeltaRobot, limits: &Limits) -> Result<Option<PaperFallback>> {
+    let Ok(_) = Trajectory::plan(task, DEFAULT_BOUNDS.1, DEFAULT_BOUNDS.1) else { return Ok(None) };
+    let slowed = |p1: f64| -> Result<Option<Fitted<AnyMotion>>> {
+        let Ok(traj) = Trajectory::plan(task, p1, p1) else { return Ok(None) };
+        fit(AnyMotion::Paper(traj), robot, limits).map(Some)
+    };
+    let mut best: Option<PaperFallback> = None;
+    let mut consider = |p1: f64, f: Option<Fitted<AnyMotion>>| {
+        if let Some(f) = f {
+            if best.as_ref().is_none_or(|b| f.motion.duration() < b.fitted.motion.duration()) {
+                best = Some(PaperFallback { fitted: f, p1 });
+            }
+        }
+    };
+    // The paper optimiser's p1 without the jerk limits.
+    let search = optimize_p1(task, robot, &limits.without_jerk(), DEFAULT_BOUNDS, FIT_RATE)?;
+    let p_opt = search.p1.unwrap_or(search.least_p1);
+    consider(p_opt, slowed(p_opt)?);
+    // Golden-section search of the slowed duration over the bounds.
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = DEFAULT_BOUNDS;
+    let duration = |f: &Option<Fitted<AnyMotion>>| f.as_ref().map_or(f64::INFINITY, |f| f.motion.duration());
+    let mut c = b - g * (b - a);
+    let mut d = a + g * (b - a);
+    let mut fc = slowed(c)?;
+    let mut fd = slowed(d)?;
+    for _ in 0..GOLDEN_STEPS.saturating_sub(2) {
+        if duration(&fc) <= duration(&fd) {
+            b = d;
+            let (pd, old) = (c, fd.take());
+            consider(d, old);
+            (d, fd) = (pd, fc.take());
+            c = b - g * (b - a);
+            fc = slowed(c)?;
+        } else {
+            a = c;
+            let (pc, old) = (d, fc.take());
+            consider(c, old);
+            (c, fc) = (pc, fd.take());
+            d = a + g * (b - a);
+            fd = slowed(d)?;
+        }
+    }
+    consider(c, fc);
+    consider(d, fd);
+    Ok(best)
+}
+
+/// The controller rate of the optimiser's limit checks (Hz).
+const FIT_RATE: f64 = crate::planners::fit::FIT_RATE_HZ;

@@ -1,0 +1,117 @@
+//! The grid of the time-optimal planner along the door path, and what the rows need at each node.
+
+use super::constraints::Node;
+use crate::error::{Error, Result};
+use crate::limits::{Limits, Quantity, Range};
+use crate::robot::kinematics::DeltaRobot;
+use crate::task::door::{DoorCursor, DoorPath};
+
+/// Fewest grid intervals on a PH corner, whatever its length: a corner of 0.1 mm turns the
+/// joints as sharply as one of 20 mm turns them slowly, and the jerk stage only sees the limits
+/// at the nodes (with fewer, the motion between two nodes of a short corner breaks the jerk limit
+/// by orders of magnitude and the re-solves crawl).
+pub const MIN_CORNER_INTERVALS: usize = 16;
+
+/// The grid: every segment joint is a node; nodes are spread by a density that is 4× higher on
+/// the PH corners and up to 15× higher near both ends of the path (5× over the last 5% of the
+/// length, where the speed is low, and 10× more over the last 1%, where the jerk-limited start
+/// from rest ramps the acceleration up: a coarse first stage forces its constant-jerk arc
+/// `s ∝ t³` over too long a distance, which cost Case 1 0.6% of its cycle at 8000 rad/s³), with
+/// at least [`MIN_CORNER_INTERVALS`] intervals on every corner and 2 on every other segment.
+pub fn grid(door: &DoorPath, nodes: usize) -> Vec<f64> {
+    let len = door.length();
+    let joints = door.joints();
+    let nseg = door.segment_count();
+    let density = |s: f64, curved: bool| {
+        let d = s.min(len - s).max(0.0) / (0.05 * len);
+        (if curved { 4.0 } else { 1.0 }) + 4.0 * (-d).exp() + 10.0 * (-5.0 * d).exp()
+    };
+    // Mass of each segment by a fine trapezoid rule.
+    const FINE: usize = 256;
+    let mut cum: Vec<Vec<f64>> = Vec::with_capacity(nseg);
+    let mut mass = Vec::with_capacity(nseg);
+    for k in 0..nseg {
+        let (a, b) = (joints[k], joints[k + 1]);
+        let curved = door.is_curved(k);
+        let mut c = vec![0.0; FINE + 1];
+        for i in 0..FINE {
+            let (x0, x1) = (a + (b - a) * i as f64 / FINE as f64, a + (b - a) * (i + 1) as f64 / FINE as f64);
+            c[i + 1] = c[i] + 0.5 * (density(x0, curved) + density(x1, curved)) * (x1 - x0);
+        }
+        mass.push(c[FINE]);
+        cum.push(c);
+    }
+    let total: f64 = mass.iter().sum();
+    let intervals = nodes.saturating_sub(1).max(nseg * 2);
+    let mut s = vec![0.0];
+    for k in 0..nseg {
+        let (a, b) = (joints[k], joints[k + 1]);
+        let least = if door.is_curved(k) { MIN_CORNER_INTERVALS } else { 2 };
+        let m = ((intervals as f64 * mass[k] / total).round() as usize).max(least);
+        let c = &cum[k];
+        for i in 1..m {
+            let target = c[FINE] * i as f64 / m as f64;
+            let j = c.partition_point(|&v| v < target).clamp(1, FINE);
+            let f = (target - c[j - 1]) / (c[j] - c[j - 1]);
+            s.push(a + (b - a) * (j as f64 - 1.0 + f) / FINE as f64);
+        }
+        s.push(b);
+    }
+    s
+}
+
+/// The rows' data at every grid node `s`: the path point and the joint path derivatives (from
+/// both sides at a segment joint, where θ''' jumps), the torque rows when torque is limited.
+///
+/// Errors (each a property of the path, which no timing can fix): a point out of reach or
+/// singular, and a joint position limit broken by the path itself.
+pub fn nodes(door: &DoorPath, robot: &DeltaRobot, s: &[f64], limits: &Limits) -> Result<Vec<Node>> {
+    let mut cur = DoorCursor::default();
+    let joints = door.joints();
+    let eps = 1e-12 * door.length();
+    let position = limits.joint.get(Quantity::Position);
+    let dynamics = limits.dynamics.filter(|_| limits.has(Quantity::Torque));
+    let mut out = Vec::with_capacity(s.len());
+    for &si in s {
+        let place = |e: Error| e.context(format_args!("at s = {si:.6} m (segment {})", door.name_at(si)));
+        let q = door.eval(si, &mut cur);
+        let jd = robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).map_err(place)?;
+        let (mut d3l, mut jd3l) = (q.d3, jd.d3);
+        if joints[1..joints.len() - 1].iter().any(|&j| (j - si).abs() <= eps) {
+            let mut c = DoorCursor::default();
+            let ql = door.eval(si - 1e-12 * door.length(), &mut c);
+            d3l = ql.d3;
+            jd3l = robot.joint_path_derivatives(&ql.p, &ql.d1, &ql.d2, &ql.d3).map_err(place)?.d3;
+        }
+        if let Some(pos) = position {
+            check_position(pos, &jd.theta, si, door)?;
+        }
+        let torque = match dynamics {
+            Some(d) => Some(d.torque_rows(robot, &q.p, &q.d1, &q.d2).map_err(place)?),
+            None => None,
+        };
+        out.push(Node { s: si, point: q, joint: jd, d3_left: d3l, joint_d3_left: jd3l, torque });
+    }
+    Ok(out)
+}
+
+/// The error for a joint position limit that the path itself breaks at `s`.
+pub fn check_position(pos: &[Range; 3], theta: &nalgebra::Vector3<f64>, s: f64, door: &DoorPath) -> Result<()> {
+    for j in 0..3 {
+        if !(theta[j] >= pos[j].lo && theta[j] <= pos[j].hi) {
+            return Err(position_broken(j, theta[j], pos[j], &format!("s = {s:.6} m (segment {})", door.name_at(s))));
+        }
+    }
+    Ok(())
+}
+
+/// The error for joint `j`'s position `theta` outside `range` at `place`: no timing can fix it.
+pub fn position_broken(j: usize, theta: f64, range: Range, place: &str) -> Error {
+    Error::InvalidTask(format!(
+        "joint position limit of joint {} is broken by the path itself: θ = {theta:.6} rad outside [{}, {}] at {place}; no \
+         timing can fix this: move the task or widen the position limit",
+        j + 1,
+        range.lo,
+        range.hi,
+    ))
+}
