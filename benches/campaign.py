@@ -23,12 +23,17 @@ Per case (every call in try/except, timed with ``time.perf_counter``):
 4. the slowed paper plan: ``optimize_p1(limits without jerk, method="bracket")``'s p1 (0.5 when it
    raises), run k times slower with k the oracle's ``stretch_needed`` (jerk, TCP, torque included),
    built for real as ``plan`` of the task with both accelerations / k² and verified by the oracle
-   (≤ 1.005): ``slower_than_paper`` if the time-optimal duration exceeds it by more than 1e-6;
+   (≤ 1.005): ``slower_than_paper`` if the time-optimal duration exceeds it by more than 1e-6. The
+   unslowed plan's shortest phases (tiny corners at full speed last a few ticks) can be too short
+   for 100 kHz to resolve, so the slowed plan is re-stretched by what its own resample still needs
+   (at most 3 rounds, until its use is ≤ 1 + 1e-5). When ``plan`` refuses the task's speeds (a
+   Case 1 top too short for ``horizontal_accel``) the same path with a larger ``horizontal_accel``
+   is used (``paper_task`` in the record);
 5. ``below_lower_bound``: the time-optimal duration below ``lower_bound·(1 − 1e-9)``;
    ``paper_below_lower_bound``: the verified slowed paper plan below it (any verified motion of any
    planner must be ≥ the bound);
 6. ``batch_mismatch``: ``plan_batch(method="time-optimal")``'s duration against the single call's,
-   over 1e-9 relative (skipped, and recorded as skipped, with TCP limits: plan_batch has none).
+   over 1e-9 relative.
 """
 
 from __future__ import annotations
@@ -55,6 +60,32 @@ from deltaph import _core as deltaph_core
 # =================================================================================================
 
 API_ERROR: type[Exception] = deltaph.DeltaphError  # the base class of every deliberate refusal
+# Margin.quantity → the oracle's channel (TCP margins, where a build reports them, have joint None).
+MARGIN_CHANNELS = {
+    "position": "theta",
+    "velocity": "omega",
+    "acceleration": "alpha",
+    "jerk": "jerk",
+    "torque": "torque",
+    "tcp_speed": "tcp_speed",
+    "tcp_acceleration": "tcp_accel",
+    "tcp_jerk": "tcp_jerk",
+}
+
+
+def _build_now() -> str:
+    so = Path(deltaph_core.__file__)
+    return f"deltaph {deltaph.__version__}, {so.name} of {time.strftime('%Y-%m-%d %H:%M:%S', time.gmtime(so.stat().st_mtime))} UTC"
+
+
+_LOADED_BUILD = _build_now()  # the build this process imported (a rebuild on disk does not change it)
+
+
+def api_build(on_disk: bool = False) -> str:
+    """Which deltaph build runs: the version and the extension's modification time when this
+    process imported it (``on_disk``: the file there now). The package can be rebuilt while a
+    campaign runs; the summary says so when the workers' builds differ."""
+    return _build_now() if on_disk else _LOADED_BUILD
 
 
 def api_robot(spec: dict) -> Any:
@@ -77,6 +108,10 @@ def api_task(spec: dict) -> Any:
 
 def api_task_dict(task: Any) -> dict:
     return dict(task.to_dict())
+
+
+def api_task_case(task: Any) -> int:
+    return int(task.case)
 
 
 def api_scaled_task(task: Any, k: float) -> Any:
@@ -123,11 +158,11 @@ def api_plan_paper(task: Any, p1: float) -> Any:
     return deltaph.plan(task, p1)
 
 
-def api_plan_batch_time_optimal(robot: Any, task: Any, limits: Any, dynamics: Any) -> tuple[float, bool, str]:
+def api_plan_batch_time_optimal(robot: Any, task: Any, limits: Any, tcp: Any, dynamics: Any) -> tuple[float, bool, str]:
     d = api_task_dict(task)
     b = deltaph_core.plan_batch(
         robot, [d["pick"]], [d["place"]], d["clearance_z"], d["transition"], d["vertical_accel"], d["horizontal_accel"],
-        method="time-optimal", limits=limits, dynamics=dynamics,
+        method="time-optimal", limits=limits, dynamics=dynamics, tcp=tcp,
     )  # fmt: skip
     return float(b.duration[0]), bool(b.feasible[0]), str(b.reason[0])
 
@@ -156,6 +191,7 @@ UNDERREPORT_TOL = 1e-3  # the resample beyond the reported exact extreme by this
 DURATION_TOL = 1e-6  # slower than the slowed paper plan by more than this
 BOUND_TOL = 1e-9  # below lower_bound by more than this
 BATCH_TOL = 1e-9
+PAPER_SLACK = 1e-5  # the slowed paper plan is re-stretched until its 100 kHz use is at most 1 + this
 KINDS = (
     "crash",
     "refused_feasible",
@@ -348,34 +384,68 @@ def _assess(traj: Any, robot: Any, limits: Any, tcp: Any, dyn: Any) -> tuple[Any
     return ex, used, key, u
 
 
+def _by_family(used: dict[str, float]) -> dict[str, float]:
+    """The largest use per kind of limit: position, velocity, acceleration, jerk, torque, tcp_*."""
+    out: dict[str, float] = {}
+    for key, u in used.items():
+        fam = key.split("[")[0]
+        out[fam] = max(out.get(fam, -math.inf), u)
+    return out
+
+
 def _underreport(ex: Any, margins: list[dict]) -> tuple[float, str]:
-    """How far the resample's joint extremes lie beyond the reported exact ones (share of |limit|)."""
+    """How far the resample's extremes lie beyond the reported exact ones (share of |limit|)."""
     worst, where = 0.0, ""
     for m in margins:
-        chan = oracle.CHANNEL_OF.get(m["quantity"])
+        chan = MARGIN_CHANNELS.get(m["quantity"])
         if chan is None or chan not in ex.channels:
             continue
-        j = int(m["joint"]) - 1
         ch = ex.channels[chan]
-        beyond = float(ch.max[j]) - m["value"] if m["side"] == "max" else m["value"] - float(ch.min[j])
+        j = None if m["joint"] is None else int(m["joint"]) - 1
+        hi, lo = (float(ch.max), float(ch.min)) if j is None else (float(ch.max[j]), float(ch.min[j]))
+        beyond = hi - m["value"] if m["side"] == "max" else m["value"] - lo
         share = beyond / max(abs(m["limit"]), 1e-300)
         if share > worst:
-            worst, where = share, f"{m['quantity']}[{m['joint']}].{m['side']}: reported {m['value']:.9g}, 100 kHz {beyond + m['value'] if m['side'] == 'max' else m['value'] - beyond:.9g}"
+            seen = m["value"] + beyond if m["side"] == "max" else m["value"] - beyond
+            name = m["quantity"] if j is None else f"{m['quantity']}[{m['joint']}]"
+            worst, where = share, f"{name}.{m['side']}: reported {m['value']:.9g}, 100 kHz {seen:.9g}"
     return worst, where
 
 
-def _slowed_paper(rec: dict, task: Any, robot: Any, limits: Any, tcp: Any, dyn: Any) -> None:  # noqa: C901  (a chain of steps)
+def _paper_base(task: Any, robot: Any, limits: Any, dyn: Any, out: dict) -> tuple[Any, float, Any] | None:
+    """The paper's plan at optimize_p1's p1 (0.5 when it raises). When ``plan`` refuses the task's
+    speeds (a Case 1 top too short for horizontal_accel), the same path with a larger
+    horizontal_accel: a different timing of the same door path, still a witness motion."""
+    dyn_arg = dyn if limits.torque is not None else None
+    for factor in (1.0, 2.0, 5.0, 10.0, 100.0):
+        t = task
+        if factor != 1.0:
+            d = api_task_dict(task)
+            t = api_task(d | {"horizontal_accel": d["horizontal_accel"] * factor})
+        p1, dt, e = _timed(api_optimize_p1, t, robot, api_without_jerk(limits), dyn_arg)
+        out["optimize_wall"] = out.get("optimize_wall", 0.0) + dt
+        if e is not None:
+            out["optimize_error"], p1 = _err(e), 0.5
+        base, dt, e = _timed(api_plan_paper, t, p1)
+        if e is None:
+            out["p1"], out["paper_task"] = p1, "task" if factor == 1.0 else f"task with horizontal_accel×{factor:g} (same path)"
+            return t, p1, base
+        out.setdefault("plan_errors", []).append(_err(e))
+        if not isinstance(e, API_ERROR):
+            break
+    return None
+
+
+def _slowed_paper(rec: dict, task: Any, robot: Any, limits: Any, tcp: Any, dyn: Any) -> None:
+    """The paper's plan slowed until the oracle finds every limit met (≤ 1 + PAPER_SLACK, at most 3
+    rounds; verified when ≤ VIOLATION_TOL)."""
     out: dict[str, Any] = {}
     rec["paper"] = out
-    p1, dt, e = _timed(api_optimize_p1, task, robot, api_without_jerk(limits), dyn if limits.torque is not None else None)
-    out["optimize_wall"] = dt
-    if e is not None:
-        out["optimize_error"], p1 = _err(e), 0.5
-    out["p1"] = p1
-    base, dt, e = _timed(api_plan_paper, task, p1)
-    if e is not None:
-        out["error"] = _err(e)
+    got = _paper_base(task, robot, limits, dyn, out)
+    if got is None:
+        out["error"] = out["plan_errors"][-1]
         return
+    t_used, p1, base = got
     out["duration_unslowed"] = float(base.duration)
     ex, used, key, u = _assess(base, robot, limits, tcp, dyn)
     k = oracle.stretch_needed(ex, limits, tcp, torque=dyn is not None)
@@ -384,24 +454,25 @@ def _slowed_paper(rec: dict, task: Any, robot: Any, limits: Any, tcp: Any, dyn: 
         out["error"] = {"type": "NoStretch", "message": f"no time stretch makes the paper plan feasible ({key} at {u:.4g})"}
         return
     for attempt in range(3):
-        slow, dt, e = _timed(api_plan_paper, api_scaled_task(task, k), p1)
+        slow, dt, e = _timed(api_plan_paper, api_scaled_task(t_used, k), p1)
         if e is not None:
             out["error"] = _err(e)
             return
         ex_s, used_s, key_s, u_s = _assess(slow, robot, limits, tcp, dyn)
-        out.update(duration=float(slow.duration), k=k, worst=u_s, worst_key=key_s, verify_attempts=attempt + 1)
-        if u_s <= VIOLATION_TOL:
-            out["verified"] = True
-            return
+        out.update(duration=float(slow.duration), k=k, worst=u_s, worst_key=key_s, verify_rounds=attempt + 1)
+        if u_s <= 1.0 + PAPER_SLACK:
+            break
+        # The unslowed plan's shortest phases can be too short for 100 kHz to resolve their peaks;
+        # slowed, they are resolved: stretch again by what the slowed plan still needs.
         k *= oracle.stretch_needed(ex_s, limits, tcp, torque=dyn is not None) * (1.0 + 1e-9)
         if not math.isfinite(k):
             break
-    out["verified"] = False
+    out["verified"] = bool(out.get("worst", math.inf) <= VIOLATION_TOL)
 
 
 def run_case(seed: int, index: int, verbose: bool = False) -> dict:  # noqa: C901  (the checks in order)
     t_case = time.perf_counter()
-    rec: dict[str, Any] = {"index": index, "seed": seed, "failures": [], "notes": []}
+    rec: dict[str, Any] = {"index": index, "seed": seed, "build": api_build(), "failures": [], "notes": []}
     try:
         spec = make_case(seed, index)
     except Exception as e:  # noqa: BLE001
@@ -410,7 +481,7 @@ def run_case(seed: int, index: int, verbose: bool = False) -> dict:  # noqa: C90
     rec["spec"] = spec
     robot, task = api_robot(spec["robot"]), api_task(spec["task"])
     limits, tcp, dyn = api_limits(spec["limits"]), api_tcp(spec["tcp"]), api_dynamics(spec["dynamics"])
-    rec["case"] = int(task.case)
+    rec["case"] = api_task_case(task)
 
     feas, dt, e = _timed(oracle.position_and_rest_feasible, task, robot, limits, dyn)
     if e is not None:
@@ -423,22 +494,22 @@ def run_case(seed: int, index: int, verbose: bool = False) -> dict:  # noqa: C90
     res, dt, e = _timed(api_plan_time_optimal, task, robot, limits, tcp, dyn)
     opt: dict[str, Any] = {"wall": dt}
     rec["optimal"] = opt
+    refusal = ""
     if e is not None:
         opt["error"] = _err(e)
         if not isinstance(e, API_ERROR):
             _fail(rec, "crash", 1.0, f"{type(e).__name__}: {str(e)[:200]}")
-        if feasible:
-            sev = 1.0 - max(feas.worst_position_use, 0.0 if math.isnan(feas.worst_static_torque_use) else feas.worst_static_torque_use)
-            _fail(rec, "refused_feasible", sev, f"{type(e).__name__}: {str(e)[:200]}")
+        refusal = f"{type(e).__name__}: {str(e)[:200]}"
     else:
         traj = res.pop("trajectory")
         opt.update(res)
         opt["margins_worst"] = max((m["used"] for m in res["margins"]), default=0.0)
+        opt["margins_top"] = sorted(res["margins"], key=lambda m: -m["used"])[:3]
         if feasible is False:
             _fail(rec, "accepted_infeasible", 1.0, f"the oracle: {feas.reason}")
         try:
             ex, used, key, u = _assess(traj, robot, limits, tcp, dyn)
-            opt.update(worst=u, worst_key=key, used=used)
+            opt.update(worst=u, worst_key=key, used=used, noise=ex.noise, worst_by=_by_family(used))
             if verbose:
                 opt["extremes"] = ex.to_dict()
             if u > VIOLATION_TOL:
@@ -463,23 +534,30 @@ def run_case(seed: int, index: int, verbose: bool = False) -> dict:  # noqa: C90
         rec["paper"] = {"error": _err(e2)}
         rec["notes"].append(f"slowed paper failed in the harness: {traceback.format_exc()[-800:]}")
     pap = rec["paper"]
+    if "error" in opt and feasible:
+        witness = f"witness: slowed paper plan {pap['duration']:.4g} s verified" if pap.get("verified") else "no verified witness"
+        sev = 1.0 + (1.0 / pap["duration"] if pap.get("verified") else 0.0)  # witnessed refusals first, the fastest witness first
+        _fail(rec, "refused_feasible", sev, f"{refusal} ({witness})")
     if pap.get("verified") is False:
         rec["notes"].append(f"the slowed paper plan did not verify ({pap.get('worst_key')} at {pap.get('worst'):.6f})")
     if "error" not in opt and pap.get("verified"):
         ratio = opt["duration"] / pap["duration"]
         opt["ratio_paper"] = ratio
         if opt["duration"] > pap["duration"] * (1.0 + DURATION_TOL):
-            _fail(rec, "slower_than_paper", ratio, f"time-optimal {opt['duration']:.6f} s > slowed paper {pap['duration']:.6f} s (p1 {pap['p1']:.4f}, k {pap['k']:.4f})")
+            _fail(
+                rec,
+                "slower_than_paper",
+                ratio,
+                f"time-optimal {opt['duration']:.6f} s > slowed paper {pap['duration']:.6f} s (p1 {pap['p1']:.4f}, k {pap['k']:.4f})",
+            )
         lb = opt["lower_bound"]
         if pap["duration"] < lb * (1.0 - BOUND_TOL):
             _fail(rec, "paper_below_lower_bound", lb / pap["duration"], f"slowed paper {pap['duration']:.9g} s < lower_bound {lb:.9g} s")
 
     if "error" in opt:
         rec["batch"] = {"skipped": "single call refused"}
-    elif tcp is not None:
-        rec["batch"] = {"skipped": "TCP limits (plan_batch has no TCP argument)"}
     else:
-        out, dt, e = _timed(api_plan_batch_time_optimal, robot, task, limits, dyn)
+        out, dt, e = _timed(api_plan_batch_time_optimal, robot, task, limits, tcp, dyn)
         if e is not None:
             rec["batch"] = {"error": _err(e), "wall": dt}
             _fail(rec, "batch_mismatch", math.inf, f"plan_batch raised {type(e).__name__}: {e}")
@@ -488,7 +566,12 @@ def run_case(seed: int, index: int, verbose: bool = False) -> dict:  # noqa: C90
             rel = abs(bd - opt["duration"]) / opt["duration"] if ok else math.inf
             rec["batch"] = {"duration": bd, "feasible": ok, "reason": reason, "rel": rel, "wall": dt}
             if not rel <= BATCH_TOL:
-                _fail(rec, "batch_mismatch", rel, f"plan_batch {bd:.9g} s (feasible {ok} {reason!r}) vs single {opt['duration']:.9g} s ({opt['planner']})")
+                _fail(
+                    rec,
+                    "batch_mismatch",
+                    rel,
+                    f"plan_batch {bd:.9g} s (feasible {ok} {reason!r}) vs single {opt['duration']:.9g} s ({opt['planner']})",
+                )
     if not verbose:
         opt.pop("used", None)
         opt.pop("margins", None)
@@ -526,9 +609,15 @@ def summarize(records: list[dict], seed: int) -> str:  # noqa: C901  (one table)
     verified = [r for r in records if r.get("paper", {}).get("verified")]
     unverified = [r for r in records if r.get("paper", {}).get("verified") is False]
     batch_done = [r for r in records if "rel" in r.get("batch", {})]
-    batch_skipped_tcp = [r for r in records if "TCP" in str(r.get("batch", {}).get("skipped", ""))]
+    batch_skipped = [r for r in records if r.get("batch", {}).get("skipped")]
     fallback = [r for r in opt_ok if r["optimal"]["planner"] != "time-optimal"]
     harness = [r for r in records if "harness_error" in r or r.get("notes")]
+
+    fams: dict[str, float] = {}
+    for r in opt_ok:
+        for fam, u in r["optimal"].get("worst_by", {}).items():
+            fams[fam] = max(fams.get(fam, -math.inf), u)
+    by_family = ", ".join(f"{fam} {u:.6f}" for fam, u in sorted(fams.items())) or "–"
 
     def worst_of(xs: list[float]) -> str:
         return _fmt(max(xs)) if xs else "–"
@@ -544,6 +633,7 @@ def summarize(records: list[dict], seed: int) -> str:  # noqa: C901  (one table)
         ("worst exact-extremes use (result.margins)", worst_of(exact)),
         ("margins over 1 + 1e-6", f"{count['margin_over']}"),
         ("worst 100 kHz use (oracle, every limit)", worst_of(dense)),
+        ("… by kind of limit", by_family),
         ("100 kHz use over 1.005", f"{count['limit_violation']}"),
         ("joint extremes under-reported by > 1e-3 of the limit", f"{count['extremes_underreported']}"),
         ("worst duration / lower_bound", worst_of(ratios)),
@@ -553,7 +643,7 @@ def summarize(records: list[dict], seed: int) -> str:  # noqa: C901  (one table)
         ("verified slowed paper < lower_bound", f"{count['paper_below_lower_bound']}"),
         ("time-optimal slower than slowed paper", f"{count['slower_than_paper']}"),
         ("worst / median time-optimal ÷ slowed paper", f"{worst_of(vs_paper)} / {_fmt(statistics.median(vs_paper)) if vs_paper else '–'}"),
-        ("batch checked / skipped for TCP limits", f"{len(batch_done)} / {len(batch_skipped_tcp)}"),
+        ("batch checked / skipped (refused)", f"{len(batch_done)} / {len(batch_skipped)}"),
         ("batch mismatches", f"{count['batch_mismatch']}"),
         ("planning time worst / median (s)", f"{_fmt(max(walls), '.3f')} / {_fmt(statistics.median(walls), '.3f')}" if walls else "–"),
         ("harness errors or notes", f"{len(harness)}"),
@@ -590,7 +680,7 @@ def _jsonable(x: Any) -> Any:
         return {str(k): _jsonable(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
         return [_jsonable(v) for v in x]
-    if isinstance(x, (np.floating, np.integer)):
+    if isinstance(x, (np.floating, np.integer, np.bool_)):
         return x.item()
     if isinstance(x, np.ndarray):
         return x.tolist()
@@ -615,23 +705,36 @@ def main(argv: list[str] | None = None) -> int:
         return 1 if rec["failures"] else 0
 
     t0 = time.perf_counter()
+    build_start = api_build(on_disk=True)
     records: list[dict] = []
     jobs = [(args.seed, i) for i in range(args.cases)]
-    with multiprocessing.get_context("fork").Pool(args.jobs, maxtasksperchild=50) as pool:
+    # spawn, not fork: a forked child of a process whose Rust thread pool had started could deadlock.
+    with multiprocessing.get_context("spawn").Pool(args.jobs, maxtasksperchild=50) as pool:
         pending = [(i, pool.apply_async(_run, (job,))) for i, job in enumerate(jobs)]
         for done, (i, ar) in enumerate(pending, 1):
             try:
                 rec = ar.get(timeout=args.timeout)
             except multiprocessing.TimeoutError:
-                rec = {"index": i, "seed": args.seed, "failures": [], "notes": [f"no result within {args.timeout:g} s"], "harness_error": {"type": "Timeout"}}
+                rec = {
+                    "index": i,
+                    "seed": args.seed,
+                    "failures": [],
+                    "notes": [f"no result within {args.timeout:g} s"],
+                    "harness_error": {"type": "Timeout"},
+                }
             records.append(rec)
             if done % 10 == 0 or done == len(jobs):
                 bad = sum(1 for r in records if r["failures"])
                 print(f"[{done}/{len(jobs)}] {time.perf_counter() - t0:.0f} s, {bad} case(s) with failures", file=sys.stderr, flush=True)
         pool.terminate()
     records.sort(key=lambda r: r["index"])
-    Path(args.out).write_text(json.dumps(_jsonable({"seed": args.seed, "cases": args.cases, "records": records}), indent=1, default=str))
+    builds = sorted({r.get("build", "?") for r in records})
+    if api_build(on_disk=True) != build_start:
+        print(f"note: deltaph was rebuilt during the run ({build_start} -> {api_build(on_disk=True)})", file=sys.stderr)
+    header = {"seed": args.seed, "cases": args.cases, "builds": builds, "records": records}
+    Path(args.out).write_text(json.dumps(_jsonable(header), indent=1, default=str))
     print(f"## deltaph time-optimal campaign: {args.cases} cases, seed {args.seed}, {time.perf_counter() - t0:.0f} s\n")
+    print(f"Build: {builds[0]}\n" if len(builds) == 1 else f"**The deltaph build changed during the run**: {'; '.join(builds)}\n")
     print(summarize(records, args.seed))
     print(f"\n(records in {args.out})")
     return 0

@@ -122,3 +122,99 @@ proptest! {
         }
     }
 }
+
+/// The true clearance of the carried part along a door path: the geometry alone decides it (the
+/// timing only says when), so it is the minimum of the signed distance over the path's points, at
+/// 40 000 arc-length samples per segment, refined by golden section around the least one.
+fn true_clearance(cell: &Cell, door: &deltaph::task::door::DoorPath, fixed: &Aabb) -> f64 {
+    let mut cur = deltaph::task::door::DoorCursor::default();
+    let mut f = |s: f64| cell.part_at(&door.eval(s, &mut cur).p).signed_distance(fixed);
+    let mut best = f64::INFINITY;
+    let joints = door.joints().to_vec();
+    for w in joints.windows(2) {
+        let n = 40_000;
+        let h = (w[1] - w[0]) / n as f64;
+        let (mut kbest, mut vbest) = (0, f64::INFINITY);
+        for k in 0..=n {
+            let v = f(w[0] + h * k as f64);
+            if v < vbest {
+                (kbest, vbest) = (k, v);
+            }
+        }
+        let (mut a, mut b) = (w[0] + h * (kbest.max(1) - 1) as f64, (w[0] + h * (kbest + 1) as f64).min(w[1]));
+        for _ in 0..60 {
+            let (c, d) = (a + 0.382 * (b - a), a + 0.618 * (b - a));
+            if f(c) < f(d) {
+                b = d;
+            } else {
+                a = c;
+            }
+        }
+        best = best.min(vbest).min(f(0.5 * (a + b)));
+    }
+    best
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// The clearance of a motion is a bound that holds between the samples: over random tasks with
+    /// corners from 0.1 mm, p1 up to 3 and controller rates from 100 Hz, a box placed at a corner
+    /// (just clear of the path, or just into it), the reported lower bound never exceeds the true
+    /// clearance of the geometry, and `check_motion` calls a path clear only when it is.
+    #[test]
+    fn motion_clearance_bounds_the_true_clearance(
+        w in 0.01..0.3f64, rise in 0.002..0.05f64, log_m in -4.0..-1.7f64, p1 in 0.05..3.0f64,
+        at in 0.05..0.95f64, which in 0usize..2, off in -0.3..0.3f64, size in 0.0002..0.01f64,
+        rate in prop_oneof![Just(100.0), Just(250.0), Just(1000.0)], ph in 0.0..0.002f64,
+    ) {
+        let m = 10f64.powf(log_m);
+        let Ok(task) = deltaph::PickPlace::new(Vector3::new(-0.5 * w, 0.0, -0.8), Vector3::new(0.5 * w, 0.0, -0.8), -0.8 + rise, m, 15.0, 30.0)
+        else { return Ok(()) };
+        let Ok(traj) = Trajectory::plan(&task, p1, p1) else { return Ok(()) };
+        let door = *traj.door();
+        // A point on a corner and its outward normal (away from the corner's centre of curvature).
+        let corners: Vec<usize> = (0..door.segment_count()).filter(|&k| door.is_curved(k)).collect();
+        let seg = corners[which.min(corners.len() - 1)];
+        let s = door.joints()[seg] + at * (door.joints()[seg + 1] - door.joints()[seg]);
+        let q = door.eval(s, &mut Default::default());
+        let normal = if q.d2.norm() > 0.0 { -q.d2.normalize() } else { Vector3::z() };
+        let corner_size = (door.joints()[seg + 1] - door.joints()[seg]).max(1e-6);
+        let centre = q.p + normal * (off * corner_size + size);
+        let fixed = boxed([centre.x, centre.y, centre.z], [size, 0.05, size]);
+        let part = boxed([0.0; 3], [ph, ph, ph]);
+        let cell = Cell::new(vec![fixed], Some(part), Vector3::zeros(), 0.0).unwrap();
+        let r = cell.clearance_of(&traj, rate).unwrap();
+        prop_assert!(r.guaranteed);
+        let truth = true_clearance(&cell, &door, &fixed);
+        let lb = r.partitions[0].lower_bound;
+        prop_assert!(lb <= truth + 1e-12, "lower bound {lb:e} above the true clearance {truth:e} (chord error {:e})", r.chord_error);
+        if cell.check_motion(&traj, rate).is_ok() {
+            prop_assert!(truth >= -1e-12, "called clear, but the path goes {truth:e} m into the box");
+        }
+    }
+}
+
+/// The reproducer of the fooled check: the paper's plan at p1 = 2 with 0.3 mm corners and a block
+/// at the first corner's outer vertex, which the corner's bulge enters by about 0.1 mm between two
+/// 1 kHz samples: the check says so.
+#[test]
+fn a_block_at_a_tight_corner_is_found() {
+    let m = 3e-4;
+    let task = deltaph::PickPlace::new(Vector3::new(-0.1, 0.0, -0.8), Vector3::new(0.1, 0.0, -0.8), -0.79, m, 15.0, 30.0).unwrap();
+    let traj = Trajectory::plan(&task, 2.0, 2.0).unwrap();
+    let door = *traj.door();
+    // The corner's outer vertex: where its two legs meet, B + m·up; the curve bulges towards it.
+    let b = door.eval(door.joints()[1], &mut Default::default()).p;
+    let vertex = b + Vector3::new(0.0, 0.0, m);
+    let mid = door.eval(0.5 * (door.joints()[1] + door.joints()[2]), &mut Default::default()).p;
+    let inward = (mid - vertex).normalize();
+    // A block over the vertex whose corner sits 0.1 mm inside the curve's bulge.
+    let depth_point = mid + inward * 1e-4;
+    let fixed = Aabb::new(Vector3::new(depth_point.x - 0.01, -0.01, depth_point.z), Vector3::new(depth_point.x, 0.01, depth_point.z + 0.01)).unwrap();
+    let cell = Cell::new(vec![fixed], None, Vector3::zeros(), 0.0).unwrap();
+    let truth = true_clearance(&cell, &door, &fixed);
+    assert!(truth < 0.0, "the test box must be entered: {truth}");
+    assert!(matches!(cell.check_motion(&traj, 1000.0), Err(Error::Collision(_))));
+    assert!(cell.clearance_of(&traj, 1000.0).unwrap().partitions[0].lower_bound <= truth);
+}

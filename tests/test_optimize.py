@@ -116,7 +116,8 @@ def test_margins_are_used_fractions(case2, robot):
     vel = next(m for m in ms if m.joint == 2 and m.quantity == "velocity" and m.side == "max")
     assert vel.used == pytest.approx(ex.max[1, 1] / 3.0)
     pos = next(m for m in ms if m.joint == 1 and m.quantity == "position" and m.side == "max")
-    assert pos.used == pytest.approx((ex.max[0, 0] - 0.2) / (0.6 - 0.2))
+    # The range holds zero: the fraction of the upper side from zero.
+    assert pos.used == pytest.approx(max(ex.max[0, 0], 0.0) / 0.6)
 
 
 def test_bad_arguments(case2, robot):
@@ -176,3 +177,27 @@ def test_joint_limits_replace_changes_only_what_it_names():
         base.replace(velocity=None)  # a required limit cannot be removed
     with pytest.raises(deltaph.InvalidInputError, match="jerk"):
         base.replace(jerk=-1.0)
+
+
+def test_the_bracket_finds_a_window_narrower_than_its_grid(case2, robot):
+    """The TCP acceleration of Case 2 falls and then rises with p1 (the corners' tangential and then
+    centripetal part); limited to 1.0001 of its least value, only a window of p1 about 0.01 wide is
+    feasible, between two points of the bracket's 65-point grid. The bracket finds it, and its p1
+    agrees with the interior-point method's to 1e-3."""
+    from scipy.optimize import minimize_scalar
+
+    loose = deltaph.JointLimits(position=3.0, velocity=100.0, acceleration=1e5)
+
+    def tcp_accel(p1: float) -> float:
+        ms = deltaph.plan(case2, p1).margins(robot, loose, tcp=deltaph.CartesianLimits(acceleration=1e5))
+        return next(m.value for m in ms if m.quantity == "tcp_acceleration")
+
+    best = minimize_scalar(tcp_accel, bounds=(0.3, 0.6), method="bounded", options={"xatol": 1e-7})
+    tcp = deltaph.CartesianLimits(acceleration=best.fun * 1.0001)
+    grid = np.linspace(0.05, 2.0, 65)
+    assert all(tcp_accel(p) > tcp.acceleration for p in grid)  # no grid point is feasible
+    b = deltaph.optimize_p1(case2, robot, loose, method="bracket", tcp=tcp)
+    assert all(m.ok for m in b.margins) and b.binding.quantity == "tcp_acceleration"
+    assert abs(b.p1 - best.x) < 0.01 and tcp_accel(b.p1 + 0.01) > tcp.acceleration
+    ip = deltaph.optimize_p1(case2, robot, loose, method="interior-point", tcp=tcp)
+    assert abs(b.p1 - ip.p1) < 1e-3, (b.p1, ip.p1)

@@ -1,27 +1,30 @@
-"""Joint limits and margins.
+"""Joint and TCP limits and margins.
 
-``JointLimits`` and ``Margin`` are the Rust core's (``deltaph._core``), where the one rule for how
-much of a limit is used lives: ``used = (value − mid)/(limit − mid)`` with ``mid`` the middle of the
-limit range, so ``used ≤ 1`` is within the limit and for symmetric limits ``used = |value|/limit``.
-Joints are numbered 1-3 in everything a person reads (``Margin.joint``, messages); array columns
-count from 0.
+``JointLimits``, ``CartesianLimits`` and ``Margin`` are the Rust core's (``deltaph._core``), where
+the one rule for how much of a limit is used lives: ``used`` is the fraction of the limit on the
+value's side, measured from zero (from the middle of a range that does not hold zero), never
+negative, so ``used ≤ 1`` is within the limit and a motion slowed uniformly by ``used^(1/order)``
+meets it. Every check accepts ``used ≤ 1 + LIMIT_TOL`` (``Margin.ok``). Joints are numbered 1-3 in
+everything a person reads (``Margin.joint``, messages); array columns count from 0.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from deltaph._core import LIMIT_TOL, CartesianLimits, DeltaDynamics, DeltaRobot, JointLimits, Margin, Trajectory
 
-from deltaph._core import DeltaDynamics, DeltaRobot, InvalidInputError, JointLimits, Margin, Trajectory
-
-__all__ = ["CartesianLimits", "JointLimits", "Margin", "margins"]
+__all__ = ["LIMIT_TOL", "CartesianLimits", "JointLimits", "Margin", "margins"]
 
 
 def margins(
-    traj: Trajectory, robot: DeltaRobot, limits: JointLimits, rate_hz: float = 1000.0, dynamics: DeltaDynamics | None = None
+    traj: Trajectory,
+    robot: DeltaRobot,
+    limits: JointLimits,
+    rate_hz: float = 1000.0,
+    dynamics: DeltaDynamics | None = None,
+    tcp: CartesianLimits | None = None,
 ) -> list[Margin]:
-    """Every limit's margin (each limited quantity × 3 joints × 2 sides), most used first; torque
-    limits need ``dynamics``.
+    """Every limit's margin (each limited joint quantity × 3 joints × 2 sides, each TCP limit),
+    most used first; torque limits need ``dynamics``.
 
     The extremes are exact (within 1e-6 relative of the true extreme over the whole cycle, whatever
     the phase durations), so ``used <= 1`` for every margin means the cycle meets the limits.
@@ -32,6 +35,7 @@ def margins(
         limits: the ``JointLimits``.
         rate_hz: the controller rate (Hz); each phase is also sampled at least 64 times.
         dynamics: a ``DeltaDynamics``, needed when ``limits.torque`` is set.
+        tcp: a ``CartesianLimits`` for the TCP, or None.
 
     Returns:
         A list of ``Margin`` (quantity, joint 1-3, side, value, limit, used, time, phase), most used first.
@@ -47,26 +51,4 @@ def margins(
         >>> worst.quantity, worst.joint, worst.ok
         ('acceleration', 1, False)
     """
-    return sorted(traj.margins(robot, limits, rate_hz, dynamics), key=lambda m: -m.used)
-
-
-@dataclass(frozen=True)
-class CartesianLimits:
-    """Limits on the TCP (the platform centre) for the time-optimal planner: ``speed`` (m/s),
-    ``acceleration`` (m/s²; a suction cup's hold is an acceleration limit) and ``jerk`` (m/s³),
-    each a norm bound or None for no limit.
-
-    Examples:
-        >>> deltaph.CartesianLimits(speed=3.0, acceleration=50.0).jerk is None
-        True
-    """
-
-    speed: float | None = None
-    acceleration: float | None = None
-    jerk: float | None = None
-
-    def __post_init__(self) -> None:
-        for name in ("speed", "acceleration", "jerk"):
-            v = getattr(self, name)
-            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0)):
-                raise InvalidInputError(f"CartesianLimits.{name} must be a finite number > 0 or None, got {v!r}")
+    return sorted(traj.margins(robot, limits, rate_hz, dynamics, tcp), key=lambda m: -m.used)

@@ -22,13 +22,26 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from deltaph._core import MAX_P1, DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, PickPlace, Trajectory, plan, plan_batch
+from deltaph._core import (
+    DEFAULT_P1_BOUNDS,
+    MAX_P1,
+    P1_GRID,
+    DeltaDynamics,
+    DeltaphError,
+    DeltaRobot,
+    InvalidInputError,
+    PickPlace,
+    TimeOptimalResult,
+    Trajectory,
+    optimize_p1_bracket,
+    plan,
+    plan_time_optimal,
+)
 from deltaph._core import peak_usage_grid as _core_grid
 from deltaph.limits import CartesianLimits, JointLimits, Margin, margins
 
-P1_GRID = 65  # p1 grid of the bracket scan and the infeasibility diagnosis: feasible p1 intervals
-# narrower than (hi − lo)/64 can be missed (0.03 for the default bounds)
 METHODS = ("interior-point", "bracket", "time-optimal")
+__all__ = ["InfeasibleError", "OptimizeOptions", "OptimizeResult", "SweepResult", "TimeOptimalResult", "optimize_p1", "plan_time_optimal", "sweep_p1"]
 
 
 @dataclass(frozen=True)
@@ -55,7 +68,7 @@ class OptimizeOptions:
 
     p1: str | float = "auto"
     p2: float | None = None
-    bounds: tuple[float, float] = (0.05, 2.0)
+    bounds: tuple[float, float] = DEFAULT_P1_BOUNDS
     method: str = "interior-point"
     rate_hz: float = 1000.0
     solver_options: dict | None = None
@@ -130,8 +143,16 @@ class _Problem:
     """One optimisation problem: plans per p1, evaluates its limit usage in Rust (exact extremes),
     counts the cycle evaluations (each a pass over the whole cycle), caches by p1."""
 
-    def __init__(self, task: PickPlace, robot: DeltaRobot, limits: JointLimits, rate_hz: float, dynamics: DeltaDynamics | None = None):
-        self.task, self.robot, self.limits, self.rate_hz, self.dynamics = task, robot, limits, rate_hz, dynamics
+    def __init__(
+        self,
+        task: PickPlace,
+        robot: DeltaRobot,
+        limits: JointLimits,
+        rate_hz: float,
+        dynamics: DeltaDynamics | None = None,
+        tcp: CartesianLimits | None = None,
+    ):
+        self.task, self.robot, self.limits, self.rate_hz, self.dynamics, self.tcp = task, robot, limits, rate_hz, dynamics, tcp
         self.evaluations = 0
         self._plans: dict[float, Trajectory] = {}
         self._worst: dict[float, float] = {}
@@ -148,19 +169,13 @@ class _Problem:
         key = float(p1)
         if key not in self._worst:
             self.evaluations += 1
-            self._worst[key] = self.trajectory(key).peak_usage(self.robot, self.limits, self.rate_hz, self.dynamics).used
+            self._worst[key] = self.trajectory(key).peak_usage(self.robot, self.limits, self.rate_hz, self.dynamics, self.tcp).used
         return self._worst[key]
-
-    def lower_bounds(self, p1s: Sequence[float]) -> np.ndarray:
-        """Lower bounds of ``worst`` at many p1 from the sampled extremes only (no refinement, a
-        sixth of the cost): a value above 1 proves that p1 infeasible."""
-        self.evaluations += len(p1s)
-        return _core_grid(self.task, self.robot, np.asarray(p1s, dtype=np.float64), self.limits, self.rate_hz, self.dynamics, False)
 
     def grid(self, p1s: Sequence[float]) -> np.ndarray:
         """``worst`` at many p1 in one call: planned and evaluated in Rust on every core."""
         self.evaluations += len(p1s)
-        used = _core_grid(self.task, self.robot, np.asarray(p1s, dtype=np.float64), self.limits, self.rate_hz, self.dynamics)
+        used = _core_grid(self.task, self.robot, np.asarray(p1s, dtype=np.float64), self.limits, self.rate_hz, self.dynamics, tcp=self.tcp)
         for p, u in zip(p1s, used, strict=False):
             self._worst[float(p)] = float(u)
         return used
@@ -170,7 +185,7 @@ class _Problem:
         p1 = float(p1)
         if p1 not in self._vectors:
             self.evaluations += 1
-            ms = self.trajectory(p1).margins(self.robot, self.limits, self.rate_hz, self.dynamics)
+            ms = self.trajectory(p1).margins(self.robot, self.limits, self.rate_hz, self.dynamics, self.tcp)
             self._vectors[p1] = np.array([m.used for m in ms])
         return self._vectors[p1]
 
@@ -218,12 +233,12 @@ def _diagnose(prob: _Problem, lo: float, hi: float) -> InfeasibleError:
     outside = _pose_outside_position_range(prob)
     if outside is not None:
         worst = next(
-            m for m in margins(prob.trajectory(lo), prob.robot, prob.limits, prob.rate_hz, prob.dynamics) if m.quantity == "position"
+            m for m in margins(prob.trajectory(lo), prob.robot, prob.limits, prob.rate_hz, prob.dynamics, prob.tcp) if m.quantity == "position"
         )
         return InfeasibleError(outside, worst, p1=lo)
     grid = np.linspace(lo, hi, P1_GRID)
     best = float(grid[int(np.argmin(prob.grid(grid)))])
-    m = margins(prob.trajectory(best), prob.robot, prob.limits, prob.rate_hz, prob.dynamics)[0]
+    m = margins(prob.trajectory(best), prob.robot, prob.limits, prob.rate_hz, prob.dynamics, prob.tcp)[0]
     head = f"no p1 in [{lo:g}, {hi:g}] meets every joint limit: at the least-violating p1 = {best:.4g}, {m.describe()}"
     if m.quantity == "torque" and prob.dynamics is not None:
         head += f" (a lighter payload than {prob.dynamics.payload:g} kg lowers every torque; a lower speed lowers the inertial part)"
@@ -257,7 +272,8 @@ def _lowest_feasible(prob: _Problem, lever: str, p_grid: Sequence[float]) -> flo
     def feasible(value: float) -> bool | None:
         """True/False, or None when the task itself is invalid at that value."""
         try:
-            sub = _Problem(PickPlace(**{**prob.task.to_dict(), lever: value}), prob.robot, prob.limits, prob.rate_hz, prob.dynamics)
+            task = PickPlace(**{**prob.task.to_dict(), lever: value})
+            sub = _Problem(task, prob.robot, prob.limits, prob.rate_hz, prob.dynamics, prob.tcp)
             return bool((sub.grid(p_grid) <= 1.0).any())
         except DeltaphError:
             return None
@@ -287,8 +303,9 @@ def optimize_p1(
     rate_hz: float | None = None,
     options: dict | None = None,
     dynamics: DeltaDynamics | None = None,
+    tcp: CartesianLimits | None = None,
 ) -> OptimizeResult:
-    """Minimises T_all over p1 (p2 = p1) under ``limits``; see the module docstring.
+    """Minimises T_all over p1 (p2 = p1) under ``limits`` (and ``tcp``); see the module docstring.
 
     ``bounds``, ``method`` and ``rate_hz`` default to ``OptimizeOptions()``'s: (0.05, 2.0),
     ``"interior-point"`` (scipy ``minimize(method="trust-constr")``, as the paper) and 1000 Hz;
@@ -307,6 +324,7 @@ def optimize_p1(
         rate_hz: the controller rate of the limit checks (Hz).
         options: extra scipy trust-constr options.
         dynamics: a ``DeltaDynamics`` (needed for ``limits.torque``).
+        tcp: a ``CartesianLimits`` for the TCP, or None.
 
     Returns:
         An ``OptimizeResult``: ``p1``, ``duration`` (s), ``trajectory``, ``binding``, ``margins``,
@@ -341,11 +359,16 @@ def optimize_p1(
         rate_hz=d.rate_hz if rate_hz is None else rate_hz,
         solver_options=options,
     )
-    return _optimize(task, robot, limits, opt, dynamics)
+    return _optimize(task, robot, limits, opt, dynamics, tcp)
 
 
 def _optimize(
-    task: PickPlace, robot: DeltaRobot, limits: JointLimits, opt: OptimizeOptions, dynamics: DeltaDynamics | None = None
+    task: PickPlace,
+    robot: DeltaRobot,
+    limits: JointLimits,
+    opt: OptimizeOptions,
+    dynamics: DeltaDynamics | None = None,
+    tcp: CartesianLimits | None = None,
 ) -> OptimizeResult:
     import scipy.optimize  # noqa: F401  (imported before the clock starts: a cold import is ~0.6 s)
 
@@ -355,7 +378,7 @@ def _optimize(
         raise InvalidInputError("optimize_p1 optimises the paper's p1; for method 'time-optimal' call plan_time_optimal")
     if limits.torque is not None and dynamics is None:
         raise InvalidInputError("limits.torque is set: pass dynamics=DeltaDynamics(...) so that the torques can be computed")
-    prob = _Problem(task, robot, limits, opt.rate_hz, dynamics)
+    prob = _Problem(task, robot, limits, opt.rate_hz, dynamics, tcp)
     details: dict = {}
     if opt.method == "bracket":
         p1, limited_by = _bracket(prob, lo, hi)
@@ -364,7 +387,7 @@ def _optimize(
     if p1 is None:
         raise _diagnose(prob, lo, hi)
     traj = prob.trajectory(p1)
-    ms = margins(traj, robot, limits, opt.rate_hz, dynamics)
+    ms = margins(traj, robot, limits, opt.rate_hz, dynamics, tcp)
     return OptimizeResult(
         p1=float(p1),
         duration=traj.duration,
@@ -380,27 +403,14 @@ def _optimize(
 
 
 def _bracket(prob: _Problem, lo: float, hi: float) -> tuple[float | None, str]:
-    """The largest feasible p1. T_all falls with p1, so: the upper bound if it is feasible; else
-    walk down the ``P1_GRID``-point grid from the top to the first feasible point (the sampled-only
-    usage of the whole grid, computed in one parallel call, is a lower bound that rules most points
-    out cheaply), and root-bracket the usage − 1 between it and the grid point above it."""
-    from scipy.optimize import brentq
-
-    if prob.worst(hi) <= 1.0:
-        return hi, "bound"
-    grid = np.linspace(lo, hi, P1_GRID)
-    lower = prob.lower_bounds(grid)
-    for k in range(len(grid) - 2, -1, -1):
-        p, above = float(grid[k]), float(grid[k + 1])
-        if lower[k] > 1.0 or prob.worst(p) > 1.0:
-            continue
-        # usage − 1 changes sign on [p, above]: `above` is hi or a grid point proved infeasible.
-        root = brentq(lambda x: prob.worst(x) - 1.0, p, above, xtol=1e-6, rtol=1e-12)
-        # brentq returns a point within xtol of the sign change; keep the feasible side.
-        while prob.worst(root) > 1.0 and root > p:
-            root = max(p, root - 1e-6)
-        return root, "joint limit"
-    return None, ""
+    """The largest feasible p1 by the core's bracket search (``deltaph._core.optimize_p1_bracket``,
+    the one the batch and the time-optimal planner's fallback run): the upper bound if it is
+    feasible, else a walk down the ``P1_GRID``-point grid, Brent's root of the usage − 1, and a
+    minimisation at every local minimum of the grid usage, so that a feasible window narrower than
+    the grid is found."""
+    res = optimize_p1_bracket(prob.task, prob.robot, prob.limits, (lo, hi), prob.rate_hz, prob.dynamics, prob.tcp)
+    prob.evaluations += res.evaluations
+    return res.p1, res.limited_by
 
 
 def _interior_point(prob: _Problem, lo: float, hi: float, options: dict) -> tuple[float | None, str, dict]:
@@ -521,146 +531,3 @@ def sweep_p1(
         viol = [m for m in margins(traj, robot, limits, rate_hz) if m.used > 1.0] if limits is not None else []
         rows.append(SweepRow(float(p), traj.duration, joint_travel(js.theta), tuple(peak_w), tuple(peak_a), viol))  # type: ignore[arg-type]
     return SweepResult(rows, limits)
-
-
-@dataclass
-class TimeOptimalResult:
-    """The result of ``plan_time_optimal``.
-
-    ``trajectory`` is a ``deltaph.Trajectory`` (kind ``"time-optimal"``) with the interface of the
-    paper's plans; ``bound`` is the time-optimal duration without the jerk limit (the TOPP bound
-    for the path and limits, so ``duration - bound`` is what the jerk limit costs);
-    ``lower_bound`` is a time no motion along this path within these limits, jerk included, can
-    beat (the TOPP time plus what the jerk limit costs every joint at the two rest ends, to about
-    2e-4 relative, the accuracy of its 1000-node grid), so ``duration / lower_bound - 1`` is at most how far this plan is from the
-    optimum (the bound leaves out the jerk's cost in the corners: a few percent at low jerk
-    limits even for an optimal plan); ``binding`` and
-    ``margins`` come from the exact extremes of the returned motion; ``iterations`` are the jerk
-    stage's SLP rounds; ``stretch`` the final uniform time stretch (1 when none was needed);
-    ``wall_time`` the planning time (s); ``planner`` says which motion this is: ``"time-optimal"``,
-    or, when the jerk stage settled on something slower, ``"paper, time-scaled to the jerk limit"``
-    (the paper's optimum slowed uniformly until its jerk meets the limit), so the result is never
-    slower than the paper's method under the same limits.
-    """
-
-    duration: float
-    trajectory: Trajectory
-    bound: float
-    lower_bound: float
-    binding: Margin
-    margins: list[Margin]
-    iterations: int
-    stretch: float
-    wall_time: float
-    planner: str = "time-optimal"
-
-
-def _line_phase_jerk_floor(traj: Trajectory, robot: DeltaRobot, samples: int = 129) -> np.ndarray:
-    """A lower bound on the peak |joint jerk| of ``traj`` per joint, from its straight-line phases
-    only: the largest ``|Δθ̈|/Δt`` between exact samples of θ̈ (by the mean value theorem never
-    above the peak |jerk| in between)."""
-    floor = np.zeros(3)
-    for ph in traj.phases:
-        if ph.kind != "line" or not (ph.duration > 0.0):
-            continue
-        ts = np.linspace(ph.start_time, ph.start_time + ph.duration, samples)
-        p, v, a = traj.sample(ts)
-        alpha = robot.joint_motion(p, v, a)[2]
-        floor = np.maximum(floor, np.max(np.abs(np.diff(alpha, axis=0)) / np.diff(ts)[:, None], axis=0))
-    return floor
-
-
-def _paper_fallback(
-    task: PickPlace, robot: DeltaRobot, limits: JointLimits, dynamics: DeltaDynamics | None, beat: float = float("inf")
-) -> tuple[float, Trajectory] | None:
-    """The paper's optimum under the velocity/acceleration limits, slowed uniformly in time until
-    its joint jerk meets ``limits.jerk``: a time stretch by k is the same plan with both task
-    accelerations divided by k² (velocity scales 1/k, acceleration 1/k², jerk 1/k³). None when the
-    paper's method finds no plan, or when it provably cannot be faster than ``beat`` (s).
-
-    The proof is a lower bound that needs no optimisation. Only the PH phases depend on p1 (= p2),
-    each lasting ``l_ph/((7 + 8 p1) V/15)`` (the quartic law of eqs. 37/39), so the paper's cycle
-    time falls strictly with p1 and the optimiser's p1 (within its bounds) gives a plan at least
-    as long as the plan at the upper bound; the straight-line phases are the same for every p1,
-    so their peak joint jerk (bounded below from samples) bounds the jerk stretch k from below."""
-    opts = OptimizeOptions(method="bracket")
-    base = limits.replace(jerk=None)
-    jl = np.array([min(-lo, hi) for lo, hi in limits.jerk])  # type: ignore[union-attr]
-    try:
-        if np.isfinite(beat):
-            top = plan(task, opts.bounds[1])
-            k_floor = max(1.0, float(np.max(_line_phase_jerk_floor(top, robot) / jl)) ** (1.0 / 3.0))
-            if k_floor * top.duration * (1.0 - 1e-6) >= beat:
-                return None
-        # The paper's optimum by the Rust batch's bracket (the algorithm of `_bracket`, to 1e-6 in
-        # p1, without the Python loop's overhead).
-        one = plan_batch(
-            robot, [task.pick], [task.place], task.clearance_z, task.transition, task.vertical_accel, task.horizontal_accel,
-            method="optimize", limits=base, dynamics=dynamics if limits.torque is not None else None, bounds=opts.bounds,
-        )  # fmt: skip
-        if not one.feasible[0]:
-            return None
-        p1 = float(one.p1[0])
-        best = plan(task, p1)
-    except DeltaphError:
-        return None
-    ex = best.joint_extremes(robot, 1000.0, None, True)
-    jerk = np.maximum(np.abs(ex.max[3]), np.abs(ex.min[3]))
-    k = max(1.0, float(np.max(jerk / jl)) ** (1.0 / 3.0)) * (1 + 1e-9)
-    slow = PickPlace(**(task.to_dict() | {"vertical_accel": task.vertical_accel / k**2, "horizontal_accel": task.horizontal_accel / k**2}))
-    traj = plan(slow, p1)
-    return traj.duration, traj
-
-
-def plan_time_optimal(
-    task: PickPlace,
-    robot: DeltaRobot,
-    limits: JointLimits,
-    tcp: CartesianLimits | None = None,
-    dynamics: DeltaDynamics | None = None,
-    nodes: int = 300,
-) -> TimeOptimalResult:
-    """The fastest motion along the task's door path under joint velocity, acceleration and
-    (optional) jerk limits and (optional) TCP limits: TOPP-RA without jerk (bang-bang, like
-    TOPP-RA), with ``limits.jerk`` a jerk-limited profile with continuous acceleration that starts
-    and ends at rest with zero acceleration. The result is verified on a dense resample and
-    tightened (or, last, stretched in time) until every limit holds between the grid nodes.
-
-    Asymmetric velocity/acceleration/jerk ranges are used by their smaller side (the planner's
-    rows are symmetric); position and torque ranges as they are. With ``limits.torque`` and
-    ``dynamics`` (a ``DeltaDynamics``, payload included) the motor torques of the lumped model are
-    rows of the planner too: ``τ = A(s)·s̈ + B(s)·ṡ² + C(s)`` is exact at each node, and the
-    result holds the torque limits on its exact extremes like every other limit.
-
-    Raises:
-        InvalidTaskError: a limit the path breaks even at rest (a position limit, or a torque limit
-            that gravity alone reaches), naming the joint and the place along the path.
-        InvalidInputError: malformed limits or options, or ``limits.torque`` without ``dynamics``.
-
-    Examples:
-        >>> cfg = deltaph.paper.cell("case2")
-        >>> opt = deltaph.plan_time_optimal(cfg.task, cfg.robot, cfg.limits)
-        >>> opt.duration < deltaph.optimize_p1(cfg.task, cfg.robot, cfg.limits).duration
-        True
-    """
-    from deltaph._core import _plan_time_optimal
-
-    if not isinstance(limits, JointLimits):
-        raise TypeError(f"limits must be a deltaph.JointLimits, got {type(limits).__name__}")
-    tcp = tcp or CartesianLimits()
-    start = time.perf_counter()
-    plan = _plan_time_optimal(task, robot, limits, tcp.speed, tcp.acceleration, tcp.jerk, dynamics, nodes)
-    traj, duration, planner = plan.trajectory, plan.duration, "time-optimal"
-    if limits.jerk is not None:
-        # The jerk stage can settle on a slow profile (tight corners, low jerk): never return
-        # anything slower than the paper's own optimum slowed to the jerk limit.
-        fallback = _paper_fallback(task, robot, limits, dynamics, beat=duration)
-        if fallback is not None and fallback[0] < duration:
-            duration, traj, planner = fallback[0], fallback[1], "paper, time-scaled to the jerk limit"
-    # The planner's own exact extremes are those of its motion (its final fit checked them); the
-    # fallback's are computed.
-    ms = (
-        sorted(plan.margins(limits), key=lambda m: -m.used) if planner == "time-optimal" else margins(traj, robot, limits, 1000.0, dynamics)
-    )
-    wall = time.perf_counter() - start
-    return TimeOptimalResult(duration, traj, plan.bound, plan.lower_bound, ms[0], ms, plan.iterations, plan.stretch, wall, planner)

@@ -1,10 +1,10 @@
 //! `plan_batch` and `BatchResult`: many tasks planned in Rust on every core with the GIL released
 //! ([`crate::batch`]), the results handed out as numpy arrays (no Python object per task).
 
-use super::convert::{float_array, points, real, real_or, robot_arg, Points};
-use super::dynamics::dynamics_arg;
+use super::robot::robot_arg;
+use super::convert::{float_array, points, real, real_or, Points};
 use super::error::{err, invalid};
-use super::limits::limits_arg;
+use super::limits::limits_args;
 use crate::batch::{plan_batch as core_plan_batch, BatchPlanner, BatchTasks, Broadcast, Evaluation, ReasonCode};
 use crate::limits::Quantity;
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
@@ -133,7 +133,7 @@ impl PyBatchResult {
 /// `optimize_p1(method="bracket")`, "time-optimal": the time-optimal planner under `limits`) in Rust on every core (or
 /// `threads`), GIL released. A task's failure is its result, never the call's.
 #[pyfunction]
-#[pyo3(signature = (robot, picks, places, clearance_z, transition, vertical_accel, horizontal_accel, *, method="paper", p1=None, limits=None, dynamics=None, bounds=(0.05, 2.0), rate_hz=None, check_reachable=true, threads=None))]
+#[pyo3(signature = (robot, picks, places, clearance_z, transition, vertical_accel, horizontal_accel, *, method="paper", p1=None, limits=None, dynamics=None, bounds=(0.05, 2.0), rate_hz=None, check_reachable=true, threads=None, tcp=None))]
 #[allow(clippy::too_many_arguments)]
 fn plan_batch(
     py: Python<'_>,
@@ -152,10 +152,10 @@ fn plan_batch(
     rate_hz: Option<&Bound<'_, PyAny>>,
     check_reachable: bool,
     threads: Option<usize>,
+    tcp: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyBatchResult> {
     let robot = robot.filter(|r| !r.is_none()).map(|r| robot_arg(r, "robot")).transpose()?;
-    let limits = limits.filter(|l| !l.is_none()).map(|l| limits_arg(l, "limits")).transpose()?;
-    let dynamics = dynamics_arg(dynamics, "dynamics")?;
+    let limits = limits.filter(|l| !l.is_none()).map(|l| limits_args(l, tcp, dynamics)).transpose()?;
     let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
     let (picks, places) = (rows(picks, "picks")?, rows(places, "places")?);
     let cz = Param::arg(clearance_z, "clearance_z")?;
@@ -184,7 +184,6 @@ fn plan_batch(
         robot: robot.as_ref(),
         check_reachable: check_reachable && robot.is_some(),
         limits: limits.as_ref(),
-        dynamics: dynamics.as_ref(),
         rate_hz,
     };
     let run = || core_plan_batch(&tasks, &planner, &eval);
@@ -211,7 +210,7 @@ fn plan_batch(
         feasible.push(t.feasible);
         used.push(t.used());
         quantity.push(t.binding.map(|m| m.quantity.index() as i8).unwrap_or(-1));
-        joint.push(t.binding.map(|m| m.joint as i8).unwrap_or(0));
+        joint.push(t.binding.map(|m| if m.quantity.is_joint() { m.joint as i8 } else { 0 }).unwrap_or(0));
         code.push(t.reason.index() as i8);
         messages.push(t.message);
     }

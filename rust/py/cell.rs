@@ -2,20 +2,12 @@
 //! `deltaph.CollisionError`). See `crate::task::cell` for the geometry.
 
 use super::convert::{points, Points};
-use super::error::{err, invalid, DeltaphError};
+use super::error::{err, invalid};
 use super::task::PyPickPlace;
 use crate::task::cell::{Aabb, Cell, ClearanceLine, ClearanceReport, PartitionClearance};
 use nalgebra::Vector3;
 use numpy::PyArray1;
-use pyo3::create_exception;
 use pyo3::prelude::*;
-
-create_exception!(
-    deltaph,
-    CollisionError,
-    DeltaphError,
-    "The carried part meets (or comes within the margin of) a partition; the message names the partition, the time and the depth."
-);
 
 fn rows(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vector3<f64>>> {
     match points(obj, what)? {
@@ -205,6 +197,12 @@ impl PyClearanceReport {
     fn chord_error(&self) -> f64 {
         self.inner.chord_error
     }
+    /// True when `lower_bound` is a bound for the true motion between the samples (a
+    /// `deltaph.Trajectory`), False when the chord error is estimated from sampled accelerations.
+    #[getter]
+    fn guaranteed(&self) -> bool {
+        self.inner.guaranteed
+    }
     /// The margin asked for (m).
     #[getter]
     fn margin(&self) -> f64 {
@@ -256,6 +254,11 @@ impl PyCell {
     fn report(&self, py: Python<'_>, motion: &Bound<'_, PyAny>, rate_hz: f64) -> PyResult<ClearanceReport> {
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
             return Err(invalid(format!("rate_hz must be a finite number > 0, got {rate_hz}")));
+        }
+        if let Ok(traj) = motion.cast::<super::trajectory::PyTrajectory>() {
+            // A deltaph motion: the bound that holds between the samples.
+            let (cell, m) = (&self.inner, &traj.get().inner);
+            return py.detach(|| cell.clearance_of(m, rate_hz)).map_err(err);
         }
         let duration: f64 = motion
             .getattr("duration")
@@ -343,10 +346,12 @@ impl PyCell {
             self.inner.task(&Vector3::from(pick), &Vector3::from(place), transition, vertical_accel, horizontal_accel).map_err(err)?;
         Ok(PyPickPlace { inner })
     }
-    /// Clearance of the carried part to every partition along `motion` (any object with
-    /// `duration` and `sample(times) -> (p, v, a)`), sampled at `rate_hz` from 0 to its duration;
-    /// exact for the chords between samples, with the chord error bounded from the sampled
-    /// accelerations.
+    /// Clearance of the carried part to every partition along `motion`, sampled at `rate_hz`, exact
+    /// for the chords between samples. For a `deltaph.Trajectory` every piece is sampled on its own
+    /// (at least 16 times) and the chord error is bounded by the exact peak acceleration of the
+    /// piece, so `lower_bound` holds for the true motion between samples (`guaranteed`). Any other
+    /// object with `duration` and `sample(times) -> (p, v, a)` is sampled at `rate_hz` from 0 to its
+    /// duration and the chord error estimated from the sampled accelerations (`guaranteed` False).
     #[pyo3(signature = (motion, rate_hz=1000.0))]
     fn clearance(&self, py: Python<'_>, motion: &Bound<'_, PyAny>, rate_hz: f64) -> PyResult<PyClearanceReport> {
         Ok(PyClearanceReport { inner: self.report(py, motion, rate_hz)? })
@@ -393,14 +398,12 @@ impl PyCell {
     }
 }
 
-/// Adds the cell's classes and `CollisionError` to the module.
+/// Adds the cell's classes to the module.
 pub(super) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    let py = m.py();
     m.add_class::<PyBox>()?;
     m.add_class::<PyCell>()?;
     m.add_class::<PyClearanceLine>()?;
     m.add_class::<PyPartitionClearance>()?;
     m.add_class::<PyClearanceReport>()?;
-    m.add("CollisionError", py.get_type::<CollisionError>())?;
     Ok(())
 }

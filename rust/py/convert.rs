@@ -14,7 +14,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyInt, PyString};
 
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
+pub(crate) fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "an unknown type".into())
 }
 
@@ -40,19 +40,25 @@ pub(crate) fn real(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
     Err(PyTypeError::new_err(format!("{what} a real number (int or float){hint}, got {} {}", type_name(obj), obj.repr()?)))
 }
 
+/// A count argument named `what` (nodes, threads, steps): a Python int (or numpy integer) ≥ 0 that
+/// fits a machine word, never a bool or a float; too large a value is an `InvalidInputError`
+/// naming it, not an overflow.
+pub(crate) fn count(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<usize> {
+    if obj.is_instance_of::<PyBool>() || !(obj.is_instance_of::<PyInt>() || obj.hasattr("__index__")?) || obj.is_instance_of::<PyFloat>() {
+        return Err(PyTypeError::new_err(format!("{what} must be an int, got {} {}", type_name(obj), obj.repr()?)));
+    }
+    let v: i128 = obj.call_method0("__index__")?.extract().map_err(|_| invalid(format!("{what} = {} is too large", obj.repr().map(|r| r.to_string()).unwrap_or_default())))?;
+    if v < 0 || v > usize::MAX as i128 {
+        return Err(invalid(format!("{what} must be an int >= 0, got {v}")));
+    }
+    Ok(v as usize)
+}
+
 /// An optional real argument named `what`: `default` when absent or None.
 pub(crate) fn real_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) -> PyResult<f64> {
     match obj {
         Some(o) if !o.is_none() => real(o, what),
         _ => Ok(default),
-    }
-}
-
-/// A `DeltaRobot` argument named `what`.
-pub(crate) fn robot_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<crate::robot::kinematics::DeltaRobot> {
-    match obj.cast::<super::robot::PyDeltaRobot>() {
-        Ok(r) => Ok(r.get().inner),
-        Err(_) => Err(PyTypeError::new_err(format!("{what} must be a deltaph.DeltaRobot, got {} {}", type_name(obj), obj.repr()?))),
     }
 }
 

@@ -4,7 +4,8 @@
 
 use super::convert::{real, real_or};
 use super::error::{err, invalid};
-use super::trajectory::{AnyMotion, PyTrajectory};
+use crate::planners::AnyMotion;
+use super::trajectory::{PyTrajectory};
 use crate::motion::cycle::{Cycle, DwellAt, Step};
 use crate::motion::Motion;
 use pyo3::exceptions::PyTypeError;

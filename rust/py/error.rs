@@ -17,6 +17,13 @@ create_exception!(
     "A request too large to compute or hold in memory (e.g. a joint trajectory at a huge rate)."
 );
 
+create_exception!(
+    deltaph,
+    CollisionError,
+    DeltaphError,
+    "The carried part meets (or comes within the margin of) a partition; the message names the partition, the time and the depth."
+);
+
 /// The Python exception of a core error.
 pub(crate) fn err(e: Error) -> PyErr {
     match e {
@@ -24,7 +31,7 @@ pub(crate) fn err(e: Error) -> PyErr {
         Error::Singular(m) => SingularityError::new_err(m),
         Error::InvalidInput(m) => InvalidInputError::new_err(m),
         Error::InvalidTask(m) => InvalidTaskError::new_err(m),
-        Error::Collision(m) => super::cell::CollisionError::new_err(m),
+        Error::Collision(m) => CollisionError::new_err(m),
     }
 }
 
@@ -41,5 +48,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InvalidInputError", py.get_type::<InvalidInputError>())?;
     m.add("InvalidTaskError", py.get_type::<InvalidTaskError>())?;
     m.add("ResourceError", py.get_type::<ResourceError>())?;
+    m.add("CollisionError", py.get_type::<CollisionError>())?;
     Ok(())
 }

@@ -1,8 +1,10 @@
-//! `JointLimits` and `Margin`: the Python face of [`crate::limits`], where the usage rule lives.
+//! `JointLimits`, `CartesianLimits` and `Margin`: the Python face of [`crate::limits`], where the
+//! usage rule lives, and [`limits_args`], the one conversion of a call's limit arguments.
 
 use super::convert::real;
+use super::dynamics::dynamics_arg;
 use super::error::{err, invalid};
-use crate::limits::{JointLimits, Margin, Quantity, Range};
+use crate::limits::{CartesianLimits, JointLimits, Limits, Margin, Quantity, Range};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyInt, PyTuple};
 
@@ -45,6 +47,85 @@ pub(crate) fn limits_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<JointLi
             "{what} must be a deltaph.JointLimits, e.g. JointLimits(position=0.6, velocity=4.0, acceleration=70.0); got {}",
             obj.repr()?
         ))),
+    }
+}
+
+/// A `CartesianLimits` argument named `what` (None: no TCP limit).
+pub(crate) fn tcp_arg(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<CartesianLimits> {
+    match obj {
+        None => Ok(CartesianLimits::default()),
+        Some(o) if o.is_none() => Ok(CartesianLimits::default()),
+        Some(o) => match o.cast::<PyCartesianLimits>() {
+            Ok(l) => Ok(l.get().inner),
+            Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "{what} must be a deltaph.CartesianLimits or None, e.g. CartesianLimits(speed=0.5); got {}",
+                o.repr()?
+            ))),
+        },
+    }
+}
+
+/// The limits of a call: `limits` (a `JointLimits`), `tcp` (a `CartesianLimits` or None) and
+/// `dynamics` (a `DeltaDynamics` or None; required by a torque limit).
+pub(crate) fn limits_args(limits: &Bound<'_, PyAny>, tcp: Option<&Bound<'_, PyAny>>, dynamics: Option<&Bound<'_, PyAny>>) -> PyResult<Limits> {
+    Limits::new(limits_arg(limits, "limits")?, tcp_arg(tcp, "tcp")?, dynamics_arg(dynamics, "dynamics")?).map_err(err)
+}
+
+/// Limits on the TCP (the platform centre) for the time-optimal planner and every limit check:
+/// `speed` (m/s), `acceleration` (m/s²; a suction cup's hold is an acceleration limit) and `jerk`
+/// (m/s³), each a bound on the norm, or None for no limit.
+///
+/// Raises:
+///     InvalidInputError: a value that is not a finite number > 0.
+///     TypeError: a string or bool where a number goes.
+///
+/// Examples:
+///     >>> deltaph.CartesianLimits(speed=3.0, acceleration=50.0).jerk is None
+///     True
+#[pyclass(name = "CartesianLimits", module = "deltaph", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyCartesianLimits {
+    pub inner: CartesianLimits,
+}
+
+#[pymethods]
+impl PyCartesianLimits {
+    #[new]
+    #[pyo3(signature = (*, speed=None, acceleration=None, jerk=None))]
+    fn new(speed: Option<&Bound<'_, PyAny>>, acceleration: Option<&Bound<'_, PyAny>>, jerk: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let opt = |x: Option<&Bound<'_, PyAny>>, what: &str| -> PyResult<Option<f64>> {
+            match x {
+                Some(v) if !v.is_none() => Ok(Some(real(v, what)?)),
+                _ => Ok(None),
+            }
+        };
+        let inner = CartesianLimits::new(opt(speed, "speed")?, opt(acceleration, "acceleration")?, opt(jerk, "jerk")?).map_err(err)?;
+        Ok(PyCartesianLimits { inner })
+    }
+    /// Bound on the TCP speed |ṗ| (m/s), or None.
+    #[getter]
+    fn speed(&self) -> Option<f64> {
+        self.inner.speed
+    }
+    /// Bound on the TCP acceleration |p̈| (m/s²), or None.
+    #[getter]
+    fn acceleration(&self) -> Option<f64> {
+        self.inner.acceleration
+    }
+    /// Bound on the TCP jerk |p⃛| (m/s³), or None.
+    #[getter]
+    fn jerk(&self) -> Option<f64> {
+        self.inner.jerk
+    }
+    /// Pickle support (e.g. for Dask workers): a rebuilder and the three bounds.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Option<f64>, Option<f64>, Option<f64>))> {
+        let l = slf.get().inner;
+        Ok((slf.py().import("deltaph._core")?.getattr("_cartesian_limits")?, (l.speed, l.acceleration, l.jerk)))
+    }
+    fn __repr__(&self) -> String {
+        let f = |x: Option<f64>| x.map_or("None".to_string(), |v| v.to_string());
+        format!("CartesianLimits(speed={}, acceleration={}, jerk={})", f(self.inner.speed), f(self.inner.acceleration), f(self.inner.jerk))
     }
 }
 
@@ -180,7 +261,7 @@ impl PyJointLimits {
     #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, pyo3::types::PyType>, Bound<'py, PyTuple>)> {
         let (py, l) = (slf.py(), &slf.get().inner);
-        let args: Vec<Option<Bound<'py, PyTuple>>> = Quantity::ALL.iter().map(|q| pairs(py, l.get(*q))).collect::<PyResult<_>>()?;
+        let args: Vec<Option<Bound<'py, PyTuple>>> = Quantity::JOINT.iter().map(|q| pairs(py, l.get(*q))).collect::<PyResult<_>>()?;
         Ok((slf.get_type(), PyTuple::new(py, args)?))
     }
     fn __repr__(&self) -> String {
@@ -194,112 +275,152 @@ impl PyJointLimits {
     }
 }
 
-/// How much of one limit a motion uses, and where: `used = (value − mid)/(limit − mid)` (for
-/// symmetric limits `|value|/limit`); ≤ 1 is within the limit. `joint` counts from 1 (the paper's
-/// arm i); `side` is "max" (the upper limit) or "min" (the lower one).
-#[pyclass(name = "Margin", module = "deltaph", frozen, get_all, eq)]
+/// How much of one limit a motion uses, and where. `used` is the fraction of the limit on the
+/// value's side, measured from zero (from the middle of a range that does not hold zero), never
+/// negative; ≤ 1 is within the limit, and a motion slowed uniformly by `used^(1/order)` meets it.
+/// `joint` counts from 1 (the paper's arm i) and is None for a TCP limit; `side` is "max" (the
+/// upper limit) or "min" (the lower one).
+#[pyclass(name = "Margin", module = "deltaph", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyMargin {
-    /// "position", "velocity", "acceleration", "jerk" or "torque".
-    pub quantity: &'static str,
-    /// 1, 2 or 3.
-    pub joint: usize,
-    /// "max" or "min".
-    pub side: &'static str,
-    /// The extreme value on that side.
-    pub value: f64,
-    /// The limit on that side.
-    pub limit: f64,
-    /// The fraction of the limit used.
-    pub used: f64,
-    /// When the extreme occurs (s).
-    pub time: f64,
-    /// The phase (piece) that holds that time, e.g. "2 B-C".
-    pub phase: String,
+    inner: Margin,
+    phase: String,
 }
 
 impl PyMargin {
     pub(crate) fn new(m: &Margin, phase: &str) -> PyMargin {
-        PyMargin {
-            quantity: m.quantity.name(),
-            joint: m.joint,
-            side: if m.upper { "max" } else { "min" },
-            value: m.value,
-            limit: m.limit,
-            used: m.used,
-            time: m.time,
-            phase: phase.to_string(),
-        }
+        PyMargin { inner: *m, phase: phase.to_string() }
+    }
+    /// The fraction used (for sorting).
+    pub(crate) fn used_value(&self) -> f64 {
+        self.inner.used
     }
 }
 
 #[pymethods]
 impl PyMargin {
+    /// "position", "velocity", "acceleration", "jerk", "torque", "tcp_speed", "tcp_acceleration"
+    /// or "tcp_jerk".
+    #[getter]
+    fn quantity(&self) -> &'static str {
+        self.inner.quantity.name()
+    }
+    /// The joint, 1, 2 or 3; None for a TCP limit.
+    #[getter]
+    fn joint(&self) -> Option<usize> {
+        self.inner.quantity.is_joint().then_some(self.inner.joint)
+    }
+    /// "max" (the upper limit) or "min" (the lower one).
+    #[getter]
+    fn side(&self) -> &'static str {
+        if self.inner.upper {
+            "max"
+        } else {
+            "min"
+        }
+    }
+    /// The extreme value on that side.
+    #[getter]
+    fn value(&self) -> f64 {
+        self.inner.value
+    }
+    /// The limit on that side.
+    #[getter]
+    fn limit(&self) -> f64 {
+        self.inner.limit
+    }
+    /// The fraction of the limit used.
+    #[getter]
+    fn used(&self) -> f64 {
+        self.inner.used
+    }
+    /// When the extreme occurs (s).
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time
+    }
+    /// The phase (piece) that holds that time, e.g. "2 B-C".
+    #[getter]
+    fn phase(&self) -> &str {
+        &self.phase
+    }
+    /// Arc length along the move's path where it occurs (m; NaN where the motion does not say).
+    #[getter]
+    fn s(&self) -> f64 {
+        self.inner.s
+    }
+    /// The path segment that holds it, e.g. "B-C".
+    #[getter]
+    fn segment(&self) -> &'static str {
+        self.inner.segment
+    }
     /// The unit of the quantity.
     #[getter]
     fn unit(&self) -> &'static str {
-        Quantity::from_name(self.quantity).map(|q| q.unit()).unwrap_or("")
+        self.inner.quantity.unit()
     }
-    /// True when the value is within the limit (used ≤ 1 + 1e-9).
+    /// True when the value is within the limit, as every check of deltaph asks (used ≤ 1 + 1e-6,
+    /// the accuracy of the exact extremes).
     #[getter]
     fn ok(&self) -> bool {
-        self.used <= 1.0 + 1e-9
+        self.inner.ok()
     }
-    /// One sentence: which joint, what value, when, against which limit, how much used.
+    /// One sentence: which limit, what value, when and where, against which limit, how much used.
     fn describe(&self) -> String {
-        let u = self.unit();
-        let word = if self.side == "max" { "peak" } else { "minimum" };
-        format!(
-            "joint {} {} {word} {} {u} at t = {:.4} s (phase {}) against the limit {} {u} ({:.1}% used)",
-            self.joint,
-            self.quantity,
-            sig(self.value, 4),
-            self.time,
-            self.phase,
-            sig(self.limit, 6),
-            100.0 * self.used
-        )
+        let base = self.inner.describe();
+        // The phase name is the binding's (the core knows segments, not the motion's piece names);
+        // it says more than the segment where it differs (a paper phase, a move of a cycle).
+        match base.split_once(" against") {
+            Some((head, tail)) if !self.phase.is_empty() && self.phase != self.inner.segment => {
+                format!("{head} (phase {}) against{tail}", self.phase)
+            }
+            _ => base,
+        }
     }
     /// The record as a dict of plain values (for JSON).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
         let d = pyo3::types::PyDict::new(py);
-        d.set_item("quantity", self.quantity)?;
-        d.set_item("joint", self.joint)?;
-        d.set_item("side", self.side)?;
-        d.set_item("value", self.value)?;
-        d.set_item("limit", self.limit)?;
-        d.set_item("used", self.used)?;
-        d.set_item("time", self.time)?;
+        d.set_item("quantity", self.quantity())?;
+        d.set_item("joint", self.joint())?;
+        d.set_item("side", self.side())?;
+        d.set_item("value", self.inner.value)?;
+        d.set_item("limit", self.inner.limit)?;
+        d.set_item("used", self.inner.used)?;
+        d.set_item("time", self.inner.time)?;
         d.set_item("phase", &self.phase)?;
+        d.set_item("s", self.inner.s.is_finite().then_some(self.inner.s))?;
+        d.set_item("segment", self.inner.segment)?;
         Ok(d)
     }
     fn __repr__(&self) -> String {
         format!(
-            "Margin(quantity={:?}, joint={}, side={:?}, value={}, limit={}, used={}, time={}, phase={:?})",
-            self.quantity, self.joint, self.side, self.value, self.limit, self.used, self.time, self.phase
+            "Margin(quantity={:?}, joint={}, side={:?}, value={}, limit={}, used={}, time={}, phase={:?}, segment={:?})",
+            self.quantity(),
+            self.joint().map_or("None".to_string(), |j| j.to_string()),
+            self.side(),
+            self.inner.value,
+            self.inner.limit,
+            self.inner.used,
+            self.inner.time,
+            self.phase,
+            self.inner.segment
         )
     }
 }
 
-/// `x` to `digits` significant digits, trailing zeros dropped (as Python's `%g`).
-fn sig(x: f64, digits: i32) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let exp = x.abs().log10().floor() as i32;
-    if exp < -4 || exp >= digits {
-        return format!("{:.*e}", (digits - 1) as usize, x);
-    }
-    let s = format!("{:.*}", (digits - 1 - exp).max(0) as usize, x);
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
+
+/// Rebuilds a `CartesianLimits` (pickle).
+#[pyfunction]
+#[pyo3(signature = (speed, acceleration, jerk))]
+fn _cartesian_limits(speed: Option<f64>, acceleration: Option<f64>, jerk: Option<f64>) -> PyResult<PyCartesianLimits> {
+    Ok(PyCartesianLimits { inner: CartesianLimits::new(speed, acceleration, jerk).map_err(err)? })
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyJointLimits>()?;
+    m.add_class::<PyCartesianLimits>()?;
     m.add_class::<PyMargin>()?;
+    m.add_function(wrap_pyfunction!(_cartesian_limits, m)?)?;
+    m.add("LIMIT_TOL", crate::limits::LIMIT_TOL)?;
     Ok(())
 }

@@ -39,6 +39,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     optimal::register(m)?;
     m.add("SINGULARITY_TOL", crate::robot::kinematics::SINGULARITY_TOL)?;
     m.add("MAX_P1", crate::planners::paper::MAX_RATIO)?;
+    m.add("P1_GRID", crate::planners::paper::optimize::P1_GRID)?;
+    m.add("DEFAULT_P1_BOUNDS", crate::planners::paper::optimize::DEFAULT_BOUNDS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,87 +1,47 @@
-//! Bindings of the time-optimal planner ([`crate::planners::optimal`]): `_plan_time_optimal(...)` returns an
-//! `OptimalPlan` whose `trajectory` is a `deltaph.Trajectory` (the same interface as the paper's
-//! plans: sampling, streaming, exact extremes, export). `deltaph.plan_time_optimal` (Python) wraps
-//! it with `JointLimits` and `CartesianLimits`.
+//! Bindings of the time-optimal planner ([`crate::planners::optimal`]): `plan_time_optimal(...)`
+//! returns a `TimeOptimalResult` whose `trajectory` is a `deltaph.Trajectory` (the same interface
+//! as the paper's plans: sampling, streaming, exact extremes, export).
 
-use super::convert::{fill, float_array, robot_arg, write_row};
-use super::dynamics::dynamics_arg;
 use super::error::err;
-use super::limits::limits_arg;
-use super::limits::PyMargin;
+use super::limits::{limits_args, PyMargin};
+use super::robot::robot_arg;
 use super::task::task_arg;
-use super::trajectory::{margin_list, AnyMotion, PyTrajectory};
-use crate::planners::optimal::{plan_time_optimal, LimitUsage, OptimalLimits, OptimalOptions, OptimalPlan, ProfileCursor};
-use numpy::{PyArray1, PyArray2};
+use super::trajectory::{margin_list, PyTrajectory};
+use crate::planners::optimal::{plan_time_optimal as plan, OptimalOptions, OptimalPlan, Planner};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
-/// Samples of an `OptimalPlan` at given times: path state (s, ṡ, s̈, s⃛), shape (N,), and TCP state
-/// (p, v, a, j), shape (N, 3).
-#[pyclass(name = "OptimalSamples", module = "deltaph", frozen, get_all)]
-pub struct PyOptimalSamples {
-    /// Sample times (s).
-    t: Py<PyArray1<f64>>,
-    /// Arc length s (m).
-    s: Py<PyArray1<f64>>,
-    /// Path speed ṡ (m/s).
-    sd: Py<PyArray1<f64>>,
-    /// Path acceleration s̈ (m/s²).
-    sdd: Py<PyArray1<f64>>,
-    /// Path jerk s⃛ (m/s³).
-    sddd: Py<PyArray1<f64>>,
-    /// TCP position (m).
-    p: Py<PyArray2<f64>>,
-    /// TCP velocity (m/s).
-    v: Py<PyArray2<f64>>,
-    /// TCP acceleration (m/s²).
-    a: Py<PyArray2<f64>>,
-    /// TCP jerk (m/s³).
-    j: Py<PyArray2<f64>>,
-}
-
-/// Joint samples of an `OptimalPlan`: θ, θ̇, θ̈, θ⃛ (rad, rad/s, rad/s², rad/s³), each shape (N, 3).
-#[pyclass(name = "OptimalJointSamples", module = "deltaph", frozen, get_all)]
-pub struct PyOptimalJointSamples {
-    /// Sample times (s).
-    t: Py<PyArray1<f64>>,
-    /// Joint angles (rad).
-    theta: Py<PyArray2<f64>>,
-    /// Joint rates (rad/s).
-    omega: Py<PyArray2<f64>>,
-    /// Joint accelerations (rad/s²).
-    alpha: Py<PyArray2<f64>>,
-    /// Joint jerks (rad/s³).
-    jerk: Py<PyArray2<f64>>,
-}
-
-/// A time-optimal plan along the door path (see `deltaph._core._plan_time_optimal`).
-#[pyclass(name = "OptimalPlan", module = "deltaph", frozen)]
-pub struct PyOptimalPlan {
+/// The result of `plan_time_optimal`.
+///
+/// `trajectory` is a `deltaph.Trajectory` with the interface of the paper's plans (kind
+/// "time-optimal", or "paper" when the paper's plan slowed to the limits was faster: `planner`
+/// says which); `bound` is the time-optimal duration without the jerk limit (the TOPP profile for
+/// the path and limits, so `duration - bound` is what the jerk limit costs); `lower_bound` is a
+/// time no motion along this path within these limits, jerk included, can beat, so
+/// `duration / lower_bound - 1` is at most how far this plan is from the optimum (the bound leaves
+/// out the jerk's cost in the corners: a few percent at low jerk limits even for an optimal
+/// plan); `binding` and `margins` (most used first) come from the exact extremes of the returned
+/// motion; `iterations` are the jerk stage's SLP rounds; `stretch` the uniform time stretch applied
+/// last (1 when none was needed); `wall_time` the planning time (s).
+#[pyclass(name = "TimeOptimalResult", module = "deltaph", frozen)]
+pub struct PyTimeOptimalResult {
     plan: OptimalPlan,
-    robot: crate::DeltaRobot,
+    margins: Vec<PyMargin>,
     wall_time: f64,
 }
 
-fn usage_dict<'py>(py: Python<'py>, u: &LimitUsage) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("limit", u.limit.to_string())?;
-    d.set_item("quantity", u.limit.quantity.name())?;
-    d.set_item("joint", u.limit.joint.map(|j| j + 1))?;
-    d.set_item("used", u.used)?;
-    d.set_item("time", u.time)?;
-    d.set_item("s", u.s)?;
-    d.set_item("segment", u.segment)?;
-    Ok(d)
-}
-
 #[pymethods]
-impl PyOptimalPlan {
+impl PyTimeOptimalResult {
     /// Cycle time (s).
     #[getter]
     fn duration(&self) -> f64 {
         self.plan.duration
     }
-    /// The TOPP-RA duration without the jerk limit (s).
+    /// The motion, a `deltaph.Trajectory`.
+    #[getter]
+    fn trajectory(&self) -> PyTrajectory {
+        PyTrajectory { inner: self.plan.motion.clone() }
+    }
+    /// The time-optimal duration without the jerk limit (s; NaN when the profile could not be made).
     #[getter]
     fn bound(&self) -> f64 {
         self.plan.bound
@@ -91,12 +51,17 @@ impl PyOptimalPlan {
     fn lower_bound(&self) -> f64 {
         self.plan.lower_bound
     }
-    /// Path length (m).
+    /// The most-used limit.
     #[getter]
-    fn path_length(&self) -> f64 {
-        self.plan.motion.path_length()
+    fn binding(&self) -> PyMargin {
+        self.margins[0].clone()
     }
-    /// SLP rounds of the jerk stage.
+    /// Every limit's margin on the exact extremes of the motion, most used first.
+    #[getter]
+    fn margins(&self) -> Vec<PyMargin> {
+        self.margins.clone()
+    }
+    /// SLP rounds of the jerk stage (0 without a jerk limit).
     #[getter]
     fn iterations(&self) -> usize {
         self.plan.iterations
@@ -116,167 +81,107 @@ impl PyOptimalPlan {
     fn stretch(&self) -> f64 {
         self.plan.stretch
     }
-    /// True when the profile is jerk-limited.
+    /// True when jerk (joint or TCP) is limited.
     #[getter]
     fn jerk_limited(&self) -> bool {
         self.plan.jerk_limited
     }
-    /// Planning time in Rust (s).
+    /// Planning time (s).
     #[getter]
     fn wall_time(&self) -> f64 {
         self.wall_time
     }
-    /// The most-used limit: a dict with limit, quantity, joint (1-based or None), used, time, s,
-    /// segment.
+    /// "time-optimal", or "paper, time-scaled to the limits" when the paper's plan slowed
+    /// uniformly to the limits was faster (the result is never slower than it).
     #[getter]
-    fn binding<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        usage_dict(py, &self.plan.binding)
+    fn planner(&self) -> &'static str {
+        self.plan.planner.name()
     }
-    /// The extreme use of every limit (dicts as for `binding`).
+    /// The slowed paper plan's p1 when `planner` is that, else None.
     #[getter]
-    fn usage<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.plan.usage.iter().map(|u| usage_dict(py, u)).collect()
+    fn p1(&self) -> Option<f64> {
+        match self.plan.planner {
+            Planner::PaperSlowed { p1 } => Some(p1),
+            Planner::TimeOptimal => None,
+        }
     }
-    /// The motion as a `deltaph.Trajectory` (at_time, sample, joint_trajectory, stream,
-    /// joint_extremes, margins, export and plots take it).
-    #[getter]
-    fn trajectory(&self) -> PyTrajectory {
-        PyTrajectory { inner: AnyMotion::Optimal(self.plan.motion.clone()) }
-    }
-    /// Piece start times and the end (s): where the jerk may jump.
-    #[getter]
-    fn breakpoints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.plan.motion.breakpoints())
-    }
-
-    /// Every margin of `limits` (a `JointLimits`, the one planned with) on the plan's exact
-    /// extremes, those its final fit checked: the same list as `deltaph.margins(plan.trajectory,
-    /// robot, limits, 1000.0, dynamics)` without computing the extremes again. A quantity that
-    /// `limits` limits but the plan was not planned with (jerk, torque) raises `InvalidInputError`.
-    fn margins(&self, limits: &Bound<'_, PyAny>) -> PyResult<Vec<PyMargin>> {
-        let l = limits_arg(limits, "limits")?;
-        let ms = l.margins(&self.plan.extremes).map_err(err)?;
-        Ok(margin_list(&self.plan.motion, &ms))
-    }
-
-    /// Path and TCP state at each of `times`.
-    fn sample(&self, py: Python<'_>, times: &Bound<'_, PyAny>) -> PyResult<PyOptimalSamples> {
-        let ts = float_array(times, "times")?;
-        let tv = ts.view();
-        let n = tv.len();
-        let m = &self.plan.motion;
-        let mut path = vec![[0.0; 4]; n];
-        let path_ref = std::sync::Mutex::new(&mut path);
-        let [p, v, a, j] = fill::<4, _>(py, n, |start, outs| {
-            let mut cur = ProfileCursor::default();
-            let mut local = Vec::with_capacity(outs[0].nrows());
-            for i in 0..outs[0].nrows() {
-                let st = m.at_time_with(tv[start + i], &mut cur)?;
-                write_row(&mut outs[0], i, &st.p);
-                write_row(&mut outs[1], i, &st.v);
-                write_row(&mut outs[2], i, &st.a);
-                write_row(&mut outs[3], i, &st.j);
-                local.push([st.path.s, st.path.sd, st.path.sdd, st.path.sddd]);
-            }
-            if let Ok(mut g) = path_ref.lock() {
-                g[start..start + local.len()].copy_from_slice(&local);
-            }
-            Ok(())
-        })?;
-        let col = |k: usize| PyArray1::from_vec(py, path.iter().map(|r| r[k]).collect()).unbind();
-        Ok(PyOptimalSamples {
-            t: PyArray1::from_vec(py, tv.to_vec()).unbind(),
-            s: col(0),
-            sd: col(1),
-            sdd: col(2),
-            sddd: col(3),
-            p: p.unbind(),
-            v: v.unbind(),
-            a: a.unbind(),
-            j: j.unbind(),
-        })
-    }
-
-    /// Joint state (θ, θ̇, θ̈, θ⃛) at each of `times` on the plan's robot.
-    fn joint_sample(&self, py: Python<'_>, times: &Bound<'_, PyAny>) -> PyResult<PyOptimalJointSamples> {
-        let ts = float_array(times, "times")?;
-        let tv = ts.view();
-        let (m, r) = (&self.plan.motion, self.robot);
-        let [theta, omega, alpha, jerk] = fill::<4, _>(py, tv.len(), |start, outs| {
-            let mut cur = ProfileCursor::default();
-            for i in 0..outs[0].nrows() {
-                let t = tv[start + i];
-                let st = m.at_time_with(t, &mut cur)?;
-                let d = r.joint_jerk(&st.p, &st.v, &st.a, &st.j).map_err(|e| e.context(format_args!("at t = {t:.6} s")))?;
-                write_row(&mut outs[0], i, &d.theta);
-                write_row(&mut outs[1], i, &d.d1);
-                write_row(&mut outs[2], i, &d.d2);
-                write_row(&mut outs[3], i, &d.d3);
-            }
-            Ok(())
-        })?;
-        Ok(PyOptimalJointSamples {
-            t: PyArray1::from_vec(py, tv.to_vec()).unbind(),
-            theta: theta.unbind(),
-            omega: omega.unbind(),
-            alpha: alpha.unbind(),
-            jerk: jerk.unbind(),
-        })
-    }
-
     fn __repr__(&self) -> String {
         format!(
-            "OptimalPlan(duration={:.6}, bound={:.6}, lower_bound={:.6}, jerk_limited={}, binding='{}' {:.4})",
+            "TimeOptimalResult(duration={:.6}, bound={:.6}, lower_bound={:.6}, planner={:?}, binding={})",
             self.plan.duration,
             self.plan.bound,
             self.plan.lower_bound,
-            self.plan.jerk_limited,
-            self.plan.binding.limit,
-            self.plan.binding.used
+            self.plan.planner.name(),
+            self.plan.binding.describe()
         )
     }
 }
 
-/// Plans the fastest motion of `task` along its door path on `robot` under `limits` (a
-/// `JointLimits`: velocity and acceleration, optional jerk, position and torque; torque needs
-/// `dynamics`) and the optional TCP limits `tcp_speed`, `tcp_acceleration`, `tcp_jerk`, on a grid
-/// of `nodes` nodes. Without jerk the profile is the bang-bang TOPP-RA one.
+/// The fastest motion along the task's door path under the joint velocity, acceleration and
+/// (optional) jerk, position and torque limits of `limits` and the TCP limits of `tcp`. Without
+/// jerk the profile is TOPP-RA's bang-bang one; with a jerk limit it has continuous acceleration and
+/// starts and ends at rest with zero acceleration. Asymmetric ranges are used as they are.
+///
+/// Every limit (joint and TCP) holds on the exact extremes of the result (within 1e-6), and it is
+/// never slower than the paper's plan slowed uniformly to the same limits (returned instead when
+/// it is faster). Only what no timing can fix is refused.
+///
+/// Args:
+///     task: the `PickPlace` (its `vertical_accel` and `horizontal_accel` are the paper planner's
+///         parameters: the time-optimal profile does not use them).
+///     robot: the `DeltaRobot`.
+///     limits: the `JointLimits`; torque limits need `dynamics`.
+///     tcp: a `CartesianLimits`, or None.
+///     dynamics: a `DeltaDynamics` (payload included), required by `limits.torque`.
+///     nodes: grid nodes along the path (8 to 100 000).
+///
+/// Returns:
+///     A `TimeOptimalResult`.
+///
+/// Raises:
+///     InvalidTaskError: a limit the path breaks even at rest (a position limit, or a torque limit
+///         that gravity alone reaches), naming the joint and the place along the path.
+///     UnreachableError, SingularityError: a point of the path out of reach or singular.
+///     InvalidInputError: malformed options, or `limits.torque` without `dynamics`.
+///     TypeError: an argument of the wrong type (e.g. `tcp` as a dict).
+///
+/// Examples:
+///     >>> cfg = deltaph.paper.cell("case2")
+///     >>> opt = deltaph.plan_time_optimal(cfg.task, cfg.robot, cfg.limits)
+///     >>> opt.duration < deltaph.optimize_p1(cfg.task, cfg.robot, cfg.limits).duration
+///     True
 #[pyfunction]
-#[pyo3(signature = (task, robot, limits, tcp_speed=None, tcp_acceleration=None, tcp_jerk=None, dynamics=None, nodes=300))]
-#[allow(clippy::too_many_arguments)]
-fn _plan_time_optimal(
+#[pyo3(signature = (task, robot, limits, tcp=None, dynamics=None, nodes=None))]
+pub(crate) fn plan_time_optimal(
     py: Python<'_>,
     task: &Bound<'_, PyAny>,
     robot: &Bound<'_, PyAny>,
     limits: &Bound<'_, PyAny>,
-    tcp_speed: Option<f64>,
-    tcp_acceleration: Option<f64>,
-    tcp_jerk: Option<f64>,
+    tcp: Option<&Bound<'_, PyAny>>,
     dynamics: Option<&Bound<'_, PyAny>>,
-    nodes: usize,
-) -> PyResult<PyOptimalPlan> {
+    nodes: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyTimeOptimalResult> {
     let (t, r) = (task_arg(task, "task")?, robot_arg(robot, "robot")?);
-    let dynamics = dynamics_arg(dynamics, "dynamics")?;
-    let limits = OptimalLimits {
-        tcp_speed,
-        tcp_acceleration,
-        tcp_jerk,
-        ..OptimalLimits::from_joint_limits(&limits_arg(limits, "limits")?, dynamics.as_ref()).map_err(err)?
+    let limits = limits_args(limits, tcp, dynamics)?;
+    let nodes = match nodes.filter(|n| !n.is_none()) {
+        Some(n) => super::convert::count(n, "nodes")?,
+        None => OptimalOptions::default().nodes,
     };
     let options = OptimalOptions { nodes, ..Default::default() };
     let (plan, wall) = py.detach(|| {
         let start = std::time::Instant::now();
-        let plan = plan_time_optimal(&t, &r, &limits, &options);
+        let plan = plan(&t, &r, &limits, &options);
         (plan, start.elapsed().as_secs_f64())
     });
-    Ok(PyOptimalPlan { plan: plan.map_err(err)?, robot: r, wall_time: wall })
+    let plan = plan.map_err(err)?;
+    let mut margins = margin_list(&plan.motion, &plan.margins);
+    margins.sort_by(|a, b| b.used_value().total_cmp(&a.used_value()));
+    Ok(PyTimeOptimalResult { plan, margins, wall_time: wall })
 }
 
-/// Registers the classes and the function on the extension module.
+/// Registers the class and the function on the extension module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PyOptimalPlan>()?;
-    m.add_class::<PyOptimalSamples>()?;
-    m.add_class::<PyOptimalJointSamples>()?;
-    m.add_function(wrap_pyfunction!(_plan_time_optimal, m)?)?;
+    m.add_class::<PyTimeOptimalResult>()?;
+    m.add_function(wrap_pyfunction!(plan_time_optimal, m)?)?;
     Ok(())
 }

@@ -2,7 +2,7 @@
 
 use super::convert::vec3;
 use super::error::{err, invalid};
-use super::trajectory::AnyMotion;
+use crate::planners::AnyMotion;
 use crate::motion::{Cursor, Motion};
 use crate::robot::kinematics::{DeltaRobot, JointState};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};

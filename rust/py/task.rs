@@ -1,11 +1,68 @@
 //! `PickPlace`: the task.
 
-use super::convert::{real, triple};
+use super::convert::{fill, float_array, real, triple, write_row};
 use super::error::err;
+use crate::task::door::{DoorCursor, DoorPath};
 use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+
+/// The door path of a task as geometry (the one geometry every planner, the cell check and the
+/// Section 4.3 comparison run along): its segments A-B, B-C, C-E (Case 1), E-F, F-G or A-B, B-C,
+/// C-F, F-G (Case 2) and its points by arc length. Build it with `PickPlace.path()`.
+///
+/// Examples:
+///     >>> task = deltaph.PickPlace(pick=(-0.14, 0, -0.78), place=(0.14, 0, -0.775), clearance_z=-0.75,
+///     ...                          transition=0.02, vertical_accel=15.0, horizontal_accel=30.0)
+///     >>> path = task.path()
+///     >>> path.segments, round(path.length, 5)
+///     (['A-B', 'B-C', 'C-E', 'E-F', 'F-G'], 0.3394)
+#[pyclass(name = "DoorPath", module = "deltaph", frozen)]
+pub struct PyDoorPath {
+    inner: DoorPath,
+}
+
+#[pymethods]
+impl PyDoorPath {
+    /// Total arc length (m).
+    #[getter]
+    fn length(&self) -> f64 {
+        self.inner.length()
+    }
+    /// The segment names in order.
+    #[getter]
+    fn segments(&self) -> Vec<&'static str> {
+        self.inner.names().to_vec()
+    }
+    /// The arc length at the start of each segment and, last, the total length (m).
+    #[getter]
+    fn joints(&self) -> Vec<f64> {
+        self.inner.joints().to_vec()
+    }
+    /// Whether each segment is a PH corner (else a straight line).
+    #[getter]
+    fn curved(&self) -> Vec<bool> {
+        (0..self.inner.segment_count()).map(|k| self.inner.is_curved(k)).collect()
+    }
+    /// The points (N, 3) at arc lengths `s` (N,), clamped to the path (m).
+    fn points<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let s = float_array(s, "s")?;
+        let sv = s.view();
+        let door = &self.inner;
+        let [p] = fill::<1, _>(py, sv.len(), |start, outs| {
+            let mut cur = DoorCursor::default();
+            for i in 0..outs[0].nrows() {
+                write_row(&mut outs[0], i, &door.eval_no_d3(sv[start + i], &mut cur).p);
+            }
+            Ok(())
+        })?;
+        Ok(p)
+    }
+    fn __repr__(&self) -> String {
+        format!("DoorPath(case={}, segments={:?}, length={:.6})", self.inner.case().number(), self.inner.names(), self.inner.length())
+    }
+}
 
 /// A pick-and-place task along the door path A-B-C-D-E-F-G (SI units); all arguments are keyword-only.
 ///
@@ -115,6 +172,10 @@ impl PyPickPlace {
         self.inner.case().number()
     }
     /// The task's fields as keyword arguments of the constructor.
+    /// The door path of the task: the geometry alone, no timing.
+    fn path(&self) -> PyResult<PyDoorPath> {
+        Ok(PyDoorPath { inner: DoorPath::new(&self.inner).map_err(err)? })
+    }
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("pick", self.pick())?;
@@ -152,5 +213,6 @@ pub(crate) fn task_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<PickPlace
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyDoorPath>()?;
     m.add_class::<PyPickPlace>()
 }

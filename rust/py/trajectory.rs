@@ -1,19 +1,19 @@
 //! `Trajectory` (any planned motion), its phases, joint-space samples and exact extremes; `plan`
 //! and the batch planner `peak_usage_grid`.
 
-use super::convert::{check_size, fill, fill_views, float_array, real, real_or, robot_arg, write_row};
+use super::convert::{check_size, fill, fill_views, float_array, real, real_or, write_row};
 use super::dynamics::dynamics_arg;
 use super::error::{err, invalid};
-use super::limits::{limits_arg, PyMargin};
-use super::robot::arr3;
+use super::limits::{limits_args, PyMargin};
+use super::robot::{arr3, robot_arg};
 use super::stream::PyJointStream;
 use super::task::{task_arg, PyPickPlace};
-use crate::limits::extremes::{joint_extremes_for, margins_with, peak_usage_with, JointExtremes};
+use crate::limits::extremes::{extremes, Extremes, ExtremesRequest};
 use crate::limits::Quantity;
-use crate::motion::{CartesianState, Cursor, Motion};
+use crate::motion::{Cursor, Motion};
 use crate::planners::paper::Trajectory;
+use crate::planners::AnyMotion;
 use crate::robot::kinematics::JointState;
-use crate::task::pick_place::{PickPlace, Segment};
 use numpy::ndarray::ArrayViewMut2;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -54,14 +54,11 @@ impl PyPhase {
 
 fn phase_summary(traj: &Trajectory, i: usize) -> PyPhase {
     let p = &traj.phases()[i];
-    let f = traj.frame();
-    let (a, b) = (f.point(p.segment.start()), f.point(p.segment.end()));
+    let door = traj.door();
+    let (a, b) = (door.point_at(p.start_s), door.point_at(p.start_s + p.length));
     PyPhase {
         name: p.name.to_string(),
-        kind: match p.segment {
-            Segment::Line(_) => "line".into(),
-            Segment::Ph(_) => "ph".into(),
-        },
+        kind: if door.is_curved(p.segment) { "ph".into() } else { "line".into() },
         start_time: p.start_time,
         duration: p.duration(),
         length: p.length(),
@@ -90,7 +87,8 @@ impl PySpeeds {
     }
 }
 
-/// Joint-space samples at a fixed rate: t (N,), theta, omega, alpha (N, 3).
+/// Joint-space samples at a fixed rate: t (N,), theta, omega, alpha (N, 3), and when asked jerk
+/// and torque (N, 3).
 #[pyclass(name = "JointTrajectory", module = "deltaph", frozen, get_all)]
 pub struct PyJointTrajectory {
     /// Sample times (s).
@@ -101,6 +99,8 @@ pub struct PyJointTrajectory {
     omega: Py<PyArray2<f64>>,
     /// Joint accelerations (rad/s²).
     alpha: Py<PyArray2<f64>>,
+    /// Joint jerks (rad/s³) when sampled with `jerk=True`, else None.
+    jerk: Option<Py<PyArray2<f64>>>,
     /// Motor torques (N·m) when sampled with dynamics, else None.
     torque: Option<Py<PyArray2<f64>>>,
     /// The sampling rate (Hz).
@@ -135,8 +135,8 @@ pub struct PyJointExtremes {
 }
 
 impl PyJointExtremes {
-    fn new(py: Python<'_>, ex: &JointExtremes) -> PyResult<Self> {
-        let qs: Vec<Quantity> = Quantity::ALL.into_iter().filter(|q| ex.get(*q).is_some()).collect();
+    fn new(py: Python<'_>, ex: &Extremes) -> PyResult<Self> {
+        let qs: Vec<Quantity> = Quantity::JOINT.into_iter().filter(|q| ex.get(*q).is_some()).collect();
         let grid = |f: &dyn Fn(Quantity, usize) -> f64| -> PyResult<Py<PyArray2<f64>>> {
             let rows: Vec<Vec<f64>> = qs.iter().map(|&q| (0..3).map(|j| f(q, j)).collect()).collect();
             Ok(PyArray2::from_vec2(py, &rows)?.unbind())
@@ -337,11 +337,14 @@ impl PyTrajectory {
     /// (moves and dwells, `plan_cycle`).
     #[getter]
     fn kind(&self) -> &'static str {
-        match &self.inner {
-            AnyMotion::Paper(_) => "paper",
-            AnyMotion::Cycle(_) => "cycle",
-            AnyMotion::Optimal(_) => "time-optimal",
-        }
+        self.inner.kind()
+    }
+    /// The piece start times and, last, the duration (s): where the jerk may jump. The paper's
+    /// plan has one piece per phase, the time-optimal profile one per grid stage.
+    #[getter]
+    fn breakpoints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let m = &self.inner;
+        PyArray1::from_vec(py, (0..m.piece_count()).map(|i| m.piece_start(i)).chain(std::iter::once(m.duration())).collect())
     }
     /// Index into `phases` of the phase that holds time t (s).
     fn phase_index(&self, t: &Bound<'_, PyAny>) -> PyResult<usize> {
@@ -409,32 +412,35 @@ impl PyTrajectory {
     }
 
     /// Joint-space samples at `rate_hz` from t = 0 to the first tick at or after the end; with
-    /// `dynamics`, the motor torques too (`torque`).
+    /// `dynamics`, the motor torques too (`torque`), with `jerk=True` the joint jerks (`jerk`, in
+    /// closed form).
     ///
     /// Args:
     ///     robot: the `DeltaRobot` that moves the platform.
     ///     rate_hz: the controller rate (Hz, default 1000), in (0, 1e6].
     ///     dynamics: a `DeltaDynamics` for torques, or None.
+    ///     jerk: also sample the joint jerks.
     ///
     /// Returns:
     ///     A `JointTrajectory`: `t` (N,) s, `theta` (rad), `omega` (rad/s), `alpha` (rad/s²), (N, 3),
-    ///     `torque` (N·m) or None; N = ⌈T_all·rate⌉ + 1.
+    ///     `jerk` (rad/s³) and `torque` (N·m) or None; N = ⌈T_all·rate⌉ + 1.
     ///
     /// Raises:
     ///     UnreachableError, SingularityError: a tick outside the workspace or too near a singularity.
     ///     ResourceError: N too large for memory. TypeError: robot is not a DeltaRobot.
-    #[pyo3(signature = (robot, rate_hz=None, dynamics=None))]
+    #[pyo3(signature = (robot, rate_hz=None, dynamics=None, jerk=false))]
     fn joint_trajectory(
         &self,
         py: Python<'_>,
         robot: &Bound<'_, PyAny>,
         rate_hz: Option<&Bound<'_, PyAny>>,
         dynamics: Option<&Bound<'_, PyAny>>,
+        jerk: bool,
     ) -> PyResult<PyJointTrajectory> {
         let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
         let dyn_ = dynamics_arg(dynamics, "dynamics")?;
         let n = self.inner.tick_count(rate_hz).map_err(err)?;
-        check_size(n, 13, || format!("rate_hz = {rate_hz}"))?;
+        check_size(n, 13 + 3 * (jerk as usize), || format!("rate_hz = {rate_hz}"))?;
         let (motion, r) = (&self.inner, robot_arg(robot, "robot")?);
         let sample = |start: usize, outs: &mut [ArrayViewMut2<'_, f64>]| -> crate::Result<()> {
             let mut cur = Cursor::default();
@@ -445,22 +451,40 @@ impl PyTrajectory {
                 write_row(&mut outs[0], i, &s.theta);
                 write_row(&mut outs[1], i, &s.omega);
                 write_row(&mut outs[2], i, &s.alpha);
+                let mut k = 3;
+                if jerk {
+                    let cj = motion.jerk_at(t, &mut Cursor::default())?.unwrap_or_default();
+                    let d = r.joint_jerk(&c.p, &c.v, &c.a, &cj).map_err(|e| motion.at_context(e, t))?;
+                    write_row(&mut outs[k], i, &d.d3);
+                    k += 1;
+                }
                 if let Some(d) = &dyn_ {
                     let tau = d.torques_with_joints(&r, &c.p, &c.a, &s).map_err(|e| motion.at_context(e, t))?;
-                    write_row(&mut outs[3], i, &tau);
+                    write_row(&mut outs[k], i, &tau);
                 }
             }
             Ok(())
         };
-        let (theta, omega, alpha, torque) = if dyn_.is_some() {
-            let [a, b, c, d] = fill::<4, _>(py, n, sample)?;
-            (a, b, c, Some(d.unbind()))
-        } else {
-            let [a, b, c] = fill::<3, _>(py, n, sample)?;
-            (a, b, c, None)
+        let (theta, omega, alpha, jk, torque) = match (jerk, dyn_.is_some()) {
+            (true, true) => {
+                let [a, b, c, d, e] = fill::<5, _>(py, n, sample)?;
+                (a, b, c, Some(d.unbind()), Some(e.unbind()))
+            }
+            (true, false) => {
+                let [a, b, c, d] = fill::<4, _>(py, n, sample)?;
+                (a, b, c, Some(d.unbind()), None)
+            }
+            (false, true) => {
+                let [a, b, c, d] = fill::<4, _>(py, n, sample)?;
+                (a, b, c, None, Some(d.unbind()))
+            }
+            (false, false) => {
+                let [a, b, c] = fill::<3, _>(py, n, sample)?;
+                (a, b, c, None, None)
+            }
         };
         let t = PyArray1::from_vec(py, (0..n).map(|k| k as f64 / rate_hz).collect());
-        Ok(PyJointTrajectory { t: t.unbind(), theta: theta.unbind(), omega: omega.unbind(), alpha: alpha.unbind(), torque, rate_hz })
+        Ok(PyJointTrajectory { t: t.unbind(), theta: theta.unbind(), omega: omega.unbind(), alpha: alpha.unbind(), jerk: jk, torque, rate_hz })
     }
 
     /// Writes the joint trajectory at `rate_hz` into `out`, a C-contiguous float64 array of shape
@@ -549,18 +573,26 @@ impl PyTrajectory {
     ) -> PyResult<PyJointExtremes> {
         let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
         let (motion, r, d) = (&self.inner, robot_arg(robot, "robot")?, dynamics_arg(dynamics, "dynamics")?);
-        let ex = py.detach(|| joint_extremes_for(motion, &r, d.as_ref(), jerk, rate_hz)).map_err(err)?;
+        let mut request = ExtremesRequest::kinematic(rate_hz);
+        if jerk {
+            request = request.with(Quantity::Jerk);
+        }
+        if let Some(d) = d {
+            request = request.with_dynamics(d);
+        }
+        let ex = py.detach(|| extremes(motion, &r, &request)).map_err(err)?;
         PyJointExtremes::new(py, &ex)
     }
 
-    /// Every limit's margin against the exact extremes, in order of quantity, joint, max then min;
-    /// torque limits need `dynamics`.
+    /// Every limit's margin against the exact extremes, in order of quantity, joint, max then min
+    /// (TCP limits after the joint ones, their upper side); torque limits need `dynamics`.
     ///
     /// Args:
     ///     robot: the `DeltaRobot` that moves the platform.
     ///     limits: the `JointLimits`.
     ///     rate_hz: the controller rate (Hz, default 1000), in (0, 1e6].
     ///     dynamics: a `DeltaDynamics` for torques, required when `limits.torque` is set.
+    ///     tcp: a `CartesianLimits` for the TCP, or None.
     ///
     /// Returns:
     ///     A list of `Margin`; `deltaph.margins` sorts them most used first.
@@ -568,7 +600,7 @@ impl PyTrajectory {
     /// Raises:
     ///     InvalidInputError: torque limits without dynamics. UnreachableError: a sample outside the workspace.
     ///     TypeError: limits is not a JointLimits.
-    #[pyo3(signature = (robot, limits, rate_hz=None, dynamics=None))]
+    #[pyo3(signature = (robot, limits, rate_hz=None, dynamics=None, tcp=None))]
     fn margins(
         &self,
         py: Python<'_>,
@@ -576,11 +608,11 @@ impl PyTrajectory {
         limits: &Bound<'_, PyAny>,
         rate_hz: Option<&Bound<'_, PyAny>>,
         dynamics: Option<&Bound<'_, PyAny>>,
+        tcp: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<PyMargin>> {
         let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
-        let (motion, r, l) = (&self.inner, robot_arg(robot, "robot")?, limits_arg(limits, "limits")?);
-        let d = dynamics_arg(dynamics, "dynamics")?;
-        let ms = py.detach(|| margins_with(motion, &r, d.as_ref(), &l, rate_hz)).map_err(err)?;
+        let (motion, r, l) = (&self.inner, robot_arg(robot, "robot")?, limits_args(limits, tcp, dynamics)?);
+        let ms = py.detach(|| crate::limits::extremes::margins(motion, &r, &l, rate_hz)).map_err(err)?;
         Ok(margin_list(motion, &ms))
     }
 
@@ -591,10 +623,11 @@ impl PyTrajectory {
     ///     limits: the `JointLimits` (not raw arrays).
     ///     rate_hz: the controller rate (Hz, default 1000), in (0, 1e6].
     ///     dynamics: a `DeltaDynamics` for torques, required when `limits.torque` is set.
+    ///     tcp: a `CartesianLimits` for the TCP, or None.
     ///
     /// Raises:
     ///     InvalidInputError: torque limits without dynamics. TypeError: limits is not a JointLimits.
-    #[pyo3(signature = (robot, limits, rate_hz=None, dynamics=None))]
+    #[pyo3(signature = (robot, limits, rate_hz=None, dynamics=None, tcp=None))]
     fn peak_usage(
         &self,
         py: Python<'_>,
@@ -602,11 +635,11 @@ impl PyTrajectory {
         limits: &Bound<'_, PyAny>,
         rate_hz: Option<&Bound<'_, PyAny>>,
         dynamics: Option<&Bound<'_, PyAny>>,
+        tcp: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyMargin> {
         let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
-        let (motion, r, l) = (&self.inner, robot_arg(robot, "robot")?, limits_arg(limits, "limits")?);
-        let d = dynamics_arg(dynamics, "dynamics")?;
-        let m = py.detach(|| peak_usage_with(motion, &r, d.as_ref(), &l, rate_hz, true)).map_err(err)?;
+        let (motion, r, l) = (&self.inner, robot_arg(robot, "robot")?, limits_args(limits, tcp, dynamics)?);
+        let m = py.detach(|| crate::limits::extremes::peak_usage(motion, &r, &l, rate_hz)).map_err(err)?;
         Ok(margin_list(motion, &[m]).remove(0))
     }
 
@@ -729,7 +762,7 @@ fn plan(
 /// `p1` (p2 = p1), as an array; planned and evaluated in Rust on every core, GIL released. The first
 /// failing p1 (in order) raises. `refine=False` uses the sampled extremes only: a lower bound.
 #[pyfunction]
-#[pyo3(signature = (task, robot, p1, limits, rate_hz=None, dynamics=None, refine=true))]
+#[pyo3(signature = (task, robot, p1, limits, rate_hz=None, dynamics=None, refine=true, tcp=None))]
 #[allow(clippy::too_many_arguments)]
 fn peak_usage_grid<'py>(
     py: Python<'py>,
@@ -740,12 +773,12 @@ fn peak_usage_grid<'py>(
     rate_hz: Option<&Bound<'_, PyAny>>,
     dynamics: Option<&Bound<'_, PyAny>>,
     refine: bool,
+    tcp: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
     let ps = float_array(p1, "p1")?.view().to_vec();
-    let (t, r, l) = (task_arg(task, "task")?, robot_arg(robot, "robot")?, limits_arg(limits, "limits")?);
-    let d = dynamics_arg(dynamics, "dynamics")?;
-    let us = py.detach(|| crate::planners::paper::peak_usage_many(&t, &r, d.as_ref(), &ps, &l, rate_hz, refine));
+    let (t, r, l) = (task_arg(task, "task")?, robot_arg(robot, "robot")?, limits_args(limits, tcp, dynamics)?);
+    let us = py.detach(|| crate::planners::paper::optimize::peak_usage_many(&t, &r, &ps, &l, rate_hz, refine));
     let used = us
         .into_iter()
         .zip(ps.iter())
@@ -755,7 +788,57 @@ fn peak_usage_grid<'py>(
     Ok(PyArray1::from_vec(py, used))
 }
 
+/// The result of the paper optimiser's bracket search (`optimize_p1(method="bracket")`).
+#[pyclass(name = "P1Search", module = "deltaph", frozen, get_all)]
+pub struct PyP1Search {
+    /// The largest feasible p1, or None when no p1 in the bounds meets every limit.
+    p1: Option<f64>,
+    /// The most-used limit at p1 (when infeasible, at `least_p1`).
+    binding: PyMargin,
+    /// The least-violating p1 found (= p1 when feasible).
+    least_p1: f64,
+    /// Cycle evaluations (sampled or exact passes over the whole cycle).
+    evaluations: usize,
+    /// "bound" (p1 at the upper bound, every limit met) or "joint limit".
+    limited_by: &'static str,
+}
+
+/// The largest p1 (p2 = p1) within `bounds` at which the paper's plan of `task` meets `limits`
+/// (and `tcp`, torque with `dynamics`) on the exact extremes at `rate_hz`: the one bracket search
+/// of deltaph (a grid walk, Brent's root, and a minimisation at every local minimum of the usage,
+/// so that a feasible window narrower than the grid is found).
+#[pyfunction]
+#[pyo3(signature = (task, robot, limits, bounds=(0.05, 2.0), rate_hz=None, dynamics=None, tcp=None))]
+#[allow(clippy::too_many_arguments)]
+fn optimize_p1_bracket(
+    py: Python<'_>,
+    task: &Bound<'_, PyAny>,
+    robot: &Bound<'_, PyAny>,
+    limits: &Bound<'_, PyAny>,
+    bounds: (f64, f64),
+    rate_hz: Option<&Bound<'_, PyAny>>,
+    dynamics: Option<&Bound<'_, PyAny>>,
+    tcp: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyP1Search> {
+    let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
+    let (t, r, l) = (task_arg(task, "task")?, robot_arg(robot, "robot")?, limits_args(limits, tcp, dynamics)?);
+    let res = py.detach(|| crate::planners::paper::optimize::optimize_p1(&t, &r, &l, bounds, rate_hz)).map_err(err)?;
+    let at = Trajectory::plan(&t, res.least_p1, res.least_p1).map_err(err)?;
+    Ok(PyP1Search {
+        p1: res.p1,
+        binding: margin_list(&at, &[res.binding]).remove(0),
+        least_p1: res.least_p1,
+        evaluations: res.evaluations,
+        limited_by: match res.limited_by {
+            crate::planners::paper::optimize::LimitedBy::Bound => "bound",
+            crate::planners::paper::optimize::LimitedBy::Limit => "joint limit",
+        },
+    })
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyP1Search>()?;
+    m.add_function(wrap_pyfunction!(optimize_p1_bracket, m)?)?;
     m.add_class::<PyTrajectory>()?;
     m.add_class::<PyPhase>()?;
     m.add_class::<PySpeeds>()?;

@@ -19,6 +19,9 @@
 //! a convex set is convex), minimised here exactly in closed form ([`segment_signed_distance`]).
 
 use crate::error::{finite, Error, Result};
+use crate::limits::extremes::{extremes_of, Channels};
+use crate::limits::Quantity;
+use crate::motion::{CartesianState, Cursor, Motion};
 use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
 
@@ -272,11 +275,15 @@ pub struct PartitionClearance {
 pub struct ClearanceReport {
     /// One entry per partition, in the cell's order.
     pub partitions: Vec<PartitionClearance>,
-    /// The largest chord error of any interval (m): a bound on how far the true path leaves the
-    /// straight line between two samples, `h²/8 · max(|a_k|, |a_k+1|)` (see [`Cell::clearance`]).
+    /// The largest chord error of any interval (m): how far the true path can leave the straight
+    /// line between two samples, `h²/8 · sup|a|` over the interval (see [`Cell::clearance_of`]).
     pub chord_error: f64,
     /// The margin the check asks for (m).
     pub margin: f64,
+    /// True when `sup|a|` is bounded over every interval (a [`Motion`]'s exact extremes, so every
+    /// `lower_bound` is a bound for the true motion); false when it is estimated from samples of
+    /// the acceleration ([`Cell::clearance`], [`Cell::clearance_with_accel`]).
+    pub guaranteed: bool,
 }
 
 impl ClearanceReport {
@@ -526,6 +533,54 @@ impl Cell {
         }
     }
 
+    /// Clearance of the carried part to every partition along `motion`, a bound that holds between
+    /// the samples.
+    ///
+    /// Each piece of the motion (inside which it is smooth) is sampled on its own, at `rate_hz` and
+    /// at least [`MIN_CLEARANCE_SAMPLES`] times, both ends included, and the exact signed distance
+    /// of the part swept along every chord is taken ([`segment_signed_distance`]). On an interval
+    /// of length `h` the motion leaves its chord by at most `h²/8 · sup|a|` (the chord's error
+    /// `e(t)` has `e'' = a` and vanishes at both ends), with `sup|a|` the exact maximum of `|p̈|`
+    /// over the piece ([`crate::limits::extremes`], within 1e-6); the signed distance is
+    /// 1-Lipschitz in the part's position, so `lower_bound = min (distance_k − e_k)` bounds the
+    /// true clearance from below, however short the piece (a PH corner of 0.1 mm) or sharp its peak.
+    pub fn clearance_of<M: Motion + ?Sized>(&self, motion: &M, rate_hz: f64) -> Result<ClearanceReport> {
+        crate::motion::tick_count(motion.duration(), rate_hz)?;
+        let (mut times, mut positions, mut bound) = (Vec::new(), Vec::new(), Vec::new());
+        let mut cur = Cursor::default();
+        for piece in 0..motion.piece_count() {
+            let (a, b) = (motion.piece_start(piece), motion.piece_end(piece));
+            if !(b > a) {
+                continue;
+            }
+            let n = (((b - a) * rate_hz).ceil() as usize).clamp(MIN_CLEARANCE_SAMPLES, MAX_CLEARANCE_SAMPLES);
+            let peak = peak_acceleration(motion, piece, rate_hz)?;
+            let first = if times.is_empty() { 0 } else { 1 };
+            for k in first..=n {
+                let t = if k == n { b } else { a + (b - a) * k as f64 / n as f64 };
+                times.push(t);
+                positions.push(motion.at_time_with(t, &mut cur)?.p);
+                // The bound of the interval that ends at this sample.
+                bound.push(peak);
+            }
+        }
+        if times.is_empty() {
+            let p = motion.at_time(0.0)?.p;
+            times.push(0.0);
+            positions.push(p);
+            bound.push(0.0);
+        }
+        let mut r = self.report_with(&positions, &times, |k| bound[k + 1])?;
+        r.guaranteed = true;
+        Ok(r)
+    }
+
+    /// [`Cell::clearance_of`], then the verdict of [`Cell::check`].
+    pub fn check_motion<M: Motion + ?Sized>(&self, motion: &M, rate_hz: f64) -> Result<ClearanceReport> {
+        let r = self.clearance_of(motion, rate_hz)?;
+        self.verdict(r)
+    }
+
     fn report(&self, positions: &[Vector3<f64>], accelerations: Option<&[Vector3<f64>]>, times: &[f64]) -> Result<ClearanceReport> {
         let n = positions.len();
         if n == 0 {
@@ -572,6 +627,14 @@ impl Cell {
             };
             fd(k).or_else(|| if k > 0 { fd(k - 1) } else { None }).or_else(|| fd(k + 1)).unwrap_or(0.0)
         };
+        let norms: Vec<f64> = (0..n).map(accel_norm).collect();
+        self.report_with(positions, times, |k| norms[k].max(norms[k + 1]))
+    }
+
+    /// The report of the polyline through `positions` at `times`, with `sup_accel(k)` the bound on
+    /// `|a|` over the interval from sample `k` to `k + 1`.
+    fn report_with(&self, positions: &[Vector3<f64>], times: &[f64], sup_accel: impl Fn(usize) -> f64) -> Result<ClearanceReport> {
+        let n = positions.len();
         let carried = self.carried();
         let cs: Vec<Aabb> = self.partitions.iter().map(|s| s.cspace(&carried)).collect();
         let mut out: Vec<PartitionClearance> = cs
@@ -583,12 +646,9 @@ impl Cell {
             })
             .collect();
         let mut chord_error: f64 = 0.0;
-        let mut a_prev = accel_norm(0);
         for k in 0..n.saturating_sub(1) {
-            let a_next = accel_norm(k + 1);
             let h = times[k + 1] - times[k];
-            let e = h * h / 8.0 * a_prev.max(a_next);
-            a_prev = a_next;
+            let e = h * h / 8.0 * sup_accel(k);
             chord_error = chord_error.max(e);
             let (p0, p1) = (arr(&positions[k]), arr(&positions[k + 1]));
             for (c, o) in cs.iter().zip(out.iter_mut()) {
@@ -601,7 +661,71 @@ impl Cell {
                 o.lower_bound = o.lower_bound.min(d - e);
             }
         }
-        Ok(ClearanceReport { partitions: out, chord_error, margin: self.margin })
+        Ok(ClearanceReport { partitions: out, chord_error, margin: self.margin, guaranteed: false })
+    }
+}
+
+/// Fewest samples of a piece in [`Cell::clearance_of`].
+pub const MIN_CLEARANCE_SAMPLES: usize = 16;
+/// Most samples of a piece in [`Cell::clearance_of`].
+pub const MAX_CLEARANCE_SAMPLES: usize = 1 << 16;
+
+/// The exact maximum of `|p̈|` over piece `piece` of `motion` ([`crate::limits::extremes`] on the
+/// piece alone).
+fn peak_acceleration<M: Motion + ?Sized>(motion: &M, piece: usize, rate_hz: f64) -> Result<f64> {
+    let window = PieceWindow { motion, piece, start: motion.piece_start(piece), end: motion.piece_end(piece) };
+    let mut present = [false; Quantity::COUNT];
+    present[Quantity::TcpAcceleration.index()] = true;
+    let eval = |t: f64, cur: &mut Cursor| -> Result<Channels> {
+        let mut ch = [[0.0; 3]; Quantity::COUNT];
+        ch[Quantity::TcpAcceleration.index()][0] = window.at_time_with(t, cur)?.a.norm();
+        Ok(ch)
+    };
+    let ex = extremes_of(&window, rate_hz, present, eval, true)?;
+    Ok(ex.max(Quantity::TcpAcceleration, 0).map_or(0.0, |e| e.value))
+}
+
+/// One piece of a motion as a motion of its own (time from the piece's start; its end seen from
+/// inside), for searches per piece.
+struct PieceWindow<'a, M: ?Sized> {
+    motion: &'a M,
+    piece: usize,
+    start: f64,
+    end: f64,
+}
+
+impl<M: Motion + ?Sized> Motion for PieceWindow<'_, M> {
+    fn task(&self) -> &PickPlace {
+        self.motion.task()
+    }
+    fn duration(&self) -> f64 {
+        self.end - self.start
+    }
+    fn path_length(&self) -> f64 {
+        self.motion.path_length()
+    }
+    fn piece_count(&self) -> usize {
+        1
+    }
+    fn piece_start(&self, _i: usize) -> f64 {
+        0.0
+    }
+    fn piece_name(&self, _i: usize) -> &str {
+        self.motion.piece_name(self.piece)
+    }
+    fn at_time_with(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
+        // Inside the piece: its end is the next piece's start, where the acceleration may jump.
+        let inside = (self.start + t).min(before(self.end)).max(self.start);
+        self.motion.at_time_with(inside, cursor)
+    }
+}
+
+/// The largest float below `x > 0`.
+fn before(x: f64) -> f64 {
+    if x > 0.0 {
+        f64::from_bits(x.to_bits() - 1)
+    } else {
+        x
     }
 }
 

@@ -13,7 +13,9 @@
 //! - TCP speed `|ṗ| = ṡ` (`|p'| = 1`): `x ≤ v²`;
 //! - TCP acceleration `p̈ = p'u + p''x` (in the path's vertical plane): the circle `|p̈| ≤ A` by a
 //!   regular polygon of its plane, inscribed ([`Fit::Inside`], conservative: what the planner
-//!   keeps) or circumscribed ([`Fit::Outside`], a relaxation: what a lower bound needs);
+//!   keeps) or circumscribed ([`Fit::Outside`], a relaxation: what a lower bound needs); on a
+//!   straight segment (`p'' = p''' = 0`) the TCP acceleration and jerk lie along the unit tangent,
+//!   so one exact row `|u| ≤ A` (`|√x·u'| ≤ J`) replaces the polygon;
 //! - joint jerk `θ⃛ = √x(θ'u' + 3θ''u + θ'''x)` and TCP jerk `p⃛ = √x(p'u' + 3p''u + p'''x)` (the
 //!   latter through the polygon of its plane): [`JerkRow`]s, handled by the jerk stage.
 //!
@@ -202,9 +204,20 @@ fn plane_dir(node: &Node) -> Vector3<f64> {
     }
 }
 
+/// True where the path is straight at the node (on the given side for the third derivative): the
+/// curvature vector and its derivative vanish, so every TCP quantity lies along the tangent.
+fn straight(d2: &Vector3<f64>, d3: &Vector3<f64>) -> bool {
+    d2.norm() <= 1e-9 && *d3 == Vector3::zeros()
+}
+
 impl RowSource for TcpAcceleration {
     fn rows(&self, node: &Node, out: &mut Vec<Row>) {
         let limit = LimitId { quantity: Quantity::TcpAcceleration, joint: None };
+        if straight(&node.point.d2, &node.point.d3) && straight(&node.point.d2, &node.d3_left) {
+            // p̈ = p'·u with |p'| = 1: exact.
+            out.push(Row { a: 1.0, b: 0.0, lo: -self.limit, hi: self.limit, limit });
+            return;
+        }
         let sides = self.sides.max(4);
         let inner = apothem(self.limit, sides, self.fit);
         let h = plane_dir(node);
@@ -224,6 +237,11 @@ impl RowSource for TcpJerk {
         let inner = apothem(self.limit, sides, self.fit);
         let h = plane_dir(node);
         let d3 = if left { node.d3_left } else { node.point.d3 };
+        if straight(&node.point.d2, &d3) {
+            // p⃛ = p'·√x·u' with |p'| = 1: exact.
+            out.push(JerkRow { c_du: 1.0, c_u: 0.0, c_x: 0.0, lo: -self.limit, hi: self.limit, id });
+            return;
+        }
         for k in 0..sides / 2 {
             let n = polygon(sides, k, &h);
             out.push(JerkRow { c_du: n.dot(&node.point.d1), c_u: 3.0 * n.dot(&node.point.d2), c_x: n.dot(&d3), lo: -inner, hi: inner, id });

@@ -10,9 +10,13 @@
 //! Which paper plan: the paper optimiser's p1 under every limit but jerk ([`optimize_p1`], the
 //! least-violating p1 when none meets them), and the best p1 of a golden-section search over
 //! [`DEFAULT_BOUNDS`], each slowed to every limit ([`fit`]). A proof skips the search when it
-//! cannot win: only the PH phases depend on p1, and T_all falls with p1, so for every p1 in the
-//! bounds the slowed plan lasts at least `T_all(hi)·k_lines`, where `k_lines` is the stretch its
-//! straight-line phases alone need (a lower bound from attained samples).
+//! cannot win ([`floor`]): only the PH phases depend on p1, so the stretch `k(p1)` the plan needs is
+//! at least `k_lines`, the stretch its straight-line phases alone need (from attained samples), and
+//! at least `c·p1`, what the middle of each corner needs, where the speed is exactly `p1·V` and the
+//! path acceleration zero (eq. 37/39), so the joint rate is `θ'·p1·V`, the joint acceleration
+//! `θ''·(p1·V)²` and the TCP speed and acceleration alike. With `T_all(p1)` falling in p1 (eq. 44 /
+//! 47), every slowed plan lasts at least `min_i T_all(p_{i+1})·max(k_lines, c·p_i)` over a grid
+//! `p_i` of the bounds.
 
 use crate::error::Result;
 use crate::limits::{Limits, Quantity};
@@ -38,36 +42,63 @@ pub struct PaperFallback {
     pub p1: f64,
 }
 
+/// Points of the p1 grid of the [`floor`].
+const FLOOR_GRID: usize = 256;
+
 /// A lower bound on the duration of the paper plan at any p1 in [`DEFAULT_BOUNDS`] slowed to
 /// `limits` (see the module docs); `None` when the paper plan cannot be made for the task.
 pub fn floor(task: &PickPlace, robot: &DeltaRobot, limits: &Limits) -> Option<f64> {
-    let top = Trajectory::plan(task, DEFAULT_BOUNDS.1, DEFAULT_BOUNDS.1).ok()?;
-    let mut k = 1.0f64;
+    let (lo, hi) = DEFAULT_BOUNDS;
+    let top = Trajectory::plan(task, hi, hi).ok()?;
+    let door = top.door();
+    let mut k_lines = 1.0f64;
+    let mut c = 0.0f64;
     let mut cur = Cursor::default();
-    for ph in top.phases().iter().filter(|ph| !top.door().is_curved(ph.segment)) {
+    let mut t_lines = top.duration();
+    // Each corner's (length, V at its ends): its duration is l/((7 + 8p1)/15·V) (eq. 37/39).
+    let mut corners: Vec<(f64, f64)> = Vec::new();
+    let stretch_of = |q: Quantity, ch: usize, v: f64| -> f64 {
+        limits.range(q, ch).map_or(0.0, |r| r.usage(v, v >= 0.0).powf(1.0 / q.order() as f64))
+    };
+    for ph in top.phases() {
+        if door.is_curved(ph.segment) {
+            t_lines -= ph.duration();
+            let v_end = ph.start_speed();
+            corners.push((ph.length, v_end));
+            // The middle of the corner at unit speed ṡ = 1 and s̈ = 0: the stretch a speed p1·V
+            // needs is p1·V times these (the rates scale with ṡ, the accelerations with ṡ²).
+            let q = door.eval_on(ph.segment, ph.local_s + 0.5 * ph.length, &mut Default::default());
+            let d = robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).ok()?;
+            let mut unit = 0.0f64;
+            for j in 0..3 {
+                unit = unit.max(stretch_of(Quantity::Velocity, j, d.d1[j])).max(stretch_of(Quantity::Acceleration, j, d.d2[j]));
+            }
+            unit = unit.max(stretch_of(Quantity::TcpSpeed, 0, 1.0)).max(stretch_of(Quantity::TcpAcceleration, 0, q.d2.norm()));
+            c = c.max(v_end * unit);
+            continue;
+        }
         for i in 0..FLOOR_SAMPLES {
             // Inside the phase: its end is the next (p1-dependent) phase's start.
             let t = ph.start_time + ph.duration() * i as f64 / FLOOR_SAMPLES as f64;
-            let c = top.at_time_with(t, &mut cur).ok()?;
+            let st = top.at_time_with(t, &mut cur).ok()?;
             let j = top.jerk_at(t, &mut cur).ok()?.unwrap_or_default();
-            let d = robot.joint_jerk(&c.p, &c.v, &c.a, &j).ok()?;
+            let d = robot.joint_jerk(&st.p, &st.v, &st.a, &j).ok()?;
             let mut take = |q: Quantity, values: [f64; 3]| {
                 for (ch, v) in values.iter().enumerate().take(q.channels()) {
-                    if let Some(r) = limits.range(q, ch) {
-                        let used = r.usage(*v, *v >= 0.0);
-                        k = k.max(used.powf(1.0 / q.order() as f64));
-                    }
+                    k_lines = k_lines.max(stretch_of(q, ch, *v));
                 }
             };
             take(Quantity::Velocity, d.d1.into());
             take(Quantity::Acceleration, d.d2.into());
             take(Quantity::Jerk, d.d3.into());
-            take(Quantity::TcpSpeed, [c.v.norm(), 0.0, 0.0]);
-            take(Quantity::TcpAcceleration, [c.a.norm(), 0.0, 0.0]);
+            take(Quantity::TcpSpeed, [st.v.norm(), 0.0, 0.0]);
+            take(Quantity::TcpAcceleration, [st.a.norm(), 0.0, 0.0]);
             take(Quantity::TcpJerk, [j.norm(), 0.0, 0.0]);
         }
     }
-    Some(top.duration() * k)
+    let t_all = |p1: f64| t_lines.max(0.0) + corners.iter().map(|&(l, v)| l / ((7.0 + 8.0 * p1) / 15.0 * v)).sum::<f64>();
+    let grid = |i: usize| lo + (hi - lo) * i as f64 / FLOOR_GRID as f64;
+    Some((0..FLOOR_GRID).map(|i| t_all(grid(i + 1)) * k_lines.max(c * grid(i))).fold(f64::INFINITY, f64::min))
 }
 
 /// The best slowed paper plan (see the module docs); `None` when the paper's plan cannot be made

@@ -294,7 +294,8 @@ fn profile(
     let (mut rounds, mut jrefine) = (0, 0);
     let mut seed = start_seed(&s, &topp.x, &nodes, limits);
     let mut best: Option<(TimingLaw, Check)> = None;
-    let mut prev = f64::INFINITY;
+    // The duration (after its stretch) of the best round that needed at most JERK_ACCEPT.
+    let mut best_ok = f64::INFINITY;
     loop {
         let rows = node_rows(&set, &nodes, &tight);
         let (right, left) = jerk_rows(&set, &nodes, &tight);
@@ -320,19 +321,25 @@ fn profile(
             // A degenerate round: keep what the earlier rounds gave.
             Err(Failure::Numerical(_)) => break,
         };
-        let t = law.duration() * check.stretch_cost();
-        let ok = check.stretch_cost() <= JERK_ACCEPT;
-        let converged = !(law.duration() < prev * (1.0 - 5e-4));
-        prev = prev.min(law.duration());
+        let cost = check.stretch_cost();
+        let t = law.duration() * cost;
         seed = sol.x;
+        let ok = cost <= JERK_ACCEPT;
+        let improved = t < best_ok * (1.0 - 5e-4);
         // Keep the fastest profile after its stretch (a tightened round may be slower).
         if best.as_ref().is_none_or(|(bl, bc)| t < bl.duration() * bc.stretch_cost()) {
             best = Some((law, check.clone()));
         }
-        if (ok && converged) || last_round || (!ok && jrefine >= options.max_refinements) {
+        if ok {
+            best_ok = best_ok.min(t);
+            if !improved {
+                break; // converged
+            }
+        } else if best_ok.is_finite() || jrefine >= options.max_refinements {
+            // The rounds got worse than a verified profile (or the tightenings are used up):
+            // keep the best.
             break;
-        }
-        if !ok {
+        } else {
             let before = tight.f.clone();
             tight.tighten(&check);
             // Overshoot each new tightening by half (in log terms): the re-solve moves the
@@ -345,6 +352,9 @@ fn profile(
                 }
             }
             jrefine += 1;
+        }
+        if last_round {
+            break;
         }
     }
     let Some((law, check)) = best else {

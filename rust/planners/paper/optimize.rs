@@ -11,11 +11,12 @@
 //!    sampled usage already exceeds a limit is skipped without the exact evaluation: the exact
 //!    maximum is at least every sample), and Brent's root of `usage − 1` between it and the grid
 //!    point above ([`brentq`], a port of scipy's, to [`P1_XTOL`]);
-//! 3. between that point and the top, and over the whole grid when no grid point is feasible,
-//!    every local minimum of the sampled usage on the grid is searched by Brent's minimisation
-//!    between its neighbours: a window narrower than the grid spacing shows up there (each
-//!    channel's peak is quasi-convex in p1 in practice, and so is their maximum), and the highest
-//!    window found wins.
+//! 3. when no grid point is feasible, the window may still be narrower than the grid spacing: the
+//!    usage is minimised by Brent's method between the neighbours of the grid point of least
+//!    sampled usage, and a minimum within the limits is a feasible p1 to climb from by the root.
+//!    Each channel's peak is quasi-convex in p1 in practice (it falls and then rises), and so is
+//!    their maximum: the feasible p1 form one window around the usage's minimum, which this finds
+//!    however narrow it is.
 
 use crate::error::{Error, Result};
 use crate::limits::extremes::{extremes, ExtremesRequest};
@@ -103,21 +104,21 @@ impl Problem<'_> {
     fn used(&mut self, p: f64) -> Result<f64> {
         Ok(self.usage(p)?.used)
     }
-    /// A lower bound of the usage at `p` from the controller ticks alone (no refinement, stops at
-    /// the first tick beyond a limit); `None` when a tick cannot be evaluated (the exact evaluation
-    /// reports the error).
-    fn sampled(&mut self, p: f64) -> Option<f64> {
+    /// A lower bound of the usage at `p` from the controller ticks alone (no refinement; with
+    /// `early`, it stops at the first tick beyond a limit); `None` when a tick cannot be evaluated
+    /// (the exact evaluation reports the error).
+    fn sampled(&mut self, p: f64, early: bool) -> Option<f64> {
         self.evaluations += 1;
         let traj = Trajectory::plan(self.task, p, p).ok()?;
-        sampled_usage(&traj, self.robot, self.limits, self.rate_hz)
+        sampled_usage(&traj, self.robot, self.limits, self.rate_hz, early)
     }
 }
 
 /// The largest `used` over the controller ticks of `traj` (each tick's usage by the rule of
-/// [`crate::limits::Range::usage`], so a value above 1 proves the exact usage above 1), stopping
-/// early once above 1. `None` when a tick cannot be evaluated. Jerk and TCP jerk are not sampled
-/// (the lower bound simply leaves them out).
-fn sampled_usage(traj: &Trajectory, robot: &DeltaRobot, limits: &Limits, rate_hz: f64) -> Option<f64> {
+/// [`crate::limits::Range::usage`], so a value above 1 proves the exact usage above 1), with
+/// `early` stopping once above 1. `None` when a tick cannot be evaluated. Jerk and TCP jerk are
+/// not sampled (the lower bound simply leaves them out).
+fn sampled_usage(traj: &Trajectory, robot: &DeltaRobot, limits: &Limits, rate_hz: f64, early: bool) -> Option<f64> {
     let n = traj.tick_count(rate_hz).ok()?;
     let mut cur = Cursor::default();
     let mut worst = 0.0f64;
@@ -139,7 +140,7 @@ fn sampled_usage(traj: &Trajectory, robot: &DeltaRobot, limits: &Limits, rate_hz
         if let (Some(d), true) = (limits.dynamics, limits.has(Quantity::Torque)) {
             take(Quantity::Torque, d.torques_with_joints(robot, &c.p, &c.a, &s).ok()?.into());
         }
-        if worst > 1.0 {
+        if early && worst > 1.0 {
             break;
         }
     }
@@ -164,52 +165,28 @@ pub fn optimize_p1(task: &PickPlace, robot: &DeltaRobot, limits: &Limits, bounds
         return Ok(P1Search { p1: Some(hi), binding: top, least_p1: hi, evaluations: prob.evaluations, limited_by: LimitedBy::Bound });
     }
     let grid: Vec<f64> = (0..P1_GRID).map(|k| linspace(lo, hi, P1_GRID, k)).collect();
-    // Sampled lower bounds of the usage on the grid (the top is known exactly).
-    let mut lower = vec![f64::INFINITY; P1_GRID];
-    lower[P1_GRID - 1] = top.used;
-    for k in 0..P1_GRID - 1 {
-        lower[k] = prob.sampled(grid[k]).unwrap_or(0.0);
-    }
-    // 2. Walk down to the highest feasible grid point.
-    let mut found: Option<usize> = None;
+    // 2. Walk down to the highest feasible grid point (sampled lower bounds rule most points out).
+    let mut bracket: Option<(f64, f64)> = None;
     for k in (0..P1_GRID - 1).rev() {
-        if lower[k] > 1.0 {
+        if prob.sampled(grid[k], true).unwrap_or(0.0) > 1.0 {
             continue;
         }
         if feasible(&prob.usage(grid[k])?) {
-            found = Some(k);
+            bracket = Some((grid[k], grid[k + 1]));
             break;
         }
-        lower[k] = prob.used(grid[k])?;
     }
-    // 3. Windows narrower than the grid: every local minimum of the grid usage above the highest
-    // feasible grid point (or anywhere when there is none), from the top down.
-    let start = found.map_or(0, |k| k + 1);
-    let mut best_window: Option<(f64, f64)> = None; // (p in the window, the infeasible point above)
-    for i in (start.max(1)..P1_GRID - 1).rev() {
-        if !(lower[i] <= lower[i - 1] && lower[i] <= lower[i + 1]) {
-            continue;
-        }
-        let (pmin, umin) = brent_min(|p| prob.used(p), grid[i - 1], grid[i + 1])?;
+    // 3. No feasible grid point: a window narrower than the grid, around the least usage.
+    if bracket.is_none() {
+        let full: Vec<f64> = grid.iter().map(|&p| prob.sampled(p, false).unwrap_or(f64::INFINITY)).collect();
+        let i = (0..P1_GRID).min_by(|&a, &b| full[a].total_cmp(&full[b])).unwrap_or(0);
+        let (a, b) = (grid[i.saturating_sub(1)], grid[(i + 1).min(P1_GRID - 1)]);
+        let (pmin, umin) = brent_min(|p| prob.used(p), a, b)?;
         if umin <= 1.0 {
-            best_window = Some((pmin, grid[i + 1]));
-            break;
+            // The top of the window lies between the minimum and the (infeasible) grid point above.
+            bracket = Some((pmin, if pmin < b { b } else { hi }));
         }
     }
-    if best_window.is_none() && found.is_none() && lower[0] < lower[1] {
-        // The minimum may sit between the lower end and its neighbour.
-        {
-            let (pmin, umin) = brent_min(|p| prob.used(p), grid[0], grid[1])?;
-            if umin <= 1.0 {
-                best_window = Some((pmin, grid[1]));
-            }
-        }
-    }
-    let bracket = match (best_window, found) {
-        (Some(w), _) => Some(w),
-        (None, Some(k)) => Some((grid[k], grid[k + 1])),
-        (None, None) => None,
-    };
     let Some((p, above)) = bracket else {
         // Infeasible: report the least-violating p1 seen.
         let (least_p1, m) = prob.cache.iter().copied().min_by(|a, b| a.1.used.total_cmp(&b.1.used)).unwrap_or((hi, top));
