@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 import deltaph
+import deltaph.cli
 import numpy as np
 import pytest
 from conftest import limits_with
@@ -120,3 +121,45 @@ def test_result_margins_are_the_exact_margins_of_its_trajectory(jerk):
         b = key[(a.quantity, a.joint, a.side)]
         assert a.value == pytest.approx(b.value, rel=1e-7, abs=1e-12) and a.phase == b.phase
     assert [m.used for m in res.margins] == sorted((m.used for m in res.margins), reverse=True)
+
+
+def test_tcp_limits_hold_whichever_motion_is_returned(tmp_path):
+    """Case 2 at jerk 8000 with a TCP speed limit of 0.3 m/s: the returned motion (time-optimal or
+    the slowed paper plan) keeps it on a 100 kHz resample, its margins report it, and `deltaph
+    plan` exports it with the TCP limit in its JSON margins and nothing broken."""
+    import json
+
+    cfg = paper.cell("case2")
+    lim = cfg.limits.replace(jerk=8000.0)
+    tcp = deltaph.CartesianLimits(speed=0.3)
+    res = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim, tcp=tcp)
+    ts = np.arange(0.0, res.duration, 1e-5)
+    _, v, _ = res.trajectory.sample(ts)
+    assert np.linalg.norm(v, axis=1).max() <= 0.3 * (1 + 1e-6)
+    speed = next(m for m in res.margins if m.quantity == "tcp_speed")
+    assert speed.joint is None and speed.ok and speed.used > 0.99
+    assert res.duration >= res.lower_bound
+    text = (ROOT / "examples" / "case2.toml").read_text().replace('method = "bracket"', 'method = "time-optimal"')
+    text = text.replace("acceleration = 70.0", "acceleration = 70.0\njerk = 8000.0")
+    path = tmp_path / "c.toml"
+    path.write_text(text + "\n[tcp_limits]\nspeed = 0.3\n")
+    out = tmp_path / "o.json"
+    assert deltaph.cli.main(["plan", str(path), "--json", str(out)]) == 0
+    summary = json.loads(out.read_text())
+    assert summary["limits_broken"] == []
+    assert any(m["quantity"] == "tcp_speed" and m["used"] <= 1 + 1e-6 for m in summary["margins"])
+    assert summary["T_all"] >= summary["optimization"]["lower_bound"]
+
+
+@pytest.mark.parametrize("transition", [1e-3, 5e-4, 3e-4, 2e-4, 1e-4])
+def test_tiny_corners_with_a_jerk_limit_are_planned(transition):
+    """The smallest reproducer of the refusals: every corner from 0.1 to 1 mm plans within its
+    limits, between its lower bound and twice it."""
+    robot = deltaph.DeltaRobot.paper()
+    lim = deltaph.JointLimits(position=1.5, velocity=3, acceleration=70, jerk=8000)
+    task = deltaph.PickPlace(
+        pick=(-0.1, 0, -0.8), place=(0.1, 0, -0.8), clearance_z=-0.79, transition=transition, vertical_accel=15, horizontal_accel=30
+    )
+    res = deltaph.plan_time_optimal(task, robot, lim)
+    assert all(m.ok for m in res.margins)
+    assert res.lower_bound <= res.duration < 2 * res.lower_bound

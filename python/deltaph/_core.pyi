@@ -370,7 +370,6 @@ def optimize_p1_bracket(
 
 # --- the cell (rust/py/cell.rs) ---------------------------------------------------------------
 
-
 @final
 class Box:
     def __new__(cls, *, min: Sequence[float], max: Sequence[float]) -> Box: ...

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from deltaph import _core, paper
-from deltaph._core import CollisionError, DeltaDynamics, DeltaphError, DeltaRobot, JointLimits, Margin, Trajectory, plan
+from deltaph._core import CartesianLimits, CollisionError, DeltaDynamics, DeltaphError, DeltaRobot, JointLimits, Margin, Trajectory, plan
 from deltaph.analysis import joint_travel, peak_joint_rates
 from deltaph.config import Config, load_config
 from deltaph.drive import DriveConvention, drive_arg
@@ -76,7 +76,7 @@ def margin_table(ms: list[Margin]) -> str:
 
 def config_margins(cfg: Config, traj: Trajectory, rate: float) -> list[Margin]:
     """Every margin of the config's limits on ``traj``, most used first (none without limits)."""
-    return [] if cfg.limits is None else margins(traj, cfg.robot, cfg.limits, rate, cfg.dynamics)
+    return [] if cfg.limits is None else margins(traj, cfg.robot, cfg.limits, rate, cfg.dynamics, cfg.tcp)
 
 
 def broken(ms: list[Margin]) -> list[Margin]:
@@ -87,7 +87,7 @@ def broken(ms: list[Margin]) -> list[Margin]:
 def describe_result(res: OptimizeResult | TimeOptimalResult) -> str:
     if isinstance(res, TimeOptimalResult):
         return (
-            f"time-optimal: T = {res.duration:.6f} s (without the jerk limit {res.bound:.6f} s; no motion within these limits "
+            f"{res.planner}: T = {res.duration:.6f} s (without the jerk limit {res.bound:.6f} s; no motion within these limits "
             f"is shorter than {res.lower_bound:.6f} s), {res.iterations} SLP rounds, "
             f"{res.wall_time * 1e3:.1f} ms; most used: {res.binding.describe()}"
         )
@@ -122,6 +122,7 @@ def outputs(
     violations: list[Margin] | None = None,
     dynamics: DeltaDynamics | None = None,
     drive: DriveConvention | None = None,
+    tcp: CartesianLimits | None = None,
 ) -> list[str]:
     from deltaph.export import plan_summary, write_csv, write_json
 
@@ -132,7 +133,7 @@ def outputs(
         n = write_csv(csv, traj, robot, rate, violations=violations, dynamics=dynamics, drive=drive)
         written.append(f"wrote {csv} ({n} rows)")
     if json_path is not None:
-        summary = plan_summary(traj, robot, rate, limits, res, dynamics)
+        summary = plan_summary(traj, robot, rate, limits, res, dynamics, tcp)
         write_json(json_path, summary, traj.joint_trajectory(robot, rate, dynamics), drive)
         written.append(f"wrote {json_path}")
     if png is not None:
@@ -300,7 +301,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         )
     clearance(cfg, traj, rate)
     drive = _drive(cfg, args.joint_names)
-    for line in outputs(traj, cfg.robot, rate, args.csv, args.json, args.plot, cfg.limits, res, bad or None, cfg.dynamics, drive):
+    for line in outputs(traj, cfg.robot, rate, args.csv, args.json, args.plot, cfg.limits, res, bad or None, cfg.dynamics, drive, cfg.tcp):
         print(line)
     if bad:
         print(f"warning: written with --allow-violations: the plan breaks {len(bad)} limit(s), worst {bad[0].describe()}", file=sys.stderr)

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from deltaph._core import DeltaDynamics, DeltaRobot, JointLimits, JointTrajectory, Margin, Trajectory
+from deltaph._core import CartesianLimits, DeltaDynamics, DeltaRobot, JointLimits, JointTrajectory, Margin, Trajectory
 from deltaph.analysis import joint_travel
 from deltaph.drive import IDENTITY, DriveConvention, drive_arg
 from deltaph.limits import margins
@@ -184,9 +184,11 @@ def plan_summary(
     limits: JointLimits | None = None,
     result: Any = None,
     dynamics: DeltaDynamics | None = None,
+    tcp: CartesianLimits | None = None,
 ) -> dict[str, Any]:
     """The plan as plain data: inputs, case, phases, T_all, F_joint, joint extremes (torques too with
-    ``dynamics``) and (with ``limits``) every margin and the binding limit.
+    ``dynamics``) and (with ``limits``) every margin, TCP limits (``tcp``) included, and the binding
+    limit.
 
     Args:
         traj: the ``Trajectory``.
@@ -195,6 +197,7 @@ def plan_summary(
         limits: ``JointLimits`` for the margins, or None.
         result: the ``OptimizeResult`` that made ``traj``, or None.
         dynamics: a ``DeltaDynamics`` for the torque extremes, or None.
+        tcp: a ``CartesianLimits`` checked with the joint limits, or None.
 
     Raises:
         UnreachableError: a tick outside the workspace.
@@ -254,7 +257,7 @@ def plan_summary(
         },
     }
     if limits is not None:
-        ms = margins(traj, robot, limits, rate_hz, dynamics)
+        ms = margins(traj, robot, limits, rate_hz, dynamics, tcp)
         out["margins"] = [m.to_dict() for m in ms]
         out["binding"] = ms[0].to_dict()
         out["limits_broken"] = [m.to_dict() for m in ms if not m.ok]
@@ -263,6 +266,7 @@ def plan_summary(
             "method": "time-optimal",
             "bound": result.bound,
             "lower_bound": result.lower_bound,
+            "planner": result.planner,
             "iterations": result.iterations,
             "stretch": result.stretch,
             "wall_time": result.wall_time,

@@ -41,7 +41,16 @@ from deltaph._core import peak_usage_grid as _core_grid
 from deltaph.limits import CartesianLimits, JointLimits, Margin, margins
 
 METHODS = ("interior-point", "bracket", "time-optimal")
-__all__ = ["InfeasibleError", "OptimizeOptions", "OptimizeResult", "SweepResult", "TimeOptimalResult", "optimize_p1", "plan_time_optimal", "sweep_p1"]
+__all__ = [
+    "InfeasibleError",
+    "OptimizeOptions",
+    "OptimizeResult",
+    "SweepResult",
+    "TimeOptimalResult",
+    "optimize_p1",
+    "plan_time_optimal",
+    "sweep_p1",
+]
 
 
 @dataclass(frozen=True)
@@ -233,7 +242,9 @@ def _diagnose(prob: _Problem, lo: float, hi: float) -> InfeasibleError:
     outside = _pose_outside_position_range(prob)
     if outside is not None:
         worst = next(
-            m for m in margins(prob.trajectory(lo), prob.robot, prob.limits, prob.rate_hz, prob.dynamics, prob.tcp) if m.quantity == "position"
+            m
+            for m in margins(prob.trajectory(lo), prob.robot, prob.limits, prob.rate_hz, prob.dynamics, prob.tcp)
+            if m.quantity == "position"
         )
         return InfeasibleError(outside, worst, p1=lo)
     grid = np.linspace(lo, hi, P1_GRID)
