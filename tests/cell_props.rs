@@ -211,7 +211,9 @@ fn a_block_at_a_tight_corner_is_found() {
     let inward = (mid - vertex).normalize();
     // A block over the vertex whose corner sits 0.1 mm inside the curve's bulge.
     let depth_point = mid + inward * 1e-4;
-    let fixed = Aabb::new(Vector3::new(depth_point.x - 0.01, -0.01, depth_point.z), Vector3::new(depth_point.x, 0.01, depth_point.z + 0.01)).unwrap();
+    let fixed =
+        Aabb::new(Vector3::new(depth_point.x - 0.01, -0.01, depth_point.z), Vector3::new(depth_point.x, 0.01, depth_point.z + 0.01))
+            .unwrap();
     let cell = Cell::new(vec![fixed], None, Vector3::zeros(), 0.0).unwrap();
     let truth = true_clearance(&cell, &door, &fixed);
     assert!(truth < 0.0, "the test box must be entered: {truth}");

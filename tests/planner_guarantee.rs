@@ -21,7 +21,7 @@ use deltaph::limits::extremes::{extremes, ExtremesRequest};
 use deltaph::planners::optimal::{plan_time_optimal, OptimalOptions};
 use deltaph::planners::paper::optimize::{optimize_p1, DEFAULT_BOUNDS};
 use deltaph::task::door::{DoorCursor, DoorPath};
-use deltaph::{CartesianLimits, Cursor, DeltaDynamics, DeltaRobot, Error, JointLimits, Limits, Motion, PickPlace, Quantity, Range, Trajectory};
+use deltaph::{CartesianLimits, DeltaDynamics, DeltaRobot, Error, JointLimits, Limits, Motion, PickPlace, Quantity, Range, Trajectory};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 

@@ -46,7 +46,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from deltaph._core import Box, Cell, ClearanceReport, DeltaRobot, InvalidInputError, plan
+from deltaph._core import Box, Cell, ClearanceReport, DeltaRobot, DoorPath, InvalidInputError, plan
 
 F64 = NDArray[np.float64]
 Vec = Sequence[float] | F64
@@ -97,70 +97,10 @@ class _Frame:
 
     def lift(self, xi: F64, z: F64) -> F64:
         """(N,) ξ and z to (N, 3) points."""
-        out = np.empty((len(xi), 3))
-        out[:, 0] = self.pick[0] + xi * self.dir[0]
-        out[:, 1] = self.pick[1] + xi * self.dir[1]
-        out[:, 2] = z
-        return out
+        return np.column_stack([self.pick[0] + xi * self.dir[0], self.pick[1] + xi * self.dir[1], z])
 
     def lift_vector(self, dxi: F64, dz: F64) -> F64:
-        out = np.empty((len(dxi), 3))
-        out[:, 0] = dxi * self.dir[0]
-        out[:, 1] = dxi * self.dir[1]
-        out[:, 2] = dz
-        return out
-
-
-class _PhCorner:
-    """The symmetric quintic PH corner of eq. (14)-(20): leaves ``origin`` along ``start``, its
-    control polygon's corner at ``origin + m·start``, arrives at ``origin + m·start + m·turn`` along
-    ``turn``. Hodograph x' = 2uv, y' = u² − v² (local x along ``turn``, y along ``start``) with
-    u = μ0 − 2μ0γ + (μ0 + μ2)γ², v = μ2γ², μ0 = √(5(35m + m − √72 m)/34), μ2 = √(5(36m − √72 m)/68)
-    (eq. 16 with m = k; the same curve as the Rust core's ``PhQuintic::symmetric``)."""
-
-    def __init__(self, origin: F64, start: F64, turn: F64, m: float) -> None:
-        root = math.sqrt(72.0) * m
-        mu0 = math.sqrt(5.0 * (36.0 * m - root) / 34.0)
-        mu2 = math.sqrt(5.0 * (36.0 * m - root) / 68.0)
-        u = np.polynomial.Polynomial([mu0, -2.0 * mu0, mu0 + mu2])
-        v = np.polynomial.Polynomial([0.0, 0.0, mu2])
-        self.dx, self.dy = 2.0 * u * v, u * u - v * v
-        self.sigma = u * u + v * v
-        self.x, self.y, self.len = self.dx.integ(), self.dy.integ(), self.sigma.integ()
-        self.length = float(self.len(1.0))
-        self.origin, self.start, self.turn = origin, start, turn
-        grid = np.linspace(0.0, 1.0, 2049)
-        self._grid, self._lgrid = grid, self.len(grid)
-
-    def gamma(self, s: F64) -> F64:
-        """The parameter at arc length s: table lookup, then Newton on l(γ) = s (σ > 0)."""
-        g = np.interp(s, self._lgrid, self._grid)
-        for _ in range(3):
-            g = np.clip(g - (self.len(g) - s) / self.sigma(g), 0.0, 1.0)
-        return g
-
-    def state(self, s: F64) -> tuple[F64, F64, F64]:
-        """(q, dq/ds, d²q/ds²) in the plane, each (N, 2), at arc lengths s."""
-        g = self.gamma(s)
-        sig, dsig = self.sigma(g), self.sigma.deriv()(g)
-        local = np.stack([self.x(g), self.y(g)], axis=1)
-        d1 = np.stack([self.dx(g), self.dy(g)], axis=1)
-        d2 = np.stack([self.dx.deriv()(g), self.dy.deriv()(g)], axis=1)
-        t1 = d1 / sig[:, None]
-        t2 = (d2 * sig[:, None] - d1 * dsig[:, None]) / sig[:, None] ** 3
-        basis = np.stack([self.turn, self.start])  # local (x, y) → plane
-        return self.origin + local @ basis, t1 @ basis, t2 @ basis
-
-
-class _Line:
-    def __init__(self, p0: F64, p1: F64) -> None:
-        self.p0, self.p1 = p0, p1
-        self.length = float(np.hypot(*(p1 - p0)))
-        self.dir = (p1 - p0) / self.length if self.length > 0 else np.zeros(2)
-
-    def state(self, s: F64) -> tuple[F64, F64, F64]:
-        n = len(s)
-        return self.p0 + s[:, None] * self.dir, np.tile(self.dir, (n, 1)), np.zeros((n, 2))
+        return np.column_stack([dxi * self.dir[0], dxi * self.dir[1], dz])
 
 
 class PhCornerMotion:
@@ -171,22 +111,9 @@ class PhCornerMotion:
     name = "PH corners from the pick and place points (ref. [4], Fig. 14)"
 
     def __init__(self, pick: Vec, place: Vec, h1: float = 0.05, h2: float = 0.05, path_accel: float = 30.0) -> None:
-        self.frame = f = _Frame(pick, place)
-        za, zg = float(f.pick[2]), float(f.place[2])
-        top = za + h1
-        if not (h1 > 0 and h2 > 0 and abs(top - (zg + h2)) < 1e-9):
-            raise InvalidInputError(f"h1 = {h1} and h2 = {h2} m must be > 0 and give one top height: pick z + h1 = place z + h2")
-        if not h1 + h2 <= f.w:
-            raise InvalidInputError(f"the corners' legs h1 + h2 = {h1 + h2} m exceed w = {f.w} m")
-        up, down, ahead = np.array([0.0, 1.0]), np.array([0.0, -1.0]), np.array([1.0, 0.0])
-        self.segments: list[_PhCorner | _Line] = [
-            _PhCorner(np.array([0.0, za]), up, ahead, h1),
-            _Line(np.array([h1, top]), np.array([f.w - h2, top])),
-            _PhCorner(np.array([f.w - h2, top]), ahead, down, h2),
-        ]
-        self.segments = [s for s in self.segments if s.length > 0.0]
-        self.ends = np.cumsum([0.0] + [s.length for s in self.segments])
-        self.path_length = float(self.ends[-1])
+        # The core's door geometry (eq. 14-20) with zero-length strokes.
+        self.path = DoorPath.corners(tuple(map(float, pick)), tuple(map(float, place)), h1, h2)
+        self.path_length = self.path.length
         self._duration = _duration_for(self.path_length, path_accel)
 
     @property
@@ -198,18 +125,8 @@ class PhCornerMotion:
         s, ds, dds = _quintic(t / self._duration)
         length = self.path_length
         sv, v, a = s * length, ds * length / self._duration, dds * length / self._duration**2
-        q = np.empty((len(t), 2))
-        d1 = np.empty((len(t), 2))
-        d2 = np.empty((len(t), 2))
-        k = np.clip(np.searchsorted(self.ends, sv, side="right") - 1, 0, len(self.segments) - 1)
-        for i, seg in enumerate(self.segments):
-            sel = k == i
-            if sel.any():
-                q[sel], d1[sel], d2[sel] = seg.state(np.clip(sv[sel] - self.ends[i], 0.0, seg.length))
-        vel = v[:, None] * d1
-        acc = a[:, None] * d1 + (v * v)[:, None] * d2
-        f = self.frame
-        return f.lift(q[:, 0], q[:, 1]), f.lift_vector(vel[:, 0], vel[:, 1]), f.lift_vector(acc[:, 0], acc[:, 1])
+        p, d1, d2 = self.path.states(sv)
+        return p, v[:, None] * d1, a[:, None] * d1 + (v * v)[:, None] * d2
 
 
 class SuperpositionMotion:

@@ -281,20 +281,61 @@ impl<M: Motion> Motion for Cycle<M> {
     fn piece_name(&self, i: usize) -> &str {
         &self.pieces[i.min(self.pieces.len() - 1)].name
     }
+    fn start_point(&self) -> Vector3<f64> {
+        self.start_point
+    }
+    fn end_point(&self) -> Vector3<f64> {
+        self.end_point
+    }
+    fn min_samples_per_piece(&self) -> usize {
+        self.moves().map(|m| m.min_samples_per_piece()).min().unwrap_or(crate::limits::extremes::MIN_SAMPLES_PER_PIECE)
+    }
     #[inline]
-    fn at_time_with(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
-        if t.is_nan() {
-            return Err(Error::InvalidInput("time must not be NaN".to_string()));
+    fn state_within(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
+        match self.locate(t, cursor) {
+            Located::Dwell(p) => Ok(CartesianState::rest(p)),
+            Located::Move(m, local, mut inner, e) => {
+                let s = m.at_time_with(local, &mut inner)?;
+                self.store(cursor, e, m, &inner);
+                Ok(s)
+            }
         }
-        let rest = |p: Vector3<f64>| CartesianState { p, v: Vector3::zeros(), a: Vector3::zeros() };
-        // At and beyond the ends exactly at rest (the sum of the step durations may round a hair
-        // past the last move's own end).
-        if t <= 0.0 {
-            return Ok(rest(self.start_point));
+    }
+    fn jerk_within(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
+        match self.locate(t, cursor) {
+            Located::Dwell(_) => Ok(Some(Vector3::zeros())),
+            Located::Move(m, local, mut inner, e) => {
+                let j = m.jerk_at(local, &mut inner)?;
+                self.store(cursor, e, m, &inner);
+                Ok(j)
+            }
         }
-        if t >= self.duration {
-            return Ok(rest(self.end_point));
+    }
+    fn arc_length_at(&self, t: f64) -> f64 {
+        match self.locate(t, &mut Cursor::default()) {
+            Located::Dwell(_) => f64::NAN,
+            Located::Move(m, local, _, _) => m.arc_length_at(local),
         }
+    }
+    fn segment_at(&self, t: f64) -> &'static str {
+        match self.locate(t, &mut Cursor::default()) {
+            Located::Dwell(_) => "dwell",
+            Located::Move(m, local, _, _) => m.segment_at(local),
+        }
+    }
+}
+
+/// Where a time falls in a cycle: a dwell's point, or a move with the time from its start, the
+/// cursor to resume it from and its entry.
+enum Located<'a, M> {
+    Dwell(Vector3<f64>),
+    Move(&'a M, f64, Cursor, usize),
+}
+
+impl<M: Motion> Cycle<M> {
+    /// The step that holds `0 < t < duration` (the piece search resumes from `cursor`).
+    #[inline]
+    fn locate(&self, t: f64, cursor: &mut Cursor) -> Located<'_, M> {
         let n = self.pieces.len();
         let prev = cursor.piece.min(n - 1);
         let mut i = prev;
@@ -310,21 +351,27 @@ impl<M: Motion> Motion for Cycle<M> {
             Step::Dwell(d) => {
                 cursor.piece = i;
                 cursor.gamma = 0.0;
-                Ok(rest(d.point))
+                Located::Dwell(d.point)
             }
             Step::Move(m) => {
-                let mut inner = if self.pieces[prev].entry == e {
+                let inner = if self.pieces[prev].entry == e {
                     Cursor { piece: self.pieces[prev].inner, gamma: cursor.gamma, segment: cursor.segment }
                 } else {
                     Cursor::default()
                 };
-                let s = m.at_time_with(t - entry.start, &mut inner)?;
-                let last = entry.first_piece + m.piece_count() - 1;
-                cursor.piece = (entry.first_piece + inner.piece).min(last);
-                cursor.gamma = inner.gamma;
-                Ok(s)
+                Located::Move(m, t - entry.start, inner, e)
             }
         }
+    }
+
+    /// Carries a move's cursor back into the cycle's.
+    #[inline]
+    fn store(&self, cursor: &mut Cursor, e: usize, m: &M, inner: &Cursor) {
+        let entry = &self.entries[e];
+        let last = entry.first_piece + m.piece_count() - 1;
+        cursor.piece = (entry.first_piece + inner.piece).min(last);
+        cursor.gamma = inner.gamma;
+        cursor.segment = inner.segment;
     }
 }
 

@@ -26,6 +26,13 @@ pub struct CartesianState {
     pub a: Vector3<f64>,
 }
 
+impl CartesianState {
+    /// At rest at `p`.
+    pub fn rest(p: Vector3<f64>) -> Self {
+        CartesianState { p, v: Vector3::zeros(), a: Vector3::zeros() }
+    }
+}
+
 /// Where the last sample was: lets the next one skip the piece search and warm-start the PH
 /// inversion. A fresh (default) cursor is always valid.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -61,13 +68,55 @@ pub trait Motion {
     fn piece_start(&self, i: usize) -> f64;
     /// A name for piece `i` in messages (the paper's phase name, e.g. "2 B-C").
     fn piece_name(&self, i: usize) -> &str;
-    /// Cartesian state at time `t`, resuming from `cursor` and updating it. NaN is an error.
-    fn at_time_with(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState>;
+    /// Cartesian state at a time `0 < t < duration()`, resuming from `cursor` and updating it: what
+    /// a motion implements; [`at_time_with`](Motion::at_time_with) handles NaN and the rest before
+    /// and after.
+    fn state_within(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState>;
 
-    /// The Cartesian jerk at `t` (m/s³) when the motion knows it in closed form; `None` (the
-    /// default) lets the extremes search differentiate the joint accelerations numerically.
-    fn jerk_at(&self, _t: f64, _cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
+    /// The Cartesian jerk at a time `0 < t < duration()` (m/s³) when the motion knows it in closed
+    /// form; `None` (the default) lets the extremes search differentiate the accelerations.
+    fn jerk_within(&self, _t: f64, _cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
         Ok(None)
+    }
+
+    /// Where the motion rests before 0 (m): the task's pick point unless the motion says otherwise.
+    fn start_point(&self) -> Vector3<f64> {
+        self.task().pick
+    }
+
+    /// Where the motion rests after its end (m): the task's place point unless the motion says
+    /// otherwise.
+    fn end_point(&self) -> Vector3<f64> {
+        self.task().place
+    }
+
+    /// Cartesian state at time `t`, resuming from `cursor` and updating it: at rest on
+    /// [`start_point`](Motion::start_point) before 0 and on [`end_point`](Motion::end_point) from
+    /// the end on. NaN is an error.
+    #[inline]
+    fn at_time_with(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
+        if t.is_nan() {
+            return Err(Error::InvalidInput("time must not be NaN".to_string()));
+        }
+        if !(t > 0.0) {
+            return Ok(CartesianState::rest(self.start_point()));
+        }
+        if t >= self.duration() {
+            return Ok(CartesianState::rest(self.end_point()));
+        }
+        self.state_within(t, cursor)
+    }
+
+    /// The Cartesian jerk at `t` (m/s³): zero at rest outside the motion, [`jerk_within`]
+    /// (Motion::jerk_within) inside. NaN is an error.
+    fn jerk_at(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
+        if t.is_nan() {
+            return Err(Error::InvalidInput("time must not be NaN".to_string()));
+        }
+        if !(t > 0.0 && t < self.duration()) {
+            return Ok(Some(Vector3::zeros()));
+        }
+        self.jerk_within(t, cursor)
     }
 
     /// Arc length (m) along the path of the move that holds time `t` (NaN when the motion does not

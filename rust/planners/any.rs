@@ -78,11 +78,17 @@ impl Motion for AnyMotion {
         each!(self, m => m.piece_name(i))
     }
     #[inline]
-    fn at_time_with(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
-        each!(self, m => Motion::at_time_with(m, t, cursor))
+    fn state_within(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
+        each!(self, m => m.state_within(t, cursor))
     }
-    fn jerk_at(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
-        each!(self, m => m.jerk_at(t, cursor))
+    fn jerk_within(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
+        each!(self, m => m.jerk_within(t, cursor))
+    }
+    fn start_point(&self) -> Vector3<f64> {
+        each!(self, m => m.start_point())
+    }
+    fn end_point(&self) -> Vector3<f64> {
+        each!(self, m => m.end_point())
     }
     fn min_samples_per_piece(&self) -> usize {
         each!(self, m => m.min_samples_per_piece())

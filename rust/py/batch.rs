@@ -1,10 +1,10 @@
 //! `plan_batch` and `BatchResult`: many tasks planned in Rust on every core with the GIL released
 //! ([`crate::batch`]), the results handed out as numpy arrays (no Python object per task).
 
-use super::robot::robot_arg;
 use super::convert::{float_array, points, real, real_or, Points};
 use super::error::{err, invalid};
 use super::limits::limits_args;
+use super::robot::robot_arg;
 use crate::batch::{plan_batch as core_plan_batch, BatchPlanner, BatchTasks, Broadcast, Evaluation, ReasonCode};
 use crate::limits::Quantity;
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
@@ -180,12 +180,7 @@ fn plan_batch(
         vertical_accel: va.broadcast(),
         horizontal_accel: ha.broadcast(),
     };
-    let eval = Evaluation {
-        robot: robot.as_ref(),
-        check_reachable: check_reachable && robot.is_some(),
-        limits: limits.as_ref(),
-        rate_hz,
-    };
+    let eval = Evaluation { robot: robot.as_ref(), check_reachable: check_reachable && robot.is_some(), limits: limits.as_ref(), rate_hz };
     let run = || core_plan_batch(&tasks, &planner, &eval);
     let res = match threads {
         None => py.detach(run),

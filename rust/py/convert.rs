@@ -47,7 +47,10 @@ pub(crate) fn count(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<usize> {
     if obj.is_instance_of::<PyBool>() || !(obj.is_instance_of::<PyInt>() || obj.hasattr("__index__")?) || obj.is_instance_of::<PyFloat>() {
         return Err(PyTypeError::new_err(format!("{what} must be an int, got {} {}", type_name(obj), obj.repr()?)));
     }
-    let v: i128 = obj.call_method0("__index__")?.extract().map_err(|_| invalid(format!("{what} = {} is too large", obj.repr().map(|r| r.to_string()).unwrap_or_default())))?;
+    let v: i128 = obj
+        .call_method0("__index__")?
+        .extract()
+        .map_err(|_| invalid(format!("{what} = {} is too large", obj.repr().map(|r| r.to_string()).unwrap_or_default())))?;
     if v < 0 || v > usize::MAX as i128 {
         return Err(invalid(format!("{what} must be an int >= 0, got {v}")));
     }

@@ -4,10 +4,10 @@
 
 use super::convert::{real, real_or};
 use super::error::{err, invalid};
-use crate::planners::AnyMotion;
-use super::trajectory::{PyTrajectory};
+use super::trajectory::PyTrajectory;
 use crate::motion::cycle::{Cycle, DwellAt, Step};
 use crate::motion::Motion;
+use crate::planners::AnyMotion;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 

@@ -67,7 +67,11 @@ pub(crate) fn tcp_arg(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Ca
 
 /// The limits of a call: `limits` (a `JointLimits`), `tcp` (a `CartesianLimits` or None) and
 /// `dynamics` (a `DeltaDynamics` or None; required by a torque limit).
-pub(crate) fn limits_args(limits: &Bound<'_, PyAny>, tcp: Option<&Bound<'_, PyAny>>, dynamics: Option<&Bound<'_, PyAny>>) -> PyResult<Limits> {
+pub(crate) fn limits_args(
+    limits: &Bound<'_, PyAny>,
+    tcp: Option<&Bound<'_, PyAny>>,
+    dynamics: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Limits> {
     Limits::new(limits_arg(limits, "limits")?, tcp_arg(tcp, "tcp")?, dynamics_arg(dynamics, "dynamics")?).map_err(err)
 }
 
@@ -407,7 +411,6 @@ impl PyMargin {
         )
     }
 }
-
 
 /// Rebuilds a `CartesianLimits` (pickle).
 #[pyfunction]

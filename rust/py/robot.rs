@@ -244,7 +244,10 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 pub(crate) fn robot_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<crate::robot::kinematics::DeltaRobot> {
     match obj.cast::<PyDeltaRobot>() {
         Ok(r) => Ok(r.get().inner),
-        Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(format!("{what} must be a deltaph.DeltaRobot, got {} {}", super::convert::type_name(obj), obj.repr()?))),
+        Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what} must be a deltaph.DeltaRobot, got {} {}",
+            super::convert::type_name(obj),
+            obj.repr()?
+        ))),
     }
 }
-

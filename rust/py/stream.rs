@@ -2,8 +2,8 @@
 
 use super::convert::vec3;
 use super::error::{err, invalid};
-use crate::planners::AnyMotion;
 use crate::motion::{Cursor, Motion};
+use crate::planners::AnyMotion;
 use crate::robot::kinematics::{DeltaRobot, JointState};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;

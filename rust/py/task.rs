@@ -45,6 +45,37 @@ impl PyDoorPath {
     fn curved(&self) -> Vec<bool> {
         (0..self.inner.segment_count()).map(|k| self.inner.is_curved(k)).collect()
     }
+    /// The path of ref. [4]'s PH-corner method (the Section 4.3 comparison): no vertical strokes,
+    /// the first corner leaving `pick` vertically with legs `h1`, a straight top, the second
+    /// corner arriving at `place` vertically with legs `h2` (pick z + h1 = place z + h2).
+    #[staticmethod]
+    fn corners(pick: &Bound<'_, PyAny>, place: &Bound<'_, PyAny>, h1: &Bound<'_, PyAny>, h2: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let (a, g) = (Vector3::from(triple(pick, "pick")?), Vector3::from(triple(place, "place")?));
+        Ok(PyDoorPath { inner: DoorPath::corners(&a, &g, real(h1, "h1")?, real(h2, "h2")?).map_err(err)? })
+    }
+    /// `(p, dp/ds, d²p/ds²)` at arc lengths `s` (N,), each (N, 3): the points, the unit tangents and
+    /// the curvature vectors (m, 1, 1/m).
+    #[allow(clippy::type_complexity)]
+    fn states<'py>(
+        &self,
+        py: Python<'py>,
+        s: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, numpy::PyArray2<f64>>, Bound<'py, numpy::PyArray2<f64>>, Bound<'py, numpy::PyArray2<f64>>)> {
+        let s = float_array(s, "s")?;
+        let sv = s.view();
+        let door = &self.inner;
+        let [p, d1, d2] = fill::<3, _>(py, sv.len(), |start, outs| {
+            let mut cur = DoorCursor::default();
+            for i in 0..outs[0].nrows() {
+                let q = door.eval_no_d3(sv[start + i], &mut cur);
+                write_row(&mut outs[0], i, &q.p);
+                write_row(&mut outs[1], i, &q.d1);
+                write_row(&mut outs[2], i, &q.d2);
+            }
+            Ok(())
+        })?;
+        Ok((p, d1, d2))
+    }
     /// The points (N, 3) at arc lengths `s` (N,), clamped to the path (m).
     fn points<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
         let s = float_array(s, "s")?;

@@ -484,7 +484,15 @@ impl PyTrajectory {
             }
         };
         let t = PyArray1::from_vec(py, (0..n).map(|k| k as f64 / rate_hz).collect());
-        Ok(PyJointTrajectory { t: t.unbind(), theta: theta.unbind(), omega: omega.unbind(), alpha: alpha.unbind(), jerk: jk, torque, rate_hz })
+        Ok(PyJointTrajectory {
+            t: t.unbind(),
+            theta: theta.unbind(),
+            omega: omega.unbind(),
+            alpha: alpha.unbind(),
+            jerk: jk,
+            torque,
+            rate_hz,
+        })
     }
 
     /// Writes the joint trajectory at `rate_hz` into `out`, a C-contiguous float64 array of shape

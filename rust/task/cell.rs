@@ -713,8 +713,24 @@ impl<M: Motion + ?Sized> Motion for PieceWindow<'_, M> {
     fn piece_name(&self, _i: usize) -> &str {
         self.motion.piece_name(self.piece)
     }
+    fn start_point(&self) -> Vector3<f64> {
+        self.motion.at_time(self.start).map_or(self.motion.start_point(), |s| s.p)
+    }
+    fn end_point(&self) -> Vector3<f64> {
+        self.motion.at_time(before(self.end)).map_or(self.motion.end_point(), |s| s.p)
+    }
+    fn state_within(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
+        self.at_piece(t, cursor)
+    }
     fn at_time_with(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
-        // Inside the piece: its end is the next piece's start, where the acceleration may jump.
+        self.at_piece(t, cursor)
+    }
+}
+
+impl<M: Motion + ?Sized> PieceWindow<'_, M> {
+    /// The state at `t` from the piece's start, inside the piece: its end is the next piece's
+    /// start, where the acceleration may jump, so it is seen from inside.
+    fn at_piece(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
         let inside = (self.start + t).min(before(self.end)).max(self.start);
         self.motion.at_time_with(inside, cursor)
     }

@@ -149,8 +149,52 @@ impl DoorPath {
                 list[3] = ("F-G", Some(line(f, g)));
             }
         }
-        let dummy = line(a, a);
-        let mut out = DoorPath { frame: task.frame(), segments: [dummy; 5], names: [""; 5], starts: [0.0; 6], count: 0, case };
+        DoorPath::from_segments(task.frame(), case, &list)
+    }
+
+    /// The path of ref. [4]'s PH-corner method as the Section 4.3 comparison reconstructs it: no
+    /// vertical strokes, the first corner leaving the pick point vertically with both legs `h1`,
+    /// a straight top, the second corner arriving at the place point vertically with legs `h2`
+    /// (segments B-C, C-E, E-F of a Case 1 door path whose strokes have zero length). The top is
+    /// `pick z + h1 = place z + h2`.
+    ///
+    /// Errors: `InvalidInput` when the legs are not > 0, give two top heights, or exceed the
+    /// horizontal distance.
+    pub fn corners(pick: &Vector3<f64>, place: &Vector3<f64>, h1: f64, h2: f64) -> Result<Self> {
+        let d = place.xy() - pick.xy();
+        let w = d.norm();
+        let top = pick.z + h1;
+        if !(w > 0.0) {
+            return Err(Error::InvalidInput(
+                "pick and place are at the same horizontal position; the corners need a horizontal move".into(),
+            ));
+        }
+        if !(h1 > 0.0 && h2 > 0.0 && (top - (place.z + h2)).abs() < 1e-9) {
+            return Err(Error::InvalidInput(format!(
+                "h1 = {h1} and h2 = {h2} m must be > 0 and give one top height: pick z + h1 = place z + h2"
+            )));
+        }
+        if !(h1 + h2 <= w) {
+            return Err(Error::InvalidInput(format!("the corners' legs h1 + h2 = {} m exceed w = {w} m", h1 + h2)));
+        }
+        let (up, down, ahead) = (Vec2::new(0.0, 1.0), Vec2::new(0.0, -1.0), Vec2::new(1.0, 0.0));
+        let frame = PlaneFrame { origin: pick.xy(), dir: d / w };
+        let bc = PhQuintic::symmetric(Vec2::new(0.0, pick.z), up, ahead, h1)?;
+        let ef = PhQuintic::symmetric(Vec2::new(w - h2, top), ahead, down, h2)?;
+        let list = [
+            ("B-C", Some(ph(bc, up, ahead))),
+            ("C-E", Some(line(Vec2::new(h1, top), Vec2::new(w - h2, top)))),
+            ("E-F", Some(ph(ef, ahead, down))),
+            ("", None),
+            ("", None),
+        ];
+        DoorPath::from_segments(frame, Case::One, &list)
+    }
+
+    /// The path of the given segments in order (those of zero length dropped).
+    fn from_segments(frame: PlaneFrame, case: Case, list: &[(&'static str, Option<Segment>); 5]) -> Result<Self> {
+        let dummy = line(Vec2::zeros(), Vec2::zeros());
+        let mut out = DoorPath { frame, segments: [dummy; 5], names: [""; 5], starts: [0.0; 6], count: 0, case };
         let mut s = 0.0;
         for (name, piece) in list.iter() {
             let Some(piece) = piece else { continue };

@@ -57,9 +57,8 @@ pub fn floor(task: &PickPlace, robot: &DeltaRobot, limits: &Limits) -> Option<f6
     let mut t_lines = top.duration();
     // Each corner's (length, V at its ends): its duration is l/((7 + 8p1)/15·V) (eq. 37/39).
     let mut corners: Vec<(f64, f64)> = Vec::new();
-    let stretch_of = |q: Quantity, ch: usize, v: f64| -> f64 {
-        limits.range(q, ch).map_or(0.0, |r| r.usage(v, v >= 0.0).powf(1.0 / q.order() as f64))
-    };
+    let stretch_of =
+        |q: Quantity, ch: usize, v: f64| -> f64 { limits.range(q, ch).map_or(0.0, |r| r.usage(v, v >= 0.0).powf(1.0 / q.order() as f64)) };
     for ph in top.phases() {
         if door.is_curved(ph.segment) {
             t_lines -= ph.duration();

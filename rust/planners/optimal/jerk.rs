@@ -195,7 +195,15 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_
         // A round from a feasible iterate converges in ~20 interior-point iterations; one that
         // takes many more is badly conditioned and its point not worth the time.
         let sol = solve(&lp, &z, tol, if rounds == 0 && from_seed { 200 } else { 80 });
-        if std::env::var("DBG").is_ok() { eprintln!("  lp n={} rows={} it={} conv={} from_seed={from_seed} round={rounds}", nv, lp.ineq.len(), sol.iterations, sol.converged); }
+        if std::env::var("DBG").is_ok() {
+            eprintln!(
+                "  lp n={} rows={} it={} conv={} from_seed={from_seed} round={rounds}",
+                nv,
+                lp.ineq.len(),
+                sol.iterations,
+                sol.converged
+            );
+        }
         rounds += 1;
         lp_iterations += sol.iterations;
         // Accept only a feasible point: every row within 1e-4 of its own scale, nothing NaN. (A

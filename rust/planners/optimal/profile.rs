@@ -426,20 +426,17 @@ impl Motion for OptimalMotion {
         // A stage of a few hundred is a low-degree polynomial in time: a handful of samples each.
         8
     }
-    #[inline]
     /// The sampling path of streams and exports: position, velocity and acceleration only (no
     /// third path derivative, no jerk).
-    fn at_time_with(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
-        if t.is_nan() {
-            return Err(Error::InvalidInput("time must not be NaN".to_string()));
-        }
+    #[inline]
+    fn state_within(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
         let st = self.law.at(t, &mut cursor.piece);
         let mut door = DoorCursor::new(cursor.segment, cursor.gamma);
         let q = self.eval::<false>(cursor.piece, st.s, &mut door);
         (cursor.segment, cursor.gamma) = door.parts();
         Ok(CartesianState { p: q.p, v: q.d1 * st.sd, a: q.d2 * (st.sd * st.sd) + q.d1 * st.sdd })
     }
-    fn jerk_at(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
+    fn jerk_within(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
         let mut pc = ProfileCursor { piece: cursor.piece, door: DoorCursor::new(cursor.segment, cursor.gamma) };
         let s = OptimalMotion::at_time_with(self, t, &mut pc)?;
         Ok(Some(s.j))

@@ -320,17 +320,7 @@ impl Motion for Trajectory {
         self.phases[i.min(self.count - 1)].name
     }
     #[inline]
-    fn at_time_with(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
-        if t.is_nan() {
-            return Err(Error::InvalidInput("time must not be NaN".to_string()));
-        }
-        let rest = |p: Vector3<f64>| CartesianState { p, v: Vector3::zeros(), a: Vector3::zeros() };
-        if t <= 0.0 {
-            return Ok(rest(self.task.pick));
-        }
-        if t >= self.duration {
-            return Ok(rest(self.task.place));
-        }
+    fn state_within(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
         let i = self.phase_at(t, cursor.piece);
         let phase = &self.phases[i];
         let st = phase.law.at(t - phase.start_time);
@@ -341,13 +331,7 @@ impl Motion for Trajectory {
         Ok(CartesianState { p: q.p, v: q.d1 * st.v, a: q.d2 * (st.v * st.v) + q.d1 * st.a })
     }
     /// `p⃛ = p'''ṡ³ + 3p''ṡs̈ + p's⃛`, in closed form from the speed law and the door path.
-    fn jerk_at(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
-        if t.is_nan() {
-            return Err(Error::InvalidInput("time must not be NaN".to_string()));
-        }
-        if !(t > 0.0 && t < self.duration) {
-            return Ok(Some(Vector3::zeros()));
-        }
+    fn jerk_within(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
         let i = self.phase_at(t, cursor.piece);
         let phase = &self.phases[i];
         let st = phase.law.at(t - phase.start_time);
