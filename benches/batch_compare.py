@@ -1,5 +1,5 @@
 """Batch planning against the Python loop, 1 vs 2 threads, and the Dask path against the local batch
-(issue 13). Prints a Markdown table for BENCHMARKS.md.
+Prints a Markdown table for BENCHMARKS.md.
 
     python benches/batch_compare.py [--quick]
 

@@ -390,7 +390,7 @@ def report(m: dict, cargo: tuple | None, py: dict, opt: list[dict], quick: bool)
         "",
         "TOPP-RA parameterises the same geometric path (sampled from the planned trajectory, arc-length parameterised, cubic spline in joint space) under the same joint velocity and acceleration limits; its cycle time is, to its grid's accuracy (0.3 % here, see the time-optimal section), the shortest without a jerk limit for that path. deltaph keeps the paper's polynomial speed laws (smooth, zero acceleration at the phase ends) and pays for that in time.",
     ]
-    changes = HERE / "changes.md"  # the hand-written sections (issue figures, studies): kept as they are
+    changes = HERE / "changes.md"  # the hand-written sections (targets, studies): kept as they are
     if changes.exists():
         L += ["", changes.read_text(encoding="utf-8").strip()]
     return "\n".join(L) + "\n"

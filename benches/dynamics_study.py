@@ -1,4 +1,4 @@
-"""The dynamics figures of issue 11, printed as the Markdown tables of BENCHMARKS.md:
+"""The dynamics figures, printed as the Markdown tables of BENCHMARKS.md:
 
 1. the payload study, ``deltaph.study.payload_table``, for both planners on the Autonox RL5 example
    (the 25/305/25 mm cycle, its stated torque limit) and on the paper's cells (the paper's robot

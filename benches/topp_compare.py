@@ -1,4 +1,4 @@
-"""The time-optimal planner (issue 10) against TOPP-RA and the paper's p1 optimum, in one run.
+"""The time-optimal planner against TOPP-RA and the paper's p1 optimum, in one run.
 
     python benches/topp_compare.py                    # table on stdout, plot benches/topp_compare.png
     python benches/topp_compare.py --repeats 3 --plot /tmp/p.png

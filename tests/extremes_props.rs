@@ -93,7 +93,7 @@ proptest! {
     }
 }
 
-/// The cases of issue 9 that the tick-sampled search under-reported (54.6 for 14,409 rad/s² and
+/// The cases that a search sampling only the controller ticks under-reported (54.6 for 14,409 rad/s² and
 /// 55.8 for 3.0e8), checked with a far denser sampling.
 #[test]
 fn short_phases_and_extreme_p1_do_not_hide_their_peak() {

@@ -1,4 +1,4 @@
-//! The time-optimal planner under motor torque limits (issue 11): over random tasks and limits, the
+//! The time-optimal planner under motor torque limits: over random tasks and limits, the
 //! torque limits hold on a dense resample computed by the model's own `torques` (not the planner's
 //! rows), tightening the torque limit or adding payload never shortens the cycle, and without jerk
 //! the duration agrees with a brute-force TOPP whose torque comes from `DeltaDynamics::torques`.
@@ -101,7 +101,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
 
     /// Without jerk the torque-limited duration agrees with the brute-force TOPP within 0.3% (the
-    /// issue asks 1%; rows that drop the gravity term miss by 0.5-5% here).
+    /// target was 1%; rows that drop the gravity term miss by 0.5-5% here).
     #[test]
     fn torque_limited_matches_brute_force(task in task(), frac in 0.3f64..0.85, payload in 0.5f64..4.0) {
         let robot = DeltaRobot::paper();

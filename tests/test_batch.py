@@ -1,4 +1,4 @@
-"""Batch planning (issue 13): plan_batch equals the one-task API for every task, cycle-time maps,
+"""Batch planning: plan_batch equals the one-task API for every task, cycle-time maps,
 design sweeps, Dask equals local, the heatmap renders, the CLI writes a map."""
 
 from __future__ import annotations

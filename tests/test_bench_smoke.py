@@ -96,7 +96,7 @@ def test_compare_quick(tmp_path):
 
 def test_dynamics_study_runs_and_the_time_optimal_planner_keeps_up():
     """benches/dynamics_study.py runs; in every payload row the time-optimal move is at most the
-    paper's, and with mujoco the feed-forward beats PD alone by the issue's 5x."""
+    paper's, and with mujoco the feed-forward beats PD alone by 5x."""
     r = subprocess.run([sys.executable, str(BENCHES / "dynamics_study.py")], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     rows = [line.split("|")[1:-1] for line in r.stdout.splitlines() if line.startswith("| ") and "payload" not in line]

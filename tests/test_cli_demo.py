@@ -1,4 +1,4 @@
-"""`deltaph demo` puts the paper's optimum and the time-optimal plans side by side (issue 10), and
+"""`deltaph demo` puts the paper's optimum and the time-optimal plans side by side, and
 `deltaph plan` writes a time-optimal plan."""
 
 import csv

@@ -1,4 +1,4 @@
-"""`deltaph sim`: the MuJoCo physics check of a config from the command line (issue 11); skipped
+"""`deltaph sim`: the MuJoCo physics check of a config from the command line; skipped
 when mujoco is not installed."""
 
 import json
@@ -35,7 +35,7 @@ def config(tmp_path_factory):
 
 def critically_damped(bandwidth_hz):
     """kp = I·ω², kd = 2·I·ω on the lumped arm inertia I = arm_inertia + (elbow + 2/3·forearm)·r_f²,
-    written out here from the issue's formula (not taken from the code under test)."""
+    written out here from the model's formula (not taken from the code under test)."""
     inertia = PARAMS["arm_inertia"] + (PARAMS["elbow_mass"] + 2 / 3 * PARAMS["forearm_mass"]) * deltaph.DeltaRobot.paper().upper_arm ** 2
     w = 2 * math.pi * bandwidth_hz
     return inertia * w * w, 2 * inertia * w
@@ -104,7 +104,7 @@ def test_printed_table_matches_track(cli_run, direct):
     assert m is not None, out
     ag = ff.agreement
     assert [float(x) for x in m.groups()] == pytest.approx([100 * ag.rms_error, 100 * ag.peak_error, ag.peak_torque], abs=6e-3)
-    # The issue's target on this cell: feed-forward at least 5x better than PD alone.
+    # The target on this cell: feed-forward at least 5x better than PD alone.
     assert tcp_max[2] >= 5.0
 
 

@@ -1,4 +1,4 @@
-"""Documentation a user can trust (issue 14): every public name has a docstring, every Python block
+"""Documentation a user can trust: every public name has a docstring, every Python block
 of README.md and docs/*.md runs, every CLI option has help, the template config works, and the
 documented kinematic round trips hold."""
 

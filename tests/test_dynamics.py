@@ -1,5 +1,5 @@
 """The lumped dynamics through the Python API against a numpy reference written here from the
-issue's formulas (independently of the Rust code), batches against single points, typed errors."""
+model's formulas written out (independently of the Rust code), batches against single points, typed errors."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Issue 9: limits are a guarantee, no input crashes the process, errors name the argument and fix."""
+"""Limits are a guarantee, no input crashes the process, errors name the argument and fix."""
 
 import math
 import subprocess
@@ -43,7 +43,7 @@ def dense_peak_acceleration(traj, robot, per_phase=4000):
 
 @pytest.mark.parametrize("change, p1, true_at_least", [(dict(transition=1e-4), 0.5, 14_000.0), ({}, 1000.0, 2.9e8)])
 def test_short_phases_do_not_hide_their_peak(robot, change, p1, true_at_least):
-    """The issue's cases: reported 54.6 and 55.8 rad/s² before, true 14,409 and 3.0e8."""
+    """The cases a tick-sampled search missed: reported 54.6 and 55.8 rad/s² before, true 14,409 and 3.0e8."""
     traj = deltaph.plan(readme_task(**change), p1)
     ex = traj.joint_extremes(robot)
     reported = float(np.maximum(np.abs(ex.max[2]), np.abs(ex.min[2])).max())

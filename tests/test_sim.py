@@ -90,7 +90,7 @@ def test_feedforward_beats_pd_alone_and_torques_agree(case2_traj):
     pd = sim.track(traj, robot, dyn, KP, KD, feedforward=False)
     assert ff.tcp_error_max * 5 < pd.tcp_error_max
     assert ff.tcp_error.shape == ff.t.shape and ff.tau_sim.shape == (ff.t.size, 3)
-    # The target: the lumped model within 5 % of the peak torque of the simulator's.
+    # The target: the lumped model within 5 % of the peak torque of the simulator's.
     assert ff.agreement.peak_error < 0.05
     # ... and the 2/3 split beats both 1/2 and 1 on this cell.
     for split in (0.5, 1.0):

@@ -1,4 +1,4 @@
-"""Issue 10 through the public API: plan_time_optimal, its Trajectory, config and CLI."""
+"""The time-optimal planner through the public API: plan_time_optimal, its Trajectory, config and CLI."""
 
 import subprocess
 import sys

@@ -1,4 +1,4 @@
-"""Issue 11: torque limits in the margins, the extremes, the optimiser, the export and the CLI."""
+"""Torque limits in the margins, the extremes, the optimiser, the export and the CLI."""
 
 import subprocess
 import sys

@@ -185,7 +185,7 @@ def test_joint_travel_eq48():
 
 
 def test_paper_case1_joint1_velocity_near_4_13(case1, robot):
-    """The independent cross-check of the issue: joint 1 peaks near 4.13 rad/s in the horizontal phases."""
+    """The independent cross-check of the paper's Case 1 cell: joint 1 peaks near 4.13 rad/s in the horizontal phases."""
     tr = deltaph.plan(case1, 0.5)
     ex = tr.joint_extremes(robot)
     assert ex.min[1, 0] == pytest.approx(-4.133, abs=0.005)

@@ -1,4 +1,4 @@
-"""The production cycle: a sequence of picks planned as one continuous trajectory (issue 12).
+"""The production cycle: a sequence of picks planned as one continuous trajectory.
 
 ``plan_cycle`` plans every pick → place move and every return move (place → next pick, a door move
 too) with the paper's planner, joins them with dwells at each pick and place into one

@@ -1,4 +1,4 @@
-"""MuJoCo physics check of the lumped dynamics (deltaph issue 11; needs mujoco: ``pip install mujoco``,
+"""MuJoCo physics check of the lumped dynamics (needs mujoco: ``pip install mujoco``,
 or ``pip install ".[sim]"`` from a checkout).
 
 The seed paper checked its plans on a real robot (Figs. 12-13); this module checks them, and the

@@ -148,7 +148,7 @@ def payload_table(
     return PayloadTable(rows)
 
 
-# --- studies at scale: cycle-time maps and design sweeps (issue 13) ------------------------------
+# --- studies at scale: cycle-time maps and design sweeps ------------------------------
 
 METHODS = ("paper", "optimize", "time-optimal")
 DEFAULT_PARTITION = 50_000  # moves per Dask partition: ~0.02 s of planning (paper, no robot), ~5-20 s optimising

@@ -1,4 +1,4 @@
-//! The production cycle: moves and dwells laid end to end on one time base (issue 12).
+//! The production cycle: moves and dwells laid end to end on one time base.
 //!
 //! A [`Cycle`] is a sequence of [`Step`]s — moves (each any [`Motion`]: the paper's
 //! [`Trajectory`](crate::planners::paper::Trajectory), later the time-optimal profile) and dwells (the

@@ -1,4 +1,4 @@
-//! Rigid-body dynamics of the Delta robot: Codourey's lumped model (deltaph issue 11).
+//! Rigid-body dynamics of the Delta robot: Codourey's lumped model.
 //!
 //! The model (A. Codourey's simplification of the Delta robot's dynamics, *Dynamic modeling of
 //! parallel robots for computed-torque control implementation*, IJRR 17(12), 1998):
@@ -324,7 +324,7 @@ mod tests {
     }
 
     #[test]
-    fn lumped_quantities_match_the_issue() {
+    fn lumped_quantities_match_the_formulas_written_out() {
         let d = dyn_();
         let r = DeltaRobot::paper();
         assert!((d.moving_mass() - (0.3 + 0.1 + 3.0 * (1.0 / 3.0) * 0.2)).abs() < 1e-15);

@@ -1,5 +1,5 @@
 //! Evaluates the `copp` crate (TOPP2-RA, TOPP3-LP and TOPP3-SOCP on clarabel) and a plain
-//! clarabel LP against deltaph's own time-optimal planner (issue 10), on the paper's two cells.
+//! clarabel LP against deltaph's own time-optimal planner, on the paper's two cells.
 //!
 //! Every solver gets the same input: deltaph's grid (`deltaph::planners::optimal::grid`) on the door path,
 //! and at each node the joint angles with their analytic path derivatives θ', θ'', θ'''
