@@ -31,7 +31,7 @@ fn jerk_task() -> impl Strategy<Value = PickPlace> {
 }
 
 fn options(nodes: usize) -> OptimalOptions {
-    OptimalOptions { nodes, ..Default::default() }
+    OptimalOptions { nodes, lower_bound: true, ..Default::default() }
 }
 
 /// The piece starts of a motion: where its jerk may jump.
@@ -295,7 +295,7 @@ fn tiny_corners_with_a_jerk_limit_plan() {
     let lim = with_range(limits(3.0, 70.0, Some(8000.0)), Quantity::Position, [Range { lo: -1.5, hi: 1.5 }; 3]);
     for m in [1e-3, 5e-4, 3e-4, 2e-4, 1e-4] {
         let task = PickPlace::new(Vector3::new(-0.1, 0.0, -0.8), Vector3::new(0.1, 0.0, -0.8), -0.79, m, 15.0, 30.0).unwrap();
-        let plan = plan_time_optimal(&task, &robot, &lim, &OptimalOptions::default()).unwrap();
+        let plan = plan_time_optimal(&task, &robot, &lim, &options(300)).unwrap();
         assert!(plan.margins.iter().all(|x| x.ok()), "corner {m}: {:?}", plan.binding);
         let w = vaj(&dense_usage(&plan.motion, &robot, &lim, 100_000.0));
         assert!(w.iter().all(|u| *u <= 1.005), "corner {m}: {w:?}");

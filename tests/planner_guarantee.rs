@@ -203,7 +203,7 @@ proptest! {
     fn the_time_optimal_planner_is_a_guarantee(c in case()) {
         let Some(c) = c else { return Ok(()) };
         let at_rest = feasible_at_rest(&c);
-        let plan = plan_time_optimal(&c.task, &c.robot, &c.limits, &OptimalOptions::default());
+        let plan = plan_time_optimal(&c.task, &c.robot, &c.limits, &OptimalOptions { lower_bound: true, ..Default::default() });
         let plan = match plan {
             Ok(p) => p,
             Err(Error::InvalidTask(_) | Error::Unreachable(_) | Error::Singular(_)) if !at_rest => return Ok(()),

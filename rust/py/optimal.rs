@@ -7,8 +7,12 @@ use super::limits::{limits_args, PyMargin};
 use super::robot::robot_arg;
 use super::task::task_arg;
 use super::trajectory::{margin_list, PyTrajectory};
-use crate::planners::optimal::{plan_time_optimal as plan, OptimalOptions, OptimalPlan, Planner};
+use crate::limits::Limits;
+use crate::planners::optimal::{lower_bound, plan_time_optimal as plan, OptimalOptions, OptimalPlan, Planner};
+use crate::robot::kinematics::DeltaRobot;
+use crate::task::pick_place::PickPlace;
 use pyo3::prelude::*;
+use std::sync::OnceLock;
 
 /// The result of `plan_time_optimal`.
 ///
@@ -27,6 +31,9 @@ pub struct PyTimeOptimalResult {
     plan: OptimalPlan,
     margins: Vec<PyMargin>,
     wall_time: f64,
+    /// What the lower bound is computed from, on first use.
+    inputs: (PickPlace, DeltaRobot, Limits),
+    lower: OnceLock<f64>,
 }
 
 #[pymethods]
@@ -46,10 +53,16 @@ impl PyTimeOptimalResult {
     fn bound(&self) -> f64 {
         self.plan.bound
     }
-    /// No motion along this path within these limits, jerk included, is shorter (s).
+    /// No motion along this path within these limits, jerk included, is shorter (s): computed on
+    /// first use (~1 ms), not while planning.
     #[getter]
-    fn lower_bound(&self) -> f64 {
-        self.plan.lower_bound
+    fn lower_bound(&self, py: Python<'_>) -> PyResult<f64> {
+        if let Some(v) = self.lower.get() {
+            return Ok(*v);
+        }
+        let (t, r, l) = &self.inputs;
+        let v = py.detach(|| lower_bound(t, r, l)).map_err(err)?;
+        Ok(*self.lower.get_or_init(|| v))
     }
     /// The most-used limit.
     #[getter]
@@ -107,10 +120,9 @@ impl PyTimeOptimalResult {
     }
     fn __repr__(&self) -> String {
         format!(
-            "TimeOptimalResult(duration={:.6}, bound={:.6}, lower_bound={:.6}, planner={:?}, binding={})",
+            "TimeOptimalResult(duration={:.6}, bound={:.6}, planner={:?}, binding={})",
             self.plan.duration,
             self.plan.bound,
-            self.plan.lower_bound,
             self.plan.planner.name(),
             self.plan.binding.describe()
         )
@@ -176,7 +188,7 @@ pub(crate) fn plan_time_optimal(
     let plan = plan.map_err(err)?;
     let mut margins = margin_list(&plan.motion, &plan.margins);
     margins.sort_by(|a, b| b.used_value().total_cmp(&a.used_value()));
-    Ok(PyTimeOptimalResult { plan, margins, wall_time: wall })
+    Ok(PyTimeOptimalResult { plan, margins, wall_time: wall, inputs: (t, r, limits), lower: OnceLock::new() })
 }
 
 /// Registers the class and the function on the extension module.

@@ -66,13 +66,14 @@ pub struct OptimalOptions {
     pub max_refinements: usize,
     /// Relative tolerance of the interior-point LPs.
     pub lp_tolerance: f64,
-    /// Compute [`OptimalPlan::lower_bound`] (NaN otherwise).
+    /// Compute [`OptimalPlan::lower_bound`] with the plan (NaN otherwise: [`lower_bound`] computes
+    /// it on demand, ~1 ms).
     pub lower_bound: bool,
 }
 
 impl Default for OptimalOptions {
     fn default() -> Self {
-        OptimalOptions { nodes: 300, max_rounds: 8, verify_rate_hz: 10_000.0, max_refinements: 4, lp_tolerance: 1e-8, lower_bound: true }
+        OptimalOptions { nodes: 300, max_rounds: 8, verify_rate_hz: 10_000.0, max_refinements: 4, lp_tolerance: 1e-8, lower_bound: false }
     }
 }
 
@@ -133,7 +134,7 @@ pub struct OptimalPlan {
     /// grid, fitted to the limits; NaN when the profile could not be made).
     pub bound: f64,
     /// No motion along this path within these limits, jerk included, is shorter than this
-    /// ([`bound::lower_bound`]); NaN when not asked for.
+    /// ([`bound::lower_bound`]); NaN unless [`OptimalOptions::lower_bound`] asked for it.
     pub lower_bound: f64,
     /// The most-used limit (the one that binds).
     pub binding: Margin,
@@ -152,6 +153,12 @@ pub struct OptimalPlan {
     pub stretch: f64,
     /// True when jerk (joint or TCP) is limited.
     pub jerk_limited: bool,
+}
+
+/// No motion of `task` along its door path within `limits` on `robot`, jerk included, is shorter
+/// than this ([`bound::lower_bound`]).
+pub fn lower_bound(task: &PickPlace, robot: &DeltaRobot, limits: &Limits) -> Result<f64> {
+    bound::lower_bound(&DoorPath::new(task)?, robot, limits)
 }
 
 /// Why the profile stage gave no profile.
