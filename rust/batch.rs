@@ -201,6 +201,7 @@ impl ReasonCode {
             Error::Unreachable(_) => ReasonCode::Unreachable,
             Error::Singular(_) => ReasonCode::Singular,
             Error::Collision(_) => ReasonCode::Collision,
+            Error::Missed(_) => ReasonCode::Unreachable,
         }
     }
 }

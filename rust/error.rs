@@ -16,13 +16,15 @@ pub enum Error {
     InvalidTask(String),
     /// The carried part meets (or comes within the margin of) a partition of the cell (see `cell`).
     Collision(String),
+    /// A part on a belt leaves the pick window before the robot can get to it.
+    Missed(String),
 }
 
 impl Error {
     /// The message without the variant name.
     pub fn message(&self) -> &str {
         match self {
-            Error::Unreachable(m) | Error::Singular(m) | Error::InvalidInput(m) | Error::InvalidTask(m) | Error::Collision(m) => m,
+            Error::Unreachable(m) | Error::Singular(m) | Error::InvalidInput(m) | Error::InvalidTask(m) | Error::Collision(m) | Error::Missed(m) => m,
         }
     }
 
@@ -35,6 +37,7 @@ impl Error {
             Error::InvalidInput(m) => Error::InvalidInput(wrap(m)),
             Error::InvalidTask(m) => Error::InvalidTask(wrap(m)),
             Error::Collision(m) => Error::Collision(wrap(m)),
+            Error::Missed(m) => Error::Missed(wrap(m)),
         }
     }
 }

@@ -43,15 +43,18 @@ impl DwellAt {
     }
 }
 
-/// The platform held at rest at `point` for `duration` seconds.
+/// The platform held on a point for `duration` seconds while the gripper works: at rest, or
+/// following a part on a belt (moving at `velocity`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dwell {
-    /// Where (m).
+    /// Where it starts (m).
     pub point: Vector3<f64>,
     /// How long (s), > 0.
     pub duration: f64,
     /// At a pick or a place point.
     pub at: DwellAt,
+    /// The velocity it follows (m/s; zero at rest).
+    pub velocity: Vector3<f64>,
 }
 
 /// One step of a cycle.
@@ -99,6 +102,8 @@ pub struct Cycle<M> {
     dwells: usize,
     start_point: Vector3<f64>,
     end_point: Vector3<f64>,
+    start_velocity: Vector3<f64>,
+    end_velocity: Vector3<f64>,
 }
 
 fn check_dwell(duration: f64) -> Result<()> {
@@ -109,11 +114,18 @@ fn check_dwell(duration: f64) -> Result<()> {
 }
 
 impl<M: Motion> Cycle<M> {
-    /// A cycle that starts with `first`, preceded by a dwell of `lead_dwell` seconds at its pick
+    /// A cycle that starts with `first`, preceded by a dwell of `lead_dwell` seconds at its start
     /// point (0: none).
     pub fn new(first: M, lead_dwell: f64) -> Result<Self> {
-        check_dwell(lead_dwell)?;
-        let p = first.task().pick;
+        let p = first.start_point();
+        Cycle::starting_at(p, lead_dwell, Vector3::zeros(), first)
+    }
+
+    /// A cycle that starts at `point`, follows `velocity` from there for `lead` seconds (at rest
+    /// for a zero velocity; 0: no lead), then runs `first` from where that leaves it.
+    pub fn starting_at(point: Vector3<f64>, lead: f64, velocity: Vector3<f64>, first: M) -> Result<Self> {
+        check_dwell(lead)?;
+        let p = point;
         let mut c = Cycle {
             entries: Vec::new(),
             pieces: Vec::new(),
@@ -124,16 +136,41 @@ impl<M: Motion> Cycle<M> {
             dwells: 0,
             start_point: p,
             end_point: p,
+            start_velocity: velocity,
+            end_velocity: velocity,
         };
-        c.push_dwell(lead_dwell, DwellAt::Pick)?;
+        c.push_track(lead, DwellAt::Pick, velocity)?;
         c.first_move = c.entries.len();
         c.push_move(first)?;
         Ok(c)
     }
 
+    /// Appends every step of `other` (which must start where this cycle ends).
+    pub fn extend(&mut self, other: &Cycle<M>) -> Result<()>
+    where
+        M: Clone,
+    {
+        for e in &other.entries {
+            match &e.step {
+                Step::Move(m) => self.push_move(m.clone())?,
+                Step::Dwell(d) => self.push_track(d.duration, d.at, d.velocity)?,
+            }
+        }
+        Ok(())
+    }
+
     /// Holds the end point for `duration` seconds (0 adds nothing).
     pub fn push_dwell(&mut self, duration: f64, at: DwellAt) -> Result<()> {
+        self.push_track(duration, at, Vector3::zeros())
+    }
+
+    /// Follows a point moving at `velocity` from the end point for `duration` seconds (a part on a
+    /// belt while the gripper works; 0 adds nothing).
+    pub fn push_track(&mut self, duration: f64, at: DwellAt, velocity: Vector3<f64>) -> Result<()> {
         check_dwell(duration)?;
+        if !velocity.iter().all(|v| v.is_finite()) {
+            return Err(Error::InvalidInput(format!("a dwell's velocity must be finite, got {velocity:?}")));
+        }
         if duration == 0.0 {
             return Ok(());
         }
@@ -142,12 +179,14 @@ impl<M: Motion> Cycle<M> {
         let e = self.entries.len();
         self.pieces.push(Piece { entry: e, inner: 0, start: self.duration, name });
         self.entries.push(Entry {
-            step: Step::Dwell(Dwell { point: self.end_point, duration, at }),
+            step: Step::Dwell(Dwell { point: self.end_point, duration, at, velocity }),
             start: self.duration,
             duration,
             first_piece: self.pieces.len() - 1,
         });
         self.duration += duration;
+        self.end_point += velocity * duration;
+        self.end_velocity = velocity;
         Ok(())
     }
 
@@ -170,11 +209,21 @@ impl<M: Motion> Cycle<M> {
                 e.z
             )));
         }
+        let jump = (m.start_state().v - self.end_velocity).norm();
+        if !(jump <= JOIN_TOL * (1.0 + self.end_velocity.norm())) {
+            return Err(Error::InvalidInput(format!(
+                "move {} starts at {:?} m/s but the cycle ends moving at {:?} m/s: a move must start with the velocity the \
+                 cycle ends with (at rest, or following the belt it is on)",
+                self.moves + 1,
+                m.start_state().v.as_slice(),
+                self.end_velocity.as_slice()
+            )));
+        }
         let d = m.duration();
         if !(d.is_finite() && d > 0.0) {
             return Err(Error::InvalidInput(format!("move {} has duration {d} s; a move must last a finite time > 0", self.moves + 1)));
         }
-        let end = m.at_time(d)?.p;
+        let end = m.end_state();
         self.moves += 1;
         let e = self.entries.len();
         let first_piece = self.pieces.len();
@@ -185,7 +234,8 @@ impl<M: Motion> Cycle<M> {
         self.path_length += m.path_length();
         self.entries.push(Entry { step: Step::Move(m), start: self.duration, duration: d, first_piece });
         self.duration += d;
-        self.end_point = end;
+        self.end_point = end.p;
+        self.end_velocity = end.v;
         Ok(())
     }
 
@@ -194,14 +244,14 @@ impl<M: Motion> Cycle<M> {
     pub fn append(&mut self, dwell: f64, at: DwellAt, m: M) -> Result<()> {
         check_dwell(dwell)?;
         // Both checks pass before anything changes, so a refused move leaves the cycle as it was.
-        let m = self.push_move_checked(m)?;
+        let m = self.push_move_checked(m, if dwell > 0.0 { Vector3::zeros() } else { self.end_velocity })?;
         self.push_dwell(dwell, at)?;
         self.push_move(m)
     }
 
     /// Checks that `m` could be appended (starts at the end point, positive duration) without
     /// changing the cycle, and hands it back.
-    fn push_move_checked(&self, m: M) -> Result<M> {
+    fn push_move_checked(&self, m: M, velocity: Vector3<f64>) -> Result<M> {
         let mut probe = Cycle {
             entries: Vec::new(),
             pieces: Vec::new(),
@@ -212,6 +262,8 @@ impl<M: Motion> Cycle<M> {
             dwells: 0,
             start_point: self.end_point,
             end_point: self.end_point,
+            start_velocity: velocity,
+            end_velocity: velocity,
         };
         probe.push_move(m)?;
         match probe.entries.pop().map(|e| e.step) {
@@ -287,13 +339,19 @@ impl<M: Motion> Motion for Cycle<M> {
     fn end_point(&self) -> Vector3<f64> {
         self.end_point
     }
+    fn start_state(&self) -> CartesianState {
+        CartesianState { p: self.start_point, v: self.start_velocity, a: Vector3::zeros() }
+    }
+    fn end_state(&self) -> CartesianState {
+        CartesianState { p: self.end_point, v: self.end_velocity, a: Vector3::zeros() }
+    }
     fn min_samples_per_piece(&self) -> usize {
         self.moves().map(|m| m.min_samples_per_piece()).min().unwrap_or(crate::limits::extremes::MIN_SAMPLES_PER_PIECE)
     }
     #[inline]
     fn state_within(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
         match self.locate(t, cursor) {
-            Located::Dwell(p) => Ok(CartesianState::rest(p)),
+            Located::Dwell(p, v) => Ok(CartesianState { p, v, a: Vector3::zeros() }),
             Located::Move(m, local, mut inner, e) => {
                 let s = m.at_time_with(local, &mut inner)?;
                 self.store(cursor, e, m, &inner);
@@ -303,7 +361,7 @@ impl<M: Motion> Motion for Cycle<M> {
     }
     fn jerk_within(&self, t: f64, cursor: &mut Cursor) -> Result<Option<Vector3<f64>>> {
         match self.locate(t, cursor) {
-            Located::Dwell(_) => Ok(Some(Vector3::zeros())),
+            Located::Dwell(..) => Ok(Some(Vector3::zeros())),
             Located::Move(m, local, mut inner, e) => {
                 let j = m.jerk_at(local, &mut inner)?;
                 self.store(cursor, e, m, &inner);
@@ -313,22 +371,22 @@ impl<M: Motion> Motion for Cycle<M> {
     }
     fn arc_length_at(&self, t: f64) -> f64 {
         match self.locate(t, &mut Cursor::default()) {
-            Located::Dwell(_) => f64::NAN,
+            Located::Dwell(..) => f64::NAN,
             Located::Move(m, local, _, _) => m.arc_length_at(local),
         }
     }
     fn segment_at(&self, t: f64) -> &'static str {
         match self.locate(t, &mut Cursor::default()) {
-            Located::Dwell(_) => "dwell",
+            Located::Dwell(..) => "dwell",
             Located::Move(m, local, _, _) => m.segment_at(local),
         }
     }
 }
 
-/// Where a time falls in a cycle: a dwell's point, or a move with the time from its start, the
-/// cursor to resume it from and its entry.
+/// Where a time falls in a cycle: a dwell's point and velocity then, or a move with the time from
+/// its start, the cursor to resume it from and its entry.
 enum Located<'a, M> {
-    Dwell(Vector3<f64>),
+    Dwell(Vector3<f64>, Vector3<f64>),
     Move(&'a M, f64, Cursor, usize),
 }
 
@@ -351,7 +409,7 @@ impl<M: Motion> Cycle<M> {
             Step::Dwell(d) => {
                 cursor.piece = i;
                 cursor.gamma = 0.0;
-                Located::Dwell(d.point)
+                Located::Dwell(d.point + d.velocity * (t - entry.start), d.velocity)
             }
             Step::Move(m) => {
                 let inner = if self.pieces[prev].entry == e {

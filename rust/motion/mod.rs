@@ -14,6 +14,7 @@ use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
 
 pub mod cycle;
+pub mod frame;
 
 /// Cartesian platform state (m, m/s, m/s²).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -90,19 +91,35 @@ pub trait Motion {
         self.task().place
     }
 
-    /// Cartesian state at time `t`, resuming from `cursor` and updating it: at rest on
-    /// [`start_point`](Motion::start_point) before 0 and on [`end_point`](Motion::end_point) from
-    /// the end on. NaN is an error.
+    /// The state at 0: at rest on [`start_point`](Motion::start_point) unless the motion starts
+    /// moving (on a belt).
+    fn start_state(&self) -> CartesianState {
+        CartesianState::rest(self.start_point())
+    }
+
+    /// The state at the end: at rest on [`end_point`](Motion::end_point) unless the motion ends
+    /// moving (on a belt).
+    fn end_state(&self) -> CartesianState {
+        CartesianState::rest(self.end_point())
+    }
+
+    /// Cartesian state at time `t`, resuming from `cursor` and updating it: before 0 the
+    /// [`start_state`](Motion::start_state) and from the end on the
+    /// [`end_state`](Motion::end_state), carried on at their velocity (at rest for a motion that
+    /// starts and ends at rest). NaN is an error.
     #[inline]
     fn at_time_with(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
         if t.is_nan() {
             return Err(Error::InvalidInput("time must not be NaN".to_string()));
         }
         if !(t > 0.0) {
-            return Ok(CartesianState::rest(self.start_point()));
+            let s = self.start_state();
+            return Ok(CartesianState { p: s.p + s.v * t, v: s.v, a: Vector3::zeros() });
         }
-        if t >= self.duration() {
-            return Ok(CartesianState::rest(self.end_point()));
+        let d = self.duration();
+        if t >= d {
+            let s = self.end_state();
+            return Ok(CartesianState { p: s.p + s.v * (t - d), v: s.v, a: Vector3::zeros() });
         }
         self.state_within(t, cursor)
     }

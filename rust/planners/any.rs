@@ -6,6 +6,7 @@ use super::optimal::profile::OptimalMotion;
 use super::paper::Trajectory;
 use crate::error::{Error, Result};
 use crate::motion::cycle::Cycle;
+use crate::motion::frame::Superposed;
 use crate::motion::{CartesianState, Cursor, Motion};
 use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
@@ -22,15 +23,18 @@ pub enum AnyMotion {
     Cycle(Cycle<AnyMotion>),
     /// The time-optimal motion along the door path.
     Optimal(OptimalMotion),
+    /// A move carried by a moving frame (picking from or placing onto a conveyor).
+    Carried(Box<Superposed<AnyMotion>>),
 }
 
 impl AnyMotion {
-    /// The kind as the API names it: "paper", "time-optimal" or "cycle".
+    /// The kind as the API names it: "paper", "time-optimal", "cycle" or "carried".
     pub fn kind(&self) -> &'static str {
         match self {
             AnyMotion::Paper(_) => "paper",
             AnyMotion::Optimal(_) => "time-optimal",
             AnyMotion::Cycle(_) => "cycle",
+            AnyMotion::Carried(_) => "carried",
         }
     }
 }
@@ -54,6 +58,7 @@ macro_rules! each {
             AnyMotion::Paper($m) => $e,
             AnyMotion::Cycle($m) => $e,
             AnyMotion::Optimal($m) => $e,
+            AnyMotion::Carried($m) => $e,
         }
     };
 }
@@ -90,6 +95,12 @@ impl Motion for AnyMotion {
     fn end_point(&self) -> Vector3<f64> {
         each!(self, m => m.end_point())
     }
+    fn start_state(&self) -> CartesianState {
+        each!(self, m => m.start_state())
+    }
+    fn end_state(&self) -> CartesianState {
+        each!(self, m => m.end_state())
+    }
     fn min_samples_per_piece(&self) -> usize {
         each!(self, m => m.min_samples_per_piece())
     }
@@ -110,6 +121,7 @@ impl Stretch for AnyMotion {
             AnyMotion::Paper(t) => Ok(AnyMotion::Paper(t.stretched(k)?)),
             AnyMotion::Optimal(o) => Ok(AnyMotion::Optimal(o.stretched(k))),
             AnyMotion::Cycle(_) => Err(Error::InvalidInput("a cycle is fitted move by move, not stretched as a whole".into())),
+            AnyMotion::Carried(_) => Err(Error::InvalidInput("a move on a belt cannot be slowed uniformly: the belt keeps its speed".into())),
         }
     }
 }

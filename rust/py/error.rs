@@ -24,6 +24,13 @@ create_exception!(
     "The carried part meets (or comes within the margin of) a partition; the message names the partition, the time and the depth."
 );
 
+create_exception!(
+    deltaph,
+    MissedPartError,
+    DeltaphError,
+    "A part on a belt leaves the pick window before the robot can get to it; the message says when and where."
+);
+
 /// The Python exception of a core error.
 pub(crate) fn err(e: Error) -> PyErr {
     match e {
@@ -32,6 +39,7 @@ pub(crate) fn err(e: Error) -> PyErr {
         Error::InvalidInput(m) => InvalidInputError::new_err(m),
         Error::InvalidTask(m) => InvalidTaskError::new_err(m),
         Error::Collision(m) => CollisionError::new_err(m),
+        Error::Missed(m) => MissedPartError::new_err(m),
     }
 }
 
@@ -49,5 +57,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InvalidTaskError", py.get_type::<InvalidTaskError>())?;
     m.add("ResourceError", py.get_type::<ResourceError>())?;
     m.add("CollisionError", py.get_type::<CollisionError>())?;
+    m.add("MissedPartError", py.get_type::<MissedPartError>())?;
     Ok(())
 }

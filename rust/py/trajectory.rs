@@ -220,6 +220,7 @@ pub(crate) fn first_paper(m: &AnyMotion) -> Option<&Trajectory> {
     match m {
         AnyMotion::Paper(t) => Some(t),
         AnyMotion::Cycle(c) => first_paper(c.first()),
+        AnyMotion::Carried(c) => first_paper(&c.inner),
         AnyMotion::Optimal(_) => None,
     }
 }
@@ -228,6 +229,18 @@ pub(crate) fn first_paper(m: &AnyMotion) -> Option<&Trajectory> {
 /// are phases of kind "dwell".
 fn motion_phases(m: &AnyMotion, offset: f64, out: &mut Vec<PyPhase>) {
     match m {
+        AnyMotion::Carried(c) => {
+            // The inner move's phases, their points where the frame carries them.
+            let first = out.len();
+            motion_phases(&c.inner, offset, out);
+            for p in &mut out[first..] {
+                let (a, b) = (c.at_time(p.start_time - offset), c.at_time(p.start_time - offset + p.duration));
+                if let (Ok(a), Ok(b)) = (a, b) {
+                    p.start_point = (a.p.x, a.p.y, a.p.z);
+                    p.end_point = (b.p.x, b.p.y, b.p.z);
+                }
+            }
+        }
         AnyMotion::Optimal(o) => {
             for seg in o.segments() {
                 let (a, b) = (o.at_time(seg.start_time).map(|c| c.p), o.at_time(seg.end_time).map(|c| c.p));
@@ -703,6 +716,12 @@ impl PyTrajectory {
             AnyMotion::Cycle(c) => format!(
                 "Trajectory(kind=\"cycle\", moves={}, duration={:.6}, path_length={:.6}, phases={})",
                 c.move_count(),
+                c.duration(),
+                c.path_length(),
+                c.piece_count()
+            ),
+            AnyMotion::Carried(c) => format!(
+                "Trajectory(kind=\"carried\", duration={:.6}, path_length={:.6}, pieces={})",
                 c.duration(),
                 c.path_length(),
                 c.piece_count()
