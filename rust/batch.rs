@@ -216,6 +216,8 @@ impl ReasonCode {
             Error::Unreachable(_) => ReasonCode::Unreachable,
             Error::Singular(_) => ReasonCode::Singular,
             Error::Collision(_) => ReasonCode::Collision,
+            // A per-task allocation too large for memory: the task's input asked for it.
+            Error::Resource(_) => ReasonCode::InvalidInput,
         }
     }
 }
@@ -331,27 +333,30 @@ pub fn plan_batch(tasks: &BatchTasks<'_>, planner: &BatchPlanner<'_>, eval: &Eva
             ));
         }
     }
-    let tasks_out: Vec<TaskResult> = match *planner {
+    // The results are sized first: a batch too large for memory is refused, not an abort.
+    let mut tasks_out: Vec<TaskResult> =
+        crate::error::try_vec(n, || format!("the results of {n} tasks"), "plan fewer tasks per call (split picks and places into chunks)")?;
+    match *planner {
         BatchPlanner::Paper { p1 } => {
             p1.check("p1", n)?;
             // The plan alone is ~0.3 µs: chunk it so that rayon's per-item overhead stays small.
-            (0..n).into_par_iter().with_min_len(256).map(|i| paper_task(tasks, i, p1.get(i), eval)).collect()
+            (0..n).into_par_iter().with_min_len(256).map(|i| paper_task(tasks, i, p1.get(i), eval)).collect_into_vec(&mut tasks_out)
         }
         BatchPlanner::OptimizeP1 { bounds } => {
             check_bounds(bounds)?;
             let (Some(robot), Some(limits)) = (eval.robot, eval.limits) else {
                 return Err(Error::InvalidInput("OptimizeP1 needs a robot and limits: pass both".into()));
             };
-            (0..n).into_par_iter().map(|i| optimize_task(tasks, i, bounds, robot, limits, eval)).collect()
+            (0..n).into_par_iter().map(|i| optimize_task(tasks, i, bounds, robot, limits, eval)).collect_into_vec(&mut tasks_out)
         }
         BatchPlanner::TimeOptimal {} => {
             let (Some(robot), Some(limits)) = (eval.robot, eval.limits) else {
                 return Err(Error::InvalidInput("TimeOptimal needs a robot and limits: pass both".into()));
             };
             let ol = crate::optimal::OptimalLimits::from_joint_limits(limits, eval.dynamics)?;
-            (0..n).into_par_iter().map(|i| time_optimal_task(tasks, i, robot, limits, &ol)).collect()
+            (0..n).into_par_iter().map(|i| time_optimal_task(tasks, i, robot, limits, &ol)).collect_into_vec(&mut tasks_out)
         }
-    };
+    }
     Ok(BatchResult { tasks: tasks_out })
 }
 

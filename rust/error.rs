@@ -16,13 +16,21 @@ pub enum Error {
     InvalidTask(String),
     /// The carried part meets (or comes within the margin of) a partition of the cell (see `cell`).
     Collision(String),
+    /// A request too large to hold in memory (an output of millions of rows, a batch of millions
+    /// of tasks), refused before it is allocated.
+    Resource(String),
 }
 
 impl Error {
     /// The message without the variant name.
     pub fn message(&self) -> &str {
         match self {
-            Error::Unreachable(m) | Error::Singular(m) | Error::InvalidInput(m) | Error::InvalidTask(m) | Error::Collision(m) => m,
+            Error::Unreachable(m)
+            | Error::Singular(m)
+            | Error::InvalidInput(m)
+            | Error::InvalidTask(m)
+            | Error::Collision(m)
+            | Error::Resource(m) => m,
         }
     }
 
@@ -35,6 +43,7 @@ impl Error {
             Error::InvalidInput(m) => Error::InvalidInput(wrap(m)),
             Error::InvalidTask(m) => Error::InvalidTask(wrap(m)),
             Error::Collision(m) => Error::Collision(wrap(m)),
+            Error::Resource(m) => Error::Resource(wrap(m)),
         }
     }
 }
@@ -82,5 +91,37 @@ pub(crate) fn positive(what: &str, x: f64) -> Result<f64> {
         Ok(x)
     } else {
         Err(Error::InvalidInput(format!("{what} must be a finite number > 0, got {x}")))
+    }
+}
+
+/// An empty `Vec` with room for exactly `n` items, or [`Error::Resource`] when the allocation
+/// fails (instead of the abort of `Vec::with_capacity`): the message gives the size, what it is
+/// for (`what`, e.g. "the results of 50000000 tasks") and `fix`.
+pub fn try_vec<T>(n: usize, what: impl FnOnce() -> String, fix: &str) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    match v.try_reserve_exact(n) {
+        Ok(()) => Ok(v),
+        Err(_) => Err(Error::Resource(format!(
+            "{} need {:.3} GB of memory, which cannot be allocated; {fix}",
+            what(),
+            n as f64 * std::mem::size_of::<T>() as f64 / 1e9
+        ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_allocation_is_a_resource_error() {
+        let v: Vec<[f64; 4]> = try_vec(10, || "ten rows".into(), "fewer").unwrap();
+        assert!(v.capacity() >= 10 && v.is_empty());
+        match try_vec::<[f64; 4]>(usize::MAX / 64, || "the results of many tasks".into(), "plan fewer tasks per call") {
+            Err(Error::Resource(m)) => {
+                assert!(m.contains("the results of many tasks need") && m.contains("GB") && m.contains("fewer"), "{m}")
+            }
+            other => panic!("expected a Resource error, got {other:?}"),
+        }
     }
 }

@@ -25,6 +25,7 @@ pub(crate) fn err(e: Error) -> PyErr {
         Error::InvalidInput(m) => InvalidInputError::new_err(m),
         Error::InvalidTask(m) => InvalidTaskError::new_err(m),
         Error::Collision(m) => super::cell::CollisionError::new_err(m),
+        Error::Resource(m) => ResourceError::new_err(m),
     }
 }
 
