@@ -249,7 +249,9 @@ where
     M: Motion + ?Sized,
     F: Fn(f64, &mut Cursor) -> Result<Channels>,
 {
-    crate::motion::tick_count(motion.duration(), rate_hz)?;
+    // Only the rate is checked: each piece takes at most MAX_SAMPLES_PER_PIECE samples, whatever
+    // the motion's length.
+    crate::motion::check_rate(rate_hz)?;
     let none = Extreme { value: f64::NAN, time: 0.0 };
     let mut best = [[[Extreme { value: f64::NEG_INFINITY, time: 0.0 }; 3]; Quantity::COUNT]; 2];
     let mut candidates: Vec<Candidate> = Vec::new();

@@ -36,8 +36,22 @@ pub struct Cursor {
     pub(crate) segment: usize,
 }
 
-/// Most samples a joint trajectory or a stream may have (one per tick).
-pub const MAX_TICKS: f64 = 1e9;
+/// Highest controller rate accepted anywhere (Hz): no servo loop runs faster than 1 MHz, and a
+/// rate above it is almost always a unit mistake (a period given where a rate is expected).
+pub const MAX_RATE_HZ: f64 = 1e6;
+
+/// Shortest stream period accepted (s), the period of [`MAX_RATE_HZ`].
+pub const MIN_DT: f64 = 1.0 / MAX_RATE_HZ;
+
+/// Most samples one pass over a motion may take (a reachability or singularity pass, a joint
+/// trajectory, a clearance check): 1e7 samples is 10 s of motion at the 1 MHz maximum rate, 2.8 h
+/// at 1 kHz, and about 2-3 s of computing for the slowest per-sample pass, so that no single call
+/// runs for longer than a few seconds. Refused above it (see [`tick_count`]).
+pub const MAX_TICKS: f64 = 1e7;
+
+/// Most ticks a stream may have ([`tick_count_dt`]): a stream computes one tick per call, so its
+/// length bounds no call's work; 1e9 ticks is 11.6 days at 1 kHz.
+pub const MAX_STREAM_TICKS: f64 = 1e9;
 
 /// A timed motion along a path from the task's pick point to its place point.
 ///
@@ -94,7 +108,8 @@ pub trait Motion {
     }
 
     /// Number of controller ticks at `rate_hz`: `⌈T·rate⌉ + 1`, from t = 0 to the first tick at or
-    /// after the end (where the platform is at rest on the place point). At most [`MAX_TICKS`].
+    /// after the end (where the platform is at rest on the place point). At most [`MAX_TICKS`];
+    /// `rate_hz` in (0, [`MAX_RATE_HZ`]].
     fn tick_count(&self, rate_hz: f64) -> Result<usize> {
         tick_count(self.duration(), rate_hz)
     }
@@ -168,36 +183,78 @@ pub struct SingularityMargin {
     pub volume_time: f64,
 }
 
-/// `⌈duration·rate⌉ + 1` ticks, refusing a rate that is not a finite number > 0 or that gives more
-/// than [`MAX_TICKS`].
-pub fn tick_count(duration: f64, rate_hz: f64) -> Result<usize> {
-    if !(rate_hz.is_finite() && rate_hz > 0.0) {
-        return Err(Error::InvalidInput(format!("rate_hz must be a finite number > 0, got {rate_hz}")));
+/// `Ok(rate_hz)` when it is a controller rate, a finite number in (0, [`MAX_RATE_HZ`]] Hz, else
+/// `InvalidInput` naming it. Every rate argument goes through here (via [`tick_count`] or directly).
+pub fn check_rate(rate_hz: f64) -> Result<f64> {
+    if rate_hz.is_finite() && rate_hz > 0.0 && rate_hz <= MAX_RATE_HZ {
+        Ok(rate_hz)
+    } else {
+        Err(Error::InvalidInput(format!(
+            "rate_hz must be a controller rate, a finite number in (0, {MAX_RATE_HZ:e}] Hz, got {rate_hz}{}",
+            if rate_hz > MAX_RATE_HZ && rate_hz.is_finite() { ": lower it (a period in s goes to dt, not rate_hz)" } else { "" }
+        )))
     }
-    count(duration * rate_hz, || format!("rate_hz = {rate_hz}"), duration)
 }
 
-/// `⌈duration/dt⌉ + 1` ticks of a stream with period `dt` (s), as [`tick_count`].
+/// `⌈duration·rate⌉ + 1` ticks of one pass over a motion, refusing a rate that [`check_rate`]
+/// refuses or a pass of more than [`MAX_TICKS`] samples.
+pub fn tick_count(duration: f64, rate_hz: f64) -> Result<usize> {
+    check_rate(rate_hz)?;
+    count(duration * rate_hz, || format!("rate_hz = {rate_hz}"), duration, MAX_TICKS, "one pass over a motion")
+}
+
+/// `⌈duration/dt⌉ + 1` ticks of a stream with period `dt` (s), refusing a period that is not a
+/// finite number ≥ [`MIN_DT`] or more than [`MAX_STREAM_TICKS`] ticks.
 pub fn tick_count_dt(duration: f64, dt: f64) -> Result<usize> {
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(Error::InvalidInput(format!("dt must be a finite number > 0 (s), got {dt}")));
+    if !(dt.is_finite() && dt >= MIN_DT) {
+        return Err(Error::InvalidInput(format!(
+            "dt must be a finite number >= {MIN_DT:e} s (a controller period, at most {MAX_RATE_HZ:e} Hz), got {dt}"
+        )));
     }
-    count(duration / dt, || format!("dt = {dt} s"), duration)
+    count(duration / dt, || format!("dt = {dt} s"), duration, MAX_STREAM_TICKS, "a stream")
 }
 
 /// `⌈intervals⌉ + 1`, at least 2 for a motion of positive duration (an interval count that
-/// underflows to 0 still needs its end tick), refused above [`MAX_TICKS`].
-fn count(intervals: f64, what: impl Fn() -> String, duration: f64) -> Result<usize> {
+/// underflows to 0 still needs its end tick), refused above `cap` (what `of` names).
+fn count(intervals: f64, what: impl Fn() -> String, duration: f64, cap: f64, of: &str) -> Result<usize> {
     // The 1e-12 keeps an exact multiple (T = k/rate up to round-off) from gaining a tick.
     let mut n = (intervals * (1.0 - 1e-12)).ceil();
     if duration > 0.0 && !(n >= 1.0) && !intervals.is_nan() {
         n = 1.0;
     }
-    if !(n <= MAX_TICKS) {
+    if !(n < cap) {
         return Err(Error::InvalidInput(format!(
-            "{} gives {n:e} samples for a {duration} s motion; more than {MAX_TICKS:e} samples is refused: lower the rate",
+            "{} gives {n:e} samples for a {duration} s motion; {of} takes at most {cap:e} samples: lower the rate, or split the motion",
             what()
         )));
     }
     Ok(n as usize + 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rates_periods_and_sample_counts_are_capped() {
+        assert_eq!(tick_count(0.5, 1000.0).unwrap(), 501);
+        assert_eq!(tick_count(0.5, MAX_RATE_HZ).unwrap(), 500_001);
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 1.0001e6, 1e9] {
+            let e = tick_count(0.5, bad).unwrap_err();
+            assert!(matches!(e, Error::InvalidInput(_)) && e.message().contains("rate_hz"), "{e}");
+        }
+        // 20 s at 1 MHz is 2e7 samples: over the cap, which the message states.
+        let e = tick_count(20.0, 1e6).unwrap_err();
+        assert!(e.message().contains("1e7") && e.message().contains("split the motion"), "{e}");
+        assert!(tick_count(9.0, 1e6).is_ok());
+        assert_eq!(tick_count_dt(0.5, 0.001).unwrap(), 501);
+        assert!(tick_count_dt(0.5, 1e-6).is_ok());
+        for bad in [0.0, 1e-9, 0.999e-6, f64::NAN] {
+            let e = tick_count_dt(0.5, bad).unwrap_err();
+            assert!(e.message().contains("dt must be"), "{e}");
+        }
+        // A stream is not one pass: a long one is fine up to MAX_STREAM_TICKS.
+        assert!(tick_count_dt(3600.0, 0.001).is_ok());
+        assert!(tick_count_dt(1e7, 0.001).unwrap_err().message().contains("a stream takes at most 1e9"));
+    }
 }
