@@ -10,6 +10,11 @@ from numpy.typing import NDArray
 __version__: str
 SINGULARITY_TOL: float
 MAX_P1: float
+#: Highest controller rate any call takes (Hz); a stream's dt is at least 1 / MAX_RATE_HZ.
+MAX_RATE_HZ: float
+#: Most samples one pass over a motion takes (check_reachable, singularity_margin, joint_trajectory,
+#: tick_count, a clearance check); a stream takes up to 1e9 ticks.
+MAX_TICKS: int
 
 _F64 = NDArray[np.float64]
 _PointLike = _F64 | Sequence[float] | Sequence[Sequence[float]]
@@ -504,7 +509,11 @@ def plan_batch(
     rate_hz: float | None = None,
     check_reachable: bool = True,
     threads: int | None = None,
-) -> BatchResult: ...
+) -> BatchResult:
+    """Plans every task in Rust on every core; ``threads`` (an int >= 1) uses that many instead,
+    clamped to the machine's cores (``std::thread::available_parallelism``); below 1 is an
+    ``InvalidInputError``. A batch too large for memory is a ``ResourceError`` before any task is
+    planned: split it into chunks."""
 
 # --- the time-optimal planner (rust/py/optimal.rs) ----------------------------------------------
 

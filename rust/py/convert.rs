@@ -14,23 +14,72 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyInt, PyString};
 
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
+pub(crate) fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "an unknown type".into())
+}
+
+/// `repr(obj)` for a message, shortened: a huge int or a long list is not pasted whole (and an int
+/// of more than 4300 digits has no repr at all).
+pub(crate) fn short_repr(obj: &Bound<'_, PyAny>) -> String {
+    const MAX: usize = 60;
+    match obj.repr() {
+        Ok(r) => {
+            let r = r.to_string();
+            if r.chars().count() <= MAX {
+                r
+            } else {
+                let head: String = r.chars().take(MAX - 20).collect();
+                format!("{head}… ({} characters)", r.chars().count())
+            }
+        }
+        Err(_) => {
+            let bits = obj.call_method0("bit_length").and_then(|b| b.extract::<u64>()).ok();
+            match bits {
+                Some(b) => format!("an int of about 10^{:.0}", b as f64 * std::f64::consts::LOG10_2),
+                None => format!("a {}", type_name(obj)),
+            }
+        }
+    }
+}
+
+/// Whether `obj` is a bool: Python's `bool` or numpy's `bool_`.
+fn is_bool(obj: &Bound<'_, PyAny>) -> bool {
+    obj.is_instance_of::<PyBool>() || (is_numpy(obj) && matches!(type_name(obj).as_str(), "bool" | "bool_"))
+}
+
+/// Whether `obj`'s type comes from numpy.
+fn is_numpy(obj: &Bound<'_, PyAny>) -> bool {
+    obj.get_type().module().map(|m| m == "numpy").unwrap_or(false)
+}
+
+/// "`what` must be" (or "expected" when `what` is empty), the head of an argument's message.
+fn must(what: &str) -> String {
+    if what.is_empty() {
+        "expected".to_string()
+    } else {
+        format!("{what} must be")
+    }
 }
 
 /// The one rule for a real-number argument: a Python int or float (or a numpy scalar), never a
 /// bool, a string or an array; `what` names it in the error (empty: "expected ...").
 pub(crate) fn real(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
-    let what = if what.is_empty() { "expected".to_string() } else { format!("{what} must be") };
-    if obj.is_instance_of::<PyBool>() || type_name(obj) == "bool" {
+    let name = what;
+    let what = must(what);
+    if is_bool(obj) {
         return Err(PyTypeError::new_err(format!("{what} a real number (int or float), got the bool {obj}")));
     }
+    // An int too large for a float64 (10**400) is a bad value, not an OverflowError.
+    let too_large = |_| {
+        let label = if name.is_empty() { "the value".to_string() } else { name.to_string() };
+        invalid(format!("{label} = {} is out of the range of a float64 (|x| < 1.8e308); give a finite number", short_repr(obj)))
+    };
     if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyInt>() {
-        return obj.extract::<f64>();
+        return obj.extract::<f64>().map_err(too_large);
     }
-    let is_numpy_scalar = obj.get_type().module().map(|m| m == "numpy").unwrap_or(false) && obj.cast::<PyUntypedArray>().is_err();
+    let is_numpy_scalar = is_numpy(obj) && obj.cast::<PyUntypedArray>().is_err();
     if is_numpy_scalar && obj.hasattr("__float__")? {
-        return obj.extract::<f64>();
+        return obj.extract::<f64>().map_err(too_large);
     }
     let hint = if obj.cast::<PyUntypedArray>().is_ok() || obj.hasattr("__len__").unwrap_or(false) && !obj.is_instance_of::<PyString>() {
         " (one number, not a sequence or array)"
@@ -48,6 +97,54 @@ pub(crate) fn real_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) 
     }
 }
 
+/// An optional real argument named `what`: None when absent or None.
+pub(crate) fn real_opt(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<f64>> {
+    match obj {
+        Some(o) if !o.is_none() => real(o, what).map(Some),
+        _ => Ok(None),
+    }
+}
+
+/// An integer argument named `what` in `[lo, hi]`: a Python int or a numpy integer, never a bool, a
+/// float or a string (`TypeError`); out of the range (10**400 included) is an `InvalidInputError`
+/// that gives the range.
+pub(crate) fn integer(obj: &Bound<'_, PyAny>, what: &str, lo: i64, hi: i64) -> PyResult<i64> {
+    let is_int = obj.is_instance_of::<PyInt>() || (is_numpy(obj) && obj.cast::<PyUntypedArray>().is_err() && obj.hasattr("__index__")?);
+    if is_bool(obj) || !is_int {
+        return Err(PyTypeError::new_err(format!("{} an integer, got {} {}", must(what), type_name(obj), short_repr(obj))));
+    }
+    let v = obj.call_method0("__index__")?;
+    match v.extract::<i64>() {
+        Ok(x) if (lo..=hi).contains(&x) => Ok(x),
+        _ => Err(invalid(format!("{} an integer in [{lo}, {hi}], got {}", must(what), short_repr(obj)))),
+    }
+}
+
+/// A flag argument named `what`: `True` or `False` (Python's bool or numpy's), never a string, a
+/// number or None (`TypeError`: `"no"` would be true).
+pub(crate) fn flag(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<bool> {
+    if is_bool(obj) {
+        return obj.is_truthy();
+    }
+    Err(PyTypeError::new_err(format!("{} True or False (a bool), got {} {}", must(what), type_name(obj), short_repr(obj))))
+}
+
+/// An optional flag argument named `what`: `default` when absent.
+pub(crate) fn flag_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: bool) -> PyResult<bool> {
+    match obj {
+        Some(o) => flag(o, what),
+        None => Ok(default),
+    }
+}
+
+/// A string argument named `what` (`TypeError` otherwise).
+pub(crate) fn string(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<String> {
+    match obj.cast::<PyString>() {
+        Ok(s) => Ok(s.to_str()?.to_string()),
+        Err(_) => Err(PyTypeError::new_err(format!("{} a string, got {} {}", must(what), type_name(obj), short_repr(obj)))),
+    }
+}
+
 /// A `DeltaRobot` argument named `what`.
 pub(crate) fn robot_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<crate::kinematics::DeltaRobot> {
     match obj.cast::<super::robot::PyDeltaRobot>() {
@@ -62,17 +159,20 @@ pub(crate) struct Triple(pub [f64; 3]);
 
 /// The one rule for a triple: `what` names it.
 /// An empty `what` gives a message for PyO3 to prefix with the argument's name.
+/// A sequence of the wrong length is a bad value (`InvalidInputError` naming the expected length);
+/// a string or a non-sequence is a wrong type (`TypeError`).
 pub(crate) fn triple(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 3]> {
-    let head = if what.is_empty() { "expected".to_string() } else { format!("{what} must be") };
+    let head = must(what);
     if obj.is_instance_of::<PyString>() {
         return Err(PyTypeError::new_err(format!("{head} three real numbers, got a string")));
     }
     let items: Vec<Bound<'_, PyAny>> = match obj.try_iter() {
-        Ok(it) => it.collect::<PyResult<_>>()?,
-        Err(_) => return Err(PyTypeError::new_err(format!("{head} three real numbers, got {} {}", type_name(obj), obj.repr()?))),
+        Ok(it) => it.take(4).collect::<PyResult<_>>()?,
+        Err(_) => return Err(PyTypeError::new_err(format!("{head} three real numbers, got {} {}", type_name(obj), short_repr(obj)))),
     };
     if items.len() != 3 {
-        return Err(PyTypeError::new_err(format!("{head} three real numbers, got {} of them: {}", items.len(), obj.repr()?)));
+        let got = if items.len() > 3 { "more than 3".to_string() } else { items.len().to_string() };
+        return Err(invalid(format!("{head} three real numbers, got {got}: {}", short_repr(obj))));
     }
     let mut out = [0.0; 3];
     for (i, x) in items.iter().enumerate() {
@@ -188,23 +288,33 @@ pub(crate) fn write_row(out: &mut ArrayViewMut2<'_, f64>, k: usize, v: &Vector3<
 /// Batches below this many rows per thread run on one thread (a parallel split costs ~30 µs).
 const ROWS_PER_THREAD: usize = 20_000;
 
-/// Bytes of memory the system reports available, if it says.
-fn available_bytes() -> Option<f64> {
-    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024.0)
+/// The first number of the line of `/proc/<file>` that starts with `key`.
+fn proc_field(file: &str, key: &str) -> Option<f64> {
+    let info = std::fs::read_to_string(file).ok()?;
+    let line = info.lines().find(|l| l.starts_with(key))?;
+    line[key.len()..].split_whitespace().next()?.parse().ok()
 }
 
-/// Refuses an output of `rows` × `cols` float64 values (named by `what`, e.g. the rate that asked
-/// for it) that cannot fit in the memory available, before anything is allocated.
-pub(crate) fn check_size(rows: usize, cols: usize, what: impl FnOnce() -> String) -> PyResult<()> {
-    let bytes = rows as f64 * cols as f64 * 8.0;
+/// Bytes of memory this process can still get, if the system says: the memory available
+/// (`MemAvailable`), and under an address-space limit (`ulimit -v`, `RLIMIT_AS`) what is left of it.
+pub(crate) fn available_bytes() -> Option<f64> {
+    let mem = proc_field("/proc/meminfo", "MemAvailable:").map(|kb| kb * 1024.0);
+    let headroom = proc_field("/proc/self/limits", "Max address space")
+        .zip(proc_field("/proc/self/status", "VmSize:"))
+        .map(|(limit, used_kb)| (limit - used_kb * 1024.0).max(0.0));
+    match (mem, headroom) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Refuses a request of `bytes` bytes (described by `what`, e.g. "plan_batch: 50000000 tasks")
+/// that cannot fit in the memory available, before anything is allocated; `fix` says what to do.
+pub(crate) fn check_bytes(bytes: f64, what: impl FnOnce() -> String, fix: &str) -> PyResult<()> {
     let limit = available_bytes().unwrap_or(f64::INFINITY).min(isize::MAX as f64);
     if bytes > 0.8 * limit {
         return Err(ResourceError::new_err(format!(
-            "{}: {rows} rows × {cols} float64 values need {:.3} GB, more than the {:.3} GB of memory available; lower the rate \
-             or sample fewer times",
+            "{} need {:.3} GB, more than the {:.3} GB of memory available; {fix}",
             what(),
             bytes / 1e9,
             limit / 1e9
@@ -213,11 +323,42 @@ pub(crate) fn check_size(rows: usize, cols: usize, what: impl FnOnce() -> String
     Ok(())
 }
 
-/// A fresh, uninitialised float64 array of shape (n, 3) from numpy (which raises `MemoryError`
-/// rather than aborting when the allocation fails).
+/// Refuses an output of `rows` × `cols` float64 values (named by `what`, e.g. the rate that asked
+/// for it) that cannot fit in the memory available, before anything is allocated.
+pub(crate) fn check_size(rows: usize, cols: usize, what: impl FnOnce() -> String) -> PyResult<()> {
+    let bytes = rows as f64 * cols as f64 * 8.0;
+    check_bytes(bytes, || format!("{}: {rows} rows × {cols} float64 values", what()), "lower the rate or sample fewer times")
+}
+
+/// An empty `Vec` with room for `n` items, or a `ResourceError` naming the size, `what` it is for
+/// and `fix` (see [`crate::error::try_vec`]).
+pub(crate) fn try_vec<T>(n: usize, what: impl FnOnce() -> String, fix: &str) -> PyResult<Vec<T>> {
+    crate::error::try_vec(n, what, fix).map_err(err)
+}
+
+/// `iter` (of exactly `n` items) collected into a `Vec` allocated fallibly (see [`try_vec`]).
+pub(crate) fn try_collect<T>(n: usize, iter: impl IntoIterator<Item = T>, what: impl FnOnce() -> String, fix: &str) -> PyResult<Vec<T>> {
+    let mut v = try_vec(n, what, fix)?;
+    v.extend(iter);
+    Ok(v)
+}
+
+/// A `MemoryError` from numpy as a `ResourceError` naming `what` was being made.
+pub(crate) fn memory_error(py: Python<'_>, e: PyErr, what: impl FnOnce() -> String) -> PyErr {
+    if e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py) {
+        ResourceError::new_err(format!("{}: numpy could not allocate it ({e}); ask for fewer samples", what()))
+    } else {
+        e
+    }
+}
+
+/// A fresh, uninitialised float64 array of shape (n, 3) from numpy (which raises `MemoryError`,
+/// turned into a `ResourceError`, rather than aborting when the allocation fails).
 pub(crate) fn empty_rows<'py>(py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let np = py.import("numpy")?;
-    let arr = np.call_method1("empty", ((n, 3), np.getattr("float64")?))?;
+    let arr = np
+        .call_method1("empty", ((n, 3), np.getattr("float64")?))
+        .map_err(|e| memory_error(py, e, || format!("an output array of {n} × 3 float64 values")))?;
     Ok(arr.cast_into::<PyArray2<f64>>()?)
 }
 

@@ -39,6 +39,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     optimal::register(m)?;
     m.add("SINGULARITY_TOL", crate::kinematics::SINGULARITY_TOL)?;
     m.add("MAX_P1", crate::trajectory::MAX_RATIO)?;
+    m.add("MAX_RATE_HZ", crate::motion::MAX_RATE_HZ)?;
+    m.add("MAX_TICKS", crate::motion::MAX_TICKS as u64)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
