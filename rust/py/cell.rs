@@ -1,13 +1,14 @@
 //! Python bindings of the cell (`deltaph.Box`, `deltaph.Cell`, clearance reports,
 //! `deltaph.CollisionError`). See `crate::cell` for the geometry.
 
-use super::convert::{points, Points};
+use super::convert::{float_array, points, real, real_or, short_repr, triple, try_collect, type_name, Points};
 use super::error::{err, invalid, DeltaphError};
 use super::task::PyPickPlace;
 use crate::cell::{Aabb, Cell, ClearanceLine, ClearanceReport, PartitionClearance};
 use nalgebra::Vector3;
 use numpy::PyArray1;
 use pyo3::create_exception;
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
 create_exception!(
@@ -29,6 +30,25 @@ fn rows(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vector3<f64>>> {
 
 fn tuple3(v: &Vector3<f64>) -> (f64, f64, f64) {
     (v.x, v.y, v.z)
+}
+
+/// A `Box` argument named `what`.
+fn box_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Aabb> {
+    match obj.cast::<PyBox>() {
+        Ok(b) => Ok(b.get().inner),
+        Err(_) => {
+            Err(PyTypeError::new_err(format!("{what} must be a deltaph.Box(min=..., max=...), got {} {}", type_name(obj), short_repr(obj))))
+        }
+    }
+}
+
+/// A point argument named `what`, finite.
+fn point(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
+    let p = Vector3::from(triple(obj, what)?);
+    if !p.iter().all(|x| x.is_finite()) {
+        return Err(invalid(format!("{what} must be three finite numbers (m), got {p:?}")));
+    }
+    Ok(p)
 }
 
 /// An axis-aligned box [min, max] in metres (a partition, or the carried part in the tool frame).
@@ -54,7 +74,8 @@ pub struct PyBox {
 impl PyBox {
     #[new]
     #[pyo3(signature = (*, min, max))]
-    fn new(min: [f64; 3], max: [f64; 3]) -> PyResult<Self> {
+    fn new(min: &Bound<'_, PyAny>, max: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let (min, max) = (triple(min, "min")?, triple(max, "max")?);
         Ok(PyBox { inner: Aabb::new(Vector3::from(min), Vector3::from(max)).map_err(err)? })
     }
     /// Lower corner (m).
@@ -73,12 +94,12 @@ impl PyBox {
         tuple3(&self.inner.size())
     }
     /// The signed distance to `other` (m): the gap, or minus the penetration depth.
-    fn signed_distance(&self, other: &PyBox) -> f64 {
-        self.inner.signed_distance(&other.inner)
+    fn signed_distance(&self, other: &Bound<'_, PyAny>) -> PyResult<f64> {
+        Ok(self.inner.signed_distance(&box_arg(other, "other")?))
     }
     /// The box moved by `d` (m).
-    fn translated(&self, d: [f64; 3]) -> PyResult<PyBox> {
-        let d = Vector3::from(d);
+    fn translated(&self, d: &Bound<'_, PyAny>) -> PyResult<PyBox> {
+        let d = Vector3::from(triple(d, "d")?);
         if !d.iter().all(|x| x.is_finite()) {
             return Err(invalid(format!("d must be finite, got {d:?}")));
         }
@@ -253,10 +274,9 @@ pub struct PyCell {
 impl PyCell {
     /// Samples `motion` (anything with `duration` and `sample(times) -> (p, v, a)`) at `rate_hz`,
     /// from 0 to its duration (included), and reports the clearance.
-    fn report(&self, py: Python<'_>, motion: &Bound<'_, PyAny>, rate_hz: f64) -> PyResult<ClearanceReport> {
-        if !(rate_hz.is_finite() && rate_hz > 0.0) {
-            return Err(invalid(format!("rate_hz must be a finite number > 0, got {rate_hz}")));
-        }
+    fn report(&self, py: Python<'_>, motion: &Bound<'_, PyAny>, rate_hz: Option<&Bound<'_, PyAny>>) -> PyResult<ClearanceReport> {
+        let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
+        crate::motion::check_rate(rate_hz).map_err(err)?;
         let duration: f64 = motion
             .getattr("duration")
             .and_then(|d| d.extract())
@@ -264,11 +284,11 @@ impl PyCell {
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(invalid(format!("the motion's duration must be finite and >= 0, got {duration}")));
         }
-        let ticks = (duration * rate_hz).floor();
-        if ticks > 1e8 {
-            return Err(invalid(format!("{duration} s at {rate_hz} Hz is over 1e8 samples; lower rate_hz")));
-        }
-        let mut ts: Vec<f64> = (0..=ticks as usize).map(|k| k as f64 / rate_hz).collect();
+        // The one cap on a pass over a motion (crate::motion::MAX_TICKS), stated in its message.
+        crate::motion::tick_count(duration, rate_hz).map_err(err)?;
+        let ticks = (duration * rate_hz).floor() as usize;
+        let mut ts: Vec<f64> =
+            try_collect(ticks + 2, (0..=ticks).map(|k| k as f64 / rate_hz), || format!("{} sample times", ticks + 1), "lower rate_hz")?;
         if ts.last().is_some_and(|&t| t < duration) {
             ts.push(duration);
         }
@@ -289,16 +309,32 @@ impl PyCell {
 #[pymethods]
 impl PyCell {
     #[new]
-    #[pyo3(signature = (partitions=None, *, part=None, tool_offset=(0.0, 0.0, 0.0), margin=0.0))]
+    #[pyo3(signature = (partitions=None, *, part=None, tool_offset=None, margin=None))]
+    #[pyo3(text_signature = "(partitions=None, *, part=None, tool_offset=..., margin=0.0)")]
     fn new(
-        partitions: Option<Vec<PyRef<'_, PyBox>>>,
-        part: Option<PyRef<'_, PyBox>>,
-        tool_offset: (f64, f64, f64),
-        margin: f64,
+        partitions: Option<&Bound<'_, PyAny>>,
+        part: Option<&Bound<'_, PyAny>>,
+        tool_offset: Option<&Bound<'_, PyAny>>,
+        margin: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let boxes: Vec<Aabb> = partitions.unwrap_or_default().iter().map(|b| b.inner).collect();
-        let part = part.map(|p| p.inner);
-        let inner = Cell::new(boxes, part, Vector3::new(tool_offset.0, tool_offset.1, tool_offset.2), margin).map_err(err)?;
+        let mut boxes: Vec<Aabb> = Vec::new();
+        if let Some(ps) = partitions.filter(|p| !p.is_none()) {
+            let it = ps
+                .try_iter()
+                .ok()
+                .filter(|_| !ps.is_instance_of::<pyo3::types::PyString>())
+                .ok_or_else(|| PyTypeError::new_err(format!("partitions must be a list of deltaph.Box, got {}", type_name(ps))))?;
+            for (i, b) in it.enumerate() {
+                boxes.push(box_arg(&b?, &format!("partitions[{i}]"))?);
+            }
+        }
+        let part = part.filter(|p| !p.is_none()).map(|p| box_arg(p, "part")).transpose()?;
+        let tool = match tool_offset.filter(|t| !t.is_none()) {
+            Some(t) => Vector3::from(triple(t, "tool_offset")?),
+            None => Vector3::zeros(),
+        };
+        let margin = real_or(margin, "margin", 0.0)?;
+        let inner = Cell::new(boxes, part, tool, margin).map_err(err)?;
         Ok(PyCell { inner, part })
     }
     /// The partitions, axis-aligned boxes in the base frame (m).
@@ -322,39 +358,47 @@ impl PyCell {
         self.inner.margin()
     }
     /// The carried part's box with the platform centre at `p` (m).
-    fn part_at(&self, p: [f64; 3]) -> PyResult<PyBox> {
-        let p = Vector3::from(p);
-        if !p.iter().all(|x| x.is_finite()) {
-            return Err(invalid(format!("p must be finite, got {p:?}")));
-        }
-        Ok(PyBox { inner: self.inner.part_at(&p) })
+    fn part_at(&self, p: &Bound<'_, PyAny>) -> PyResult<PyBox> {
+        Ok(PyBox { inner: self.inner.part_at(&point(p, "p")?) })
     }
     /// The clearance line a door move from `pick` to `place` needs: the highest top the part's
     /// swept footprint crosses, plus the part's depth below the platform and the margin. Raises
     /// CollisionError when a vertical stroke hits a partition beside the pick or place point (a
     /// surface the part rests on is not a partition: with a margin it would be reported).
-    fn clearance_line(&self, pick: [f64; 3], place: [f64; 3]) -> PyResult<PyClearanceLine> {
-        Ok(self.inner.clearance_line(&Vector3::from(pick), &Vector3::from(place)).map_err(err)?.into())
+    fn clearance_line(&self, pick: &Bound<'_, PyAny>, place: &Bound<'_, PyAny>) -> PyResult<PyClearanceLine> {
+        let (pick, place) = (Vector3::from(triple(pick, "pick")?), Vector3::from(triple(place, "place")?));
+        Ok(self.inner.clearance_line(&pick, &place).map_err(err)?.into())
     }
     /// The door-path task with the clearance_z this cell needs (see `clearance_line`).
     #[pyo3(signature = (pick, place, *, transition, vertical_accel, horizontal_accel))]
-    fn task(&self, pick: [f64; 3], place: [f64; 3], transition: f64, vertical_accel: f64, horizontal_accel: f64) -> PyResult<PyPickPlace> {
-        let inner =
-            self.inner.task(&Vector3::from(pick), &Vector3::from(place), transition, vertical_accel, horizontal_accel).map_err(err)?;
+    fn task(
+        &self,
+        pick: &Bound<'_, PyAny>,
+        place: &Bound<'_, PyAny>,
+        transition: &Bound<'_, PyAny>,
+        vertical_accel: &Bound<'_, PyAny>,
+        horizontal_accel: &Bound<'_, PyAny>,
+    ) -> PyResult<PyPickPlace> {
+        let (pick, place) = (Vector3::from(triple(pick, "pick")?), Vector3::from(triple(place, "place")?));
+        let (tr, va, ha) =
+            (real(transition, "transition")?, real(vertical_accel, "vertical_accel")?, real(horizontal_accel, "horizontal_accel")?);
+        let inner = self.inner.task(&pick, &place, tr, va, ha).map_err(err)?;
         Ok(PyPickPlace { inner })
     }
     /// Clearance of the carried part to every partition along `motion` (any object with
     /// `duration` and `sample(times) -> (p, v, a)`), sampled at `rate_hz` from 0 to its duration;
     /// exact for the chords between samples, with the chord error bounded from the sampled
     /// accelerations.
-    #[pyo3(signature = (motion, rate_hz=1000.0))]
-    fn clearance(&self, py: Python<'_>, motion: &Bound<'_, PyAny>, rate_hz: f64) -> PyResult<PyClearanceReport> {
+    #[pyo3(signature = (motion, rate_hz=None))]
+    #[pyo3(text_signature = "($self, motion, rate_hz=1000.0)")]
+    fn clearance(&self, py: Python<'_>, motion: &Bound<'_, PyAny>, rate_hz: Option<&Bound<'_, PyAny>>) -> PyResult<PyClearanceReport> {
         Ok(PyClearanceReport { inner: self.report(py, motion, rate_hz)? })
     }
     /// Like `clearance` but raises CollisionError (naming the partition, the time and the depth)
     /// unless every partition is cleared by the margin; returns the report otherwise.
-    #[pyo3(signature = (motion, rate_hz=1000.0))]
-    fn check(&self, py: Python<'_>, motion: &Bound<'_, PyAny>, rate_hz: f64) -> PyResult<PyClearanceReport> {
+    #[pyo3(signature = (motion, rate_hz=None))]
+    #[pyo3(text_signature = "($self, motion, rate_hz=1000.0)")]
+    fn check(&self, py: Python<'_>, motion: &Bound<'_, PyAny>, rate_hz: Option<&Bound<'_, PyAny>>) -> PyResult<PyClearanceReport> {
         let r = self.report(py, motion, rate_hz)?;
         Ok(PyClearanceReport { inner: self.inner.verdict(r).map_err(err)? })
     }
@@ -364,13 +408,14 @@ impl PyCell {
     fn clearance_of_samples(
         &self,
         py: Python<'_>,
-        times: Vec<f64>,
+        times: &Bound<'_, PyAny>,
         positions: &Bound<'_, PyAny>,
         accelerations: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyClearanceReport> {
+        let times = float_array(times, "times")?.view().to_vec();
         let ps = rows(positions, "positions")?;
         let cell = &self.inner;
-        let r = match accelerations {
+        let r = match accelerations.filter(|a| !a.is_none()) {
             Some(a) => {
                 let acc = rows(a, "accelerations")?;
                 py.detach(|| cell.clearance_with_accel(&ps, &acc, &times))

@@ -55,6 +55,9 @@ fn cycle_of(moves: &Bound<'_, PyAny>, dwell: &Bound<'_, PyAny>, lead_dwell: Opti
     let dwell = real(dwell, "dwell")?;
     let lead = real_or(lead_dwell, "lead_dwell", dwell)?;
     let mut list = Vec::new();
+    if moves.is_instance_of::<pyo3::types::PyString>() {
+        return Err(PyTypeError::new_err("moves must be a sequence of deltaph.Trajectory, got a string"));
+    }
     for (k, m) in moves.try_iter().map_err(|_| PyTypeError::new_err("moves must be a sequence of deltaph.Trajectory"))?.enumerate() {
         let m = m?;
         let t = m.cast::<PyTrajectory>().map_err(|_| {
@@ -84,8 +87,9 @@ fn cycle_of(moves: &Bound<'_, PyAny>, dwell: &Bound<'_, PyAny>, lead_dwell: Opti
 /// The steps of a cycle (a Trajectory from `cycle_of` / `plan_cycle`), in time order; a single move
 /// is one step.
 #[pyfunction]
-fn cycle_steps(trajectory: PyRef<'_, PyTrajectory>) -> Vec<PyCycleStep> {
-    match &trajectory.inner {
+fn cycle_steps(trajectory: &Bound<'_, PyAny>) -> PyResult<Vec<PyCycleStep>> {
+    let inner = super::trajectory::trajectory_arg(trajectory, "trajectory")?;
+    Ok(match &inner {
         AnyMotion::Cycle(c) => c
             .entries()
             .iter()
@@ -100,8 +104,14 @@ fn cycle_steps(trajectory: PyRef<'_, PyTrajectory>) -> Vec<PyCycleStep> {
                 Step::Dwell(d) => PyCycleStep { kind: "dwell", start: e.start, duration: e.duration, at: Some(d.at.name()), motion: None },
             })
             .collect(),
-        m => vec![PyCycleStep { kind: "move", start: 0.0, duration: m.duration(), at: None, motion: Some(trajectory.clone()) }],
-    }
+        m => vec![PyCycleStep {
+            kind: "move",
+            start: 0.0,
+            duration: m.duration(),
+            at: None,
+            motion: Some(PyTrajectory { inner: m.clone() }),
+        }],
+    })
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

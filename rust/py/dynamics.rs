@@ -2,9 +2,8 @@
 //! `TorqueRows`. Points come in as (3,) or (N, 3) like the kinematics; batches run in Rust with the
 //! GIL released.
 
-use super::convert::{batch, points, Points};
+use super::convert::{batch, points, real, real_or, robot_arg, Points};
 use super::error::{err, invalid};
-use super::robot::PyDeltaRobot;
 use crate::dynamics::{DeltaDynamics, CODOUREY_SPLIT, STANDARD_GRAVITY};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArrayMethods};
@@ -91,22 +90,34 @@ const MIXED: &str = "the point arguments must all be single points (3,) or all b
 #[pymethods]
 impl PyDeltaDynamics {
     #[new]
-    #[pyo3(signature = (arm_inertia, arm_mass, arm_com, elbow_mass, forearm_mass, platform_mass, payload=0.0, forearm_split=CODOUREY_SPLIT, gravity=STANDARD_GRAVITY))]
+    #[pyo3(signature = (arm_inertia, arm_mass, arm_com, elbow_mass, forearm_mass, platform_mass, payload=None, forearm_split=None, gravity=None))]
+    #[pyo3(
+        text_signature = "(arm_inertia, arm_mass, arm_com, elbow_mass, forearm_mass, platform_mass, payload=0.0, forearm_split=..., gravity=...)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        arm_inertia: f64,
-        arm_mass: f64,
-        arm_com: f64,
-        elbow_mass: f64,
-        forearm_mass: f64,
-        platform_mass: f64,
-        payload: f64,
-        forearm_split: f64,
-        gravity: f64,
+        arm_inertia: &Bound<'_, PyAny>,
+        arm_mass: &Bound<'_, PyAny>,
+        arm_com: &Bound<'_, PyAny>,
+        elbow_mass: &Bound<'_, PyAny>,
+        forearm_mass: &Bound<'_, PyAny>,
+        platform_mass: &Bound<'_, PyAny>,
+        payload: Option<&Bound<'_, PyAny>>,
+        forearm_split: Option<&Bound<'_, PyAny>>,
+        gravity: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let inner =
-            DeltaDynamics::new(arm_inertia, arm_mass, arm_com, elbow_mass, forearm_mass, platform_mass, payload, forearm_split, gravity)
-                .map_err(err)?;
+        let inner = DeltaDynamics::new(
+            real(arm_inertia, "arm_inertia")?,
+            real(arm_mass, "arm_mass")?,
+            real(arm_com, "arm_com")?,
+            real(elbow_mass, "elbow_mass")?,
+            real(forearm_mass, "forearm_mass")?,
+            real(platform_mass, "platform_mass")?,
+            real_or(payload, "payload", 0.0)?,
+            real_or(forearm_split, "forearm_split", CODOUREY_SPLIT)?,
+            real_or(gravity, "gravity", STANDARD_GRAVITY)?,
+        )
+        .map_err(err)?;
         Ok(PyDeltaDynamics { inner })
     }
 
@@ -161,8 +172,8 @@ impl PyDeltaDynamics {
         self.inner.moving_mass()
     }
     /// I_b = arm_inertia + (elbow_mass + forearm_split·forearm_mass)·upper_arm² (kg·m²) on `robot`.
-    fn arm_lumped_inertia(&self, robot: &PyDeltaRobot) -> f64 {
-        self.inner.arm_lumped_inertia(&robot.inner)
+    fn arm_lumped_inertia(&self, robot: &Bound<'_, PyAny>) -> PyResult<f64> {
+        Ok(self.inner.arm_lumped_inertia(&robot_arg(robot, "robot")?))
     }
 
     /// Pickle support (e.g. for Dask workers): the constructor and its arguments.
@@ -184,8 +195,8 @@ impl PyDeltaDynamics {
     }
 
     /// The same robot carrying `payload` kg.
-    fn with_payload(&self, payload: f64) -> PyResult<Self> {
-        Ok(PyDeltaDynamics { inner: self.inner.with_payload(payload).map_err(err)? })
+    fn with_payload(&self, payload: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(PyDeltaDynamics { inner: self.inner.with_payload(real(payload, "payload")?).map_err(err)? })
     }
 
     /// Motor torques (N·m) for platform position p, velocity v, acceleration a: each (3,) or (N, 3).
@@ -204,12 +215,12 @@ impl PyDeltaDynamics {
     fn torques<'py>(
         &self,
         py: Python<'py>,
-        robot: &PyDeltaRobot,
+        robot: &Bound<'py, PyAny>,
         p: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
         a: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (d, r) = (self.inner, robot.inner);
+        let (d, r) = (self.inner, robot_arg(robot, "robot")?);
         match (points(p, "p")?, points(v, "v")?, points(a, "a")?) {
             (Points::One(p), Points::One(v), Points::One(a)) => Ok(arr3(py, &d.torques(&r, &p, &v, &a).map_err(err)?).into_any()),
             (Points::Many(p), Points::Many(v), Points::Many(a)) => {
@@ -230,8 +241,8 @@ impl PyDeltaDynamics {
     ///
     /// Raises:
     ///     UnreachableError, SingularityError, InvalidInputError: as `torques`.
-    fn energy<'py>(&self, py: Python<'py>, robot: &PyDeltaRobot, p: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>) -> PyResult<PyEnergy> {
-        let (d, r) = (self.inner, robot.inner);
+    fn energy<'py>(&self, py: Python<'py>, robot: &Bound<'py, PyAny>, p: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>) -> PyResult<PyEnergy> {
+        let (d, r) = (self.inner, robot_arg(robot, "robot")?);
         match (points(p, "p")?, points(v, "v")?) {
             (Points::One(p), Points::One(v)) => {
                 let e = d.energy(&r, &p, &v).map_err(err)?;
@@ -269,12 +280,12 @@ impl PyDeltaDynamics {
     fn torque_rows<'py>(
         &self,
         py: Python<'py>,
-        robot: &PyDeltaRobot,
+        robot: &Bound<'py, PyAny>,
         p: &Bound<'py, PyAny>,
         dp: &Bound<'py, PyAny>,
         ddp: &Bound<'py, PyAny>,
     ) -> PyResult<PyTorqueRows> {
-        let (d, r) = (self.inner, robot.inner);
+        let (d, r) = (self.inner, robot_arg(robot, "robot")?);
         match (points(p, "p")?, points(dp, "dp")?, points(ddp, "ddp")?) {
             (Points::One(p), Points::One(dp), Points::One(ddp)) => {
                 let t = d.torque_rows(&r, &p, &dp, &ddp).map_err(err)?;

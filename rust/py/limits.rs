@@ -48,10 +48,23 @@ pub(crate) fn limits_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<JointLi
     }
 }
 
+/// A string or a bool where a limit goes: a `TypeError` naming it.
+fn wrong_type(x: &Bound<'_, PyAny>, what: &str) -> PyResult<()> {
+    if x.is_instance_of::<PyBool>() || x.is_instance_of::<pyo3::types::PyString>() {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what} must be a number, a (lo, hi) pair or three of either, got {}",
+            super::convert::short_repr(x)
+        )));
+    }
+    Ok(())
+}
+
 /// One quantity's spec → three ranges.
 fn ranges(q: Quantity, spec: &Bound<'_, PyAny>) -> PyResult<[Range; 3]> {
     let name = q.name();
+    wrong_type(spec, name)?;
     let one = |x: &Bound<'_, PyAny>, what: &str| -> PyResult<Range> {
+        wrong_type(x, what)?;
         if is_number(x) {
             return Range::symmetric(what, real(x, what)?).map_err(err);
         }

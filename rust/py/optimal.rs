@@ -3,7 +3,7 @@
 //! plans: sampling, streaming, exact extremes, export). `deltaph.plan_time_optimal` (Python) wraps
 //! it with `JointLimits` and `CartesianLimits`.
 
-use super::convert::{fill, float_array, robot_arg, write_row};
+use super::convert::{fill, float_array, integer, real_opt, robot_arg, try_collect, try_vec, write_row};
 use super::dynamics::dynamics_arg;
 use super::error::err;
 use super::limits::limits_arg;
@@ -165,7 +165,8 @@ impl PyOptimalPlan {
         let tv = ts.view();
         let n = tv.len();
         let m = &self.plan.motion;
-        let mut path = vec![[0.0; 4]; n];
+        let mut path = try_vec::<[f64; 4]>(n, || format!("the path samples at {n} times"), "sample fewer times")?;
+        path.resize(n, [0.0; 4]);
         let path_ref = std::sync::Mutex::new(&mut path);
         let [p, v, a, j] = fill::<4, _>(py, n, |start, outs| {
             let mut cur = ProfileCursor::default();
@@ -183,13 +184,16 @@ impl PyOptimalPlan {
             }
             Ok(())
         })?;
-        let col = |k: usize| PyArray1::from_vec(py, path.iter().map(|r| r[k]).collect()).unbind();
+        let what = || format!("{n} samples");
+        let col = |k: usize| -> PyResult<Py<PyArray1<f64>>> {
+            Ok(PyArray1::from_vec(py, try_collect(n, path.iter().map(|r| r[k]), what, "sample fewer times")?).unbind())
+        };
         Ok(PyOptimalSamples {
-            t: PyArray1::from_vec(py, tv.to_vec()).unbind(),
-            s: col(0),
-            sd: col(1),
-            sdd: col(2),
-            sddd: col(3),
+            t: PyArray1::from_vec(py, try_collect(n, tv.iter().copied(), what, "sample fewer times")?).unbind(),
+            s: col(0)?,
+            sd: col(1)?,
+            sdd: col(2)?,
+            sddd: col(3)?,
             p: p.unbind(),
             v: v.unbind(),
             a: a.unbind(),
@@ -215,8 +219,9 @@ impl PyOptimalPlan {
             }
             Ok(())
         })?;
+        let n = tv.len();
         Ok(PyOptimalJointSamples {
-            t: PyArray1::from_vec(py, tv.to_vec()).unbind(),
+            t: PyArray1::from_vec(py, try_collect(n, tv.iter().copied(), || format!("{n} samples"), "sample fewer times")?).unbind(),
             theta: theta.unbind(),
             omega: omega.unbind(),
             alpha: alpha.unbind(),
@@ -242,25 +247,30 @@ impl PyOptimalPlan {
 /// `dynamics`) and the optional TCP limits `tcp_speed`, `tcp_acceleration`, `tcp_jerk`, on a grid
 /// of `nodes` nodes. Without jerk the profile is the bang-bang TOPP-RA one.
 #[pyfunction]
-#[pyo3(signature = (task, robot, limits, tcp_speed=None, tcp_acceleration=None, tcp_jerk=None, dynamics=None, nodes=300))]
+#[pyo3(signature = (task, robot, limits, tcp_speed=None, tcp_acceleration=None, tcp_jerk=None, dynamics=None, nodes=None))]
+#[pyo3(text_signature = "(task, robot, limits, tcp_speed=None, tcp_acceleration=None, tcp_jerk=None, dynamics=None, nodes=300)")]
 #[allow(clippy::too_many_arguments)]
 fn _plan_time_optimal(
     py: Python<'_>,
     task: &Bound<'_, PyAny>,
     robot: &Bound<'_, PyAny>,
     limits: &Bound<'_, PyAny>,
-    tcp_speed: Option<f64>,
-    tcp_acceleration: Option<f64>,
-    tcp_jerk: Option<f64>,
+    tcp_speed: Option<&Bound<'_, PyAny>>,
+    tcp_acceleration: Option<&Bound<'_, PyAny>>,
+    tcp_jerk: Option<&Bound<'_, PyAny>>,
     dynamics: Option<&Bound<'_, PyAny>>,
-    nodes: usize,
+    nodes: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyOptimalPlan> {
     let (t, r) = (task_arg(task, "task")?, robot_arg(robot, "robot")?);
     let dynamics = dynamics_arg(dynamics, "dynamics")?;
+    let nodes = match nodes.filter(|n| !n.is_none()) {
+        Some(n) => integer(n, "nodes", MIN_NODES, MAX_NODES)? as usize,
+        None => OptimalOptions::default().nodes,
+    };
     let limits = OptimalLimits {
-        tcp_speed,
-        tcp_acceleration,
-        tcp_jerk,
+        tcp_speed: real_opt(tcp_speed, "tcp_speed")?,
+        tcp_acceleration: real_opt(tcp_acceleration, "tcp_acceleration")?,
+        tcp_jerk: real_opt(tcp_jerk, "tcp_jerk")?,
         ..OptimalLimits::from_joint_limits(&limits_arg(limits, "limits")?, dynamics.as_ref()).map_err(err)?
     };
     let options = OptimalOptions { nodes, ..Default::default() };
@@ -271,6 +281,10 @@ fn _plan_time_optimal(
     });
     Ok(PyOptimalPlan { plan: plan.map_err(err)?, robot: r, wall_time: wall })
 }
+
+/// The node counts the planner takes (as `crate::optimal` checks them).
+const MIN_NODES: i64 = 8;
+const MAX_NODES: i64 = 100_000;
 
 /// Registers the classes and the function on the extension module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -8,7 +8,7 @@ use crate::motion::{Cursor, Motion};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-/// Joint states every `dt` for a servo loop. Iterating yields `(t, θ, θ̇, θ̈)` with each of θ, θ̇, θ̈ a
+/// Joint states every `dt` (s, at least 1e-6: 1 MHz) for a servo loop, at most 1e9 ticks. Iterating yields `(t, θ, θ̇, θ̈)` with each of θ, θ̇, θ̈ a
 /// tuple of three floats (cheap: no numpy array per tick); `next_into(buf)` writes
 /// [t, θ1, θ2, θ3, θ̇1, θ̇2, θ̇3, θ̈1, θ̈2, θ̈3] into a caller's float64 buffer of 10 and allocates
 /// nothing.
@@ -101,7 +101,8 @@ impl PyJointStream {
     /// changes) when a tick already sent lies beyond the current end plus `dwell` — it showed the
     /// platform at rest where the new motion is already moving: extend before the stream ends.
     #[pyo3(signature = (r#move, dwell=None))]
-    fn extend(&mut self, r#move: PyRef<'_, super::trajectory::PyTrajectory>, dwell: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn extend(&mut self, r#move: &Bound<'_, PyAny>, dwell: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let r#move = super::trajectory::trajectory_arg(r#move, "move")?;
         let dwell = super::convert::real_or(dwell, "dwell", 0.0)?;
         let end = self.motion.duration();
         if self.tick > 0 {
@@ -119,7 +120,7 @@ impl PyJointStream {
             m => crate::cycle::Cycle::new(m.clone(), 0.0).map_err(err)?,
         };
         let at = if c.move_count() % 2 == 1 { crate::cycle::DwellAt::Place } else { crate::cycle::DwellAt::Pick };
-        c.append(dwell, at, r#move.inner.clone()).map_err(err)?;
+        c.append(dwell, at, r#move).map_err(err)?;
         let count = crate::motion::tick_count_dt(c.duration(), self.dt).map_err(err)?;
         self.motion = AnyMotion::Cycle(c);
         self.count = count;

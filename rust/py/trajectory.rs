@@ -1,7 +1,7 @@
 //! `Trajectory` (any planned motion), its phases, joint-space samples and exact extremes; `plan`
 //! and the batch planner `peak_usage_grid`.
 
-use super::convert::{check_size, fill, fill_views, float_array, real, real_or, robot_arg, write_row};
+use super::convert::{check_bytes, check_size, fill, fill_views, flag_or, float_array, real, real_or, robot_arg, try_collect, write_row};
 use super::dynamics::dynamics_arg;
 use super::error::{err, invalid};
 use super::limits::{limits_arg, PyMargin};
@@ -296,6 +296,18 @@ impl PyTrajectory {
     }
 }
 
+/// A `Trajectory` argument named `what`: its motion.
+pub(crate) fn trajectory_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<AnyMotion> {
+    match obj.cast::<PyTrajectory>() {
+        Ok(t) => Ok(t.get().inner.clone()),
+        Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what} must be a deltaph.Trajectory, got {} {}",
+            super::convert::type_name(obj),
+            super::convert::short_repr(obj)
+        ))),
+    }
+}
+
 /// The first paper plan inside `m` (None for a time-optimal motion).
 pub(crate) fn first_paper(m: &AnyMotion) -> Option<&Trajectory> {
     match m {
@@ -432,7 +444,8 @@ impl PyTrajectory {
         }
         Ok(self.inner.piece_index(t))
     }
-    /// Number of ticks at rate_hz: ceil(T·rate) + 1.
+    /// Number of ticks at rate_hz: ceil(T·rate) + 1; InvalidInputError for a rate outside (0, 1e6] Hz
+    /// or more than 1e7 ticks (the most samples one pass over a motion takes).
     fn tick_count(&self, rate_hz: &Bound<'_, PyAny>) -> PyResult<usize> {
         self.inner.tick_count(real(rate_hz, "rate_hz")?).map_err(err)
     }
@@ -540,7 +553,8 @@ impl PyTrajectory {
             let [a, b, c] = fill::<3, _>(py, n, sample)?;
             (a, b, c, None)
         };
-        let t = PyArray1::from_vec(py, (0..n).map(|k| k as f64 / rate_hz).collect());
+        let t =
+            PyArray1::from_vec(py, try_collect(n, (0..n).map(|k| k as f64 / rate_hz), || format!("{n} sample times"), "lower the rate")?);
         Ok(PyJointTrajectory { t: t.unbind(), theta: theta.unbind(), omega: omega.unbind(), alpha: alpha.unbind(), torque, rate_hz })
     }
 
@@ -616,19 +630,23 @@ impl PyTrajectory {
     ///     robot: the `DeltaRobot` that moves the platform.
     ///     rate_hz: the controller rate (Hz, default 1000), in (0, 1e6].
     ///     dynamics: a `DeltaDynamics` to add the torque extremes (N·m), or None.
+    ///     jerk: True to add the joint jerk extremes (rad/s³).
     ///
     /// Raises:
     ///     UnreachableError, SingularityError: a sample outside the workspace or too near a singularity.
-    #[pyo3(signature = (robot, rate_hz=None, dynamics=None, jerk=false))]
+    ///     InvalidInputError: a rate outside (0, 1e6] Hz. TypeError: jerk not a bool.
+    #[pyo3(signature = (robot, rate_hz=None, dynamics=None, jerk=None))]
+    #[pyo3(text_signature = "($self, robot, rate_hz=None, dynamics=None, jerk=False)")]
     fn joint_extremes(
         &self,
         py: Python<'_>,
         robot: &Bound<'_, PyAny>,
         rate_hz: Option<&Bound<'_, PyAny>>,
         dynamics: Option<&Bound<'_, PyAny>>,
-        jerk: bool,
+        jerk: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyJointExtremes> {
         let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
+        let jerk = flag_or(jerk, "jerk", false)?;
         let (motion, r, d) = (&self.inner, robot_arg(robot, "robot")?, dynamics_arg(dynamics, "dynamics")?);
         let ex = py.detach(|| joint_extremes_for(motion, &r, d.as_ref(), jerk, rate_hz)).map_err(err)?;
         PyJointExtremes::new(py, &ex)
@@ -700,13 +718,27 @@ impl PyTrajectory {
     ///     >>> traj = deltaph.plan(cell.task((-0.14, 0, -0.78), (0.14, 0, -0.775), transition=0.02, vertical_accel=15, horizontal_accel=30))
     ///     >>> traj.clearance(cell).min_distance > 0
     ///     True
-    #[pyo3(signature = (cell, rate_hz=1000.0))]
-    fn clearance<'py>(slf: &Bound<'py, Self>, cell: &Bound<'py, PyAny>, rate_hz: f64) -> PyResult<Bound<'py, PyAny>> {
+    #[pyo3(signature = (cell, rate_hz=None))]
+    #[pyo3(text_signature = "($self, cell, rate_hz=1000.0)")]
+    fn clearance<'py>(
+        slf: &Bound<'py, Self>,
+        cell: &Bound<'py, PyAny>,
+        rate_hz: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
+        let cell = cell.cast::<super::cell::PyCell>().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "cell must be a deltaph.Cell, got {} {}",
+                super::convert::type_name(cell),
+                super::convert::short_repr(cell)
+            ))
+        })?;
         cell.call_method1("clearance", (slf, rate_hz))
     }
 
     /// Raises UnreachableError / SingularityError (with the time, phase and point) unless every
-    /// tick at `rate_hz` is reachable and non-singular on `robot`.
+    /// tick at `rate_hz` is reachable and non-singular on `robot`. InvalidInputError for a rate
+    /// outside (0, 1e6] Hz or more than 1e7 ticks (a pass over the motion takes at most 1e7 samples).
     #[pyo3(signature = (robot, rate_hz=None))]
     fn check_reachable(&self, py: Python<'_>, robot: &Bound<'_, PyAny>, rate_hz: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
@@ -715,7 +747,7 @@ impl PyTrajectory {
     }
 
     /// The smallest singularity measures over the ticks at rate_hz (the Jacobian is refused below
-    /// SINGULARITY_TOL).
+    /// SINGULARITY_TOL). InvalidInputError for a rate outside (0, 1e6] Hz or more than 1e7 ticks.
     #[pyo3(signature = (robot, rate_hz=None))]
     fn singularity_margin(
         &self,
@@ -810,7 +842,8 @@ fn plan(
 /// `p1` (p2 = p1), as an array; planned and evaluated in Rust on every core, GIL released. The first
 /// failing p1 (in order) raises. `refine=False` uses the sampled extremes only: a lower bound.
 #[pyfunction]
-#[pyo3(signature = (task, robot, p1, limits, rate_hz=None, dynamics=None, refine=true))]
+#[pyo3(signature = (task, robot, p1, limits, rate_hz=None, dynamics=None, refine=None))]
+#[pyo3(text_signature = "(task, robot, p1, limits, rate_hz=None, dynamics=None, refine=True)")]
 #[allow(clippy::too_many_arguments)]
 fn peak_usage_grid<'py>(
     py: Python<'py>,
@@ -820,10 +853,17 @@ fn peak_usage_grid<'py>(
     limits: &Bound<'py, PyAny>,
     rate_hz: Option<&Bound<'_, PyAny>>,
     dynamics: Option<&Bound<'_, PyAny>>,
-    refine: bool,
+    refine: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
-    let ps = float_array(p1, "p1")?.view().to_vec();
+    let refine = flag_or(refine, "refine", true)?;
+    let ps = float_array(p1, "p1")?;
+    let ps = ps.view();
+    let n = ps.len();
+    // The p1 values, their results and the output, sized before they are made.
+    let bytes = n as f64 * (16 + std::mem::size_of::<crate::Result<crate::limits::Margin>>()) as f64;
+    check_bytes(bytes, || format!("peak_usage_grid: {n} values of p1"), "evaluate fewer p1 values per call")?;
+    let ps = try_collect(n, ps.iter().copied(), || format!("{n} values of p1"), "evaluate fewer p1 values per call")?;
     let (t, r, l) = (task_arg(task, "task")?, robot_arg(robot, "robot")?, limits_arg(limits, "limits")?);
     let d = dynamics_arg(dynamics, "dynamics")?;
     let us = py.detach(|| crate::trajectory::peak_usage_many(&t, &r, d.as_ref(), &ps, &l, rate_hz, refine));
