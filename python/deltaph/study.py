@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from deltaph._core import DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, InvalidTaskError, JointLimits, PickPlace, plan_batch
+from deltaph._resources import allocating, check_memory
 from deltaph.cycle import standard_cycle
 from deltaph.optimize import InfeasibleError, OptimizeOptions, _optimize, plan_time_optimal
 
@@ -46,6 +48,26 @@ def picks_per_minute(move_duration: float) -> float:
 
 
 PAYLOAD_PLANNERS = ("paper", "time-optimal")
+#: Most payloads one table takes: each costs both planners' optimisation (tens of ms).
+MAX_PAYLOADS = 1001
+
+
+def _payloads(payloads: Any) -> list[float]:
+    """The payloads (kg) as floats: finite numbers >= 0, at most ``MAX_PAYLOADS`` of them."""
+    if isinstance(payloads, (str, bytes)) or not hasattr(payloads, "__iter__"):
+        raise TypeError(f"payloads must be a sequence of numbers (kg), got {type(payloads).__name__}")
+    if hasattr(payloads, "__len__") and len(payloads) > MAX_PAYLOADS:
+        raise InvalidInputError(f"payloads: {len(payloads)} values; a payload table takes at most {MAX_PAYLOADS}: use fewer steps")
+    out = []
+    for i, m in enumerate(payloads):
+        if isinstance(m, (bool, np.bool_)) or not isinstance(m, (int, float, np.integer, np.floating)):
+            raise TypeError(f"payloads[{i}] must be a number (kg), got {type(m).__name__} {m!r}")
+        if not (np.isfinite(m) and m >= 0):
+            raise InvalidInputError(f"payloads[{i}] must be a finite number >= 0 (kg), got {m!r}")
+        if len(out) >= MAX_PAYLOADS:
+            raise InvalidInputError(f"payloads: more than {MAX_PAYLOADS} values; a payload table takes at most {MAX_PAYLOADS}")
+        out.append(float(m))
+    return out
 
 
 @dataclass(frozen=True)
@@ -117,20 +139,34 @@ def payload_table(
     ``limits.jerk`` is set), which slows down instead.
 
     Raises:
-        InvalidInputError: an unknown planner name.
+        InvalidInputError: an unknown planner name, a payload that is not a finite number >= 0, or
+            more than ``MAX_PAYLOADS`` payloads.
+        TypeError: a task, robot, dynamics or limits of the wrong type, or a payload that is not a number.
     """
+    if not isinstance(task, PickPlace):
+        raise TypeError(f"task must be a deltaph.PickPlace, got {type(task).__name__}")
+    _check_types(robot, limits, dynamics, robot_optional=False)
+    if not isinstance(dynamics, DeltaDynamics):
+        raise TypeError(f"dynamics must be a deltaph.DeltaDynamics (the masses the torques come from), got {type(dynamics).__name__}")
+    if not isinstance(limits, JointLimits):
+        raise TypeError(f"limits must be a deltaph.JointLimits, got {type(limits).__name__}")
+    if options is not None and not isinstance(options, OptimizeOptions):
+        raise TypeError(f"options must be a deltaph.OptimizeOptions or None, got {type(options).__name__}")
+    if isinstance(planners, str):
+        planners = (planners,)
     unknown = [p for p in planners if p not in PAYLOAD_PLANNERS]
     if unknown or not planners:
         raise InvalidInputError(
             f"planners must be a non-empty selection of {', '.join(map(repr, PAYLOAD_PLANNERS))}, got {list(planners)!r}"
         )
+    payloads = _payloads(payloads)
     opt = options or OptimizeOptions(method="bracket")
     if opt.method == "time-optimal":
         # The config's choice of planner; the paper entry still needs one of the paper's optimisers.
         opt = dataclasses.replace(opt, method="bracket")
     rows = []
     for m in payloads:
-        dyn = dynamics.with_payload(float(m))
+        dyn = dynamics.with_payload(m)
         entries = []
         for planner in planners:
             try:
@@ -152,15 +188,44 @@ def payload_table(
 
 METHODS = ("paper", "optimize", "time-optimal")
 DEFAULT_PARTITION = 50_000  # moves per Dask partition: ~0.02 s of planning (paper, no robot), ~5-20 s optimising
+#: Bytes a study holds per move at once (an estimate, checked against the memory available before
+#: any array is made): the pick and place rows, the batch's results and output arrays, the reason
+#: message and its Python string.
+BYTES_PER_MOVE = 512
+_FEWER = "plan fewer moves: a coarser grid, or the picks in chunks (one call per chunk)"
 
 
 def _check_method(method: str) -> None:
+    if not isinstance(method, str):
+        raise TypeError(f"method must be a string, one of {', '.join(repr(m) for m in METHODS)}; got {type(method).__name__}")
     if method not in METHODS:
         raise InvalidInputError(f"method must be one of {', '.join(repr(m) for m in METHODS)}, got {method!r}")
 
 
+def _check_types(robot: Any, limits: Any, dynamics: Any, robot_optional: bool = True) -> None:
+    """``TypeError`` naming the argument for a robot, limits or dynamics of the wrong type."""
+    if not (isinstance(robot, DeltaRobot) or (robot_optional and robot is None)):
+        raise TypeError(f"robot must be a deltaph.DeltaRobot{' or None' if robot_optional else ''}, got {type(robot).__name__}")
+    if limits is not None and not isinstance(limits, JointLimits):
+        raise TypeError(f"limits must be a deltaph.JointLimits or None, got {type(limits).__name__}")
+    if dynamics is not None and not isinstance(dynamics, DeltaDynamics):
+        raise TypeError(f"dynamics must be a deltaph.DeltaDynamics or None, got {type(dynamics).__name__}")
+
+
 def _points(x: Any, what: str) -> np.ndarray:
-    a = np.asarray(x, dtype=np.float64)
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"{what} must be points (N, 3) in metres, got a string")
+    try:
+        raw = allocating(lambda: np.asarray(x), f"{what} as an array", _FEWER)
+        if raw.dtype.kind == "b":
+            raise TypeError(f"{what} must be points (N, 3) in metres, got an array of bools")
+        a = allocating(lambda: raw.astype(np.float64, copy=False), f"{what} as a float64 array", _FEWER)
+    except (DeltaphError, TypeError):
+        raise
+    except ValueError as e:  # ragged rows, or text that is not a number
+        if "convert" in str(e):
+            raise TypeError(f"{what} must be points (N, 3) in metres (numbers): {e}") from None
+        raise InvalidInputError(f"{what} must be points of shape (N, 3) in metres: {e}") from None
     if a.ndim == 1 and a.shape == (3,):
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != 3:
@@ -233,7 +298,7 @@ def run_moves(
     n = len(picks)
     if client is None:
         return plan_partition(robot, limits, dynamics, picks, places, params)
-    if not (isinstance(partition_size, int) and partition_size >= 1):
+    if isinstance(partition_size, bool) or not (isinstance(partition_size, int) and partition_size >= 1):
         raise InvalidInputError(f"partition_size must be an int >= 1 (moves per Dask task), got {partition_size!r}")
     cuts = list(range(0, n, partition_size)) or [0]
     # Unique keys (hash=False): the same robot scattered by two calls must not share a key that the
@@ -376,9 +441,14 @@ def cycle_time_map(
     cluster; the results are identical to the local run.
     """
     _check_method(method)
+    _check_types(robot, limits, dynamics)
     a, g = _points(picks, "picks"), _points(places, "places")
     nq = len(g)
-    pa, pg = np.repeat(a, nq, axis=0), np.tile(g, (len(a), 1))
+    n = len(a) * nq
+    # Sized before anything is made: a map too large for memory is a ResourceError, not an abort.
+    check_memory(n * BYTES_PER_MOVE, f"cycle_time_map: {len(a)} picks × {nq} places = {n} moves", _FEWER)
+    pa = allocating(lambda: np.repeat(a, nq, axis=0), f"cycle_time_map: the {n} pick rows", _FEWER)
+    pg = allocating(lambda: np.tile(g, (len(a), 1)), f"cycle_time_map: the {n} place rows", _FEWER)
     params: dict[str, Any] = {
         "clearance_z": clearance_z,
         "transition": transition,
@@ -455,8 +525,15 @@ def _fraction(mask: np.ndarray) -> float:
     return float(mask.mean()) if mask.size else 0.0
 
 
-def _seq(x: float | Sequence[float]) -> list[float]:
-    return [float(v) for v in x] if isinstance(x, (list, tuple, np.ndarray)) else [float(x)]  # type: ignore[arg-type]
+def _seq(x: float | Sequence[float], what: str) -> list[float]:
+    """A number or a sequence of numbers named ``what`` as a list (bools and strings refused)."""
+    items = list(np.ravel(x)) if isinstance(x, (list, tuple, np.ndarray)) else [x]
+    for i, v in enumerate(items):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{what}[{i}] must be a number (m), got {type(v).__name__} {v!r}")
+    if not items:
+        raise InvalidInputError(f"{what} must hold at least one value (m)")
+    return [float(v) for v in items]
 
 
 def design_sweep(
@@ -488,9 +565,23 @@ def design_sweep(
     minute of the feasible ones (60 / (2·mean duration)); ``best`` is the
     fastest robot that makes at least ``required_fraction`` of them."""
     _check_method(method)
+    _check_types(None, limits, dynamics)
+    if isinstance(required_fraction, bool) or not isinstance(required_fraction, (int, float)) or not 0 <= required_fraction <= 1:
+        raise InvalidInputError(f"required_fraction must be a number in [0, 1], got {required_fraction!r}")
     a, g = _points(picks, "picks"), _points(places, "places")
     if len(a) != len(g):
         raise InvalidInputError(f"picks has {len(a)} rows and places {len(g)}: a design sweep takes one place per pick")
+    dims = [
+        _seq(base_radius, "base_radius"),
+        _seq(platform_radius, "platform_radius"),
+        _seq(upper_arm, "upper_arm"),
+        _seq(lower_arm, "lower_arm"),
+    ]
+    robots = math.prod(len(d) for d in dims)
+    # One robot's batch at a time, and one row per robot.
+    check_memory(
+        len(a) * BYTES_PER_MOVE + robots * 1024, f"design_sweep: {robots} robots × {len(a)} moves", "sweep fewer dimensions or moves"
+    )
     params: dict[str, Any] = {
         "clearance_z": clearance_z,
         "transition": transition,
@@ -503,8 +594,8 @@ def design_sweep(
         "check_reachable": True,
     }
     rows = []
-    for dims in itertools.product(_seq(base_radius), _seq(platform_radius), _seq(upper_arm), _seq(lower_arm)):
-        robot = DeltaRobot(*dims, arm_angles=arm_angles)
+    for dim in itertools.product(*dims):
+        robot = DeltaRobot(*dim, arm_angles=arm_angles)
         out = run_moves(robot, limits, dynamics, a, g, params, client, partition_size)
         ok = out["feasible"]
         mean = float(out["duration"][ok].mean()) if ok.any() else float("nan")
