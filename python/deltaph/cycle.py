@@ -19,6 +19,8 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from deltaph._core import (
     Cell,
     DeltaDynamics,
@@ -99,11 +101,33 @@ class CycleResult:
         return "\n".join(lines)
 
 
+def _real(v: object, what: str) -> float:
+    """A real-number argument named ``what`` (a bool, a string or None is a ``TypeError``)."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{what} must be a real number (int or float), got {type(v).__name__} {v!r}")
+    return float(v)
+
+
+def _moves(moves: object) -> list[tuple[object, object]]:
+    """``moves`` as a list of (pick, place) pairs: a sequence (not a string) of pairs."""
+    if isinstance(moves, (str, bytes)) or not hasattr(moves, "__iter__"):
+        raise TypeError(f"moves must be a sequence of (pick, place) pairs of points (m), got {type(moves).__name__} {moves!r}")
+    out = []
+    for k, m in enumerate(moves):  # type: ignore[attr-defined]
+        if isinstance(m, (str, bytes)) or not hasattr(m, "__iter__"):
+            raise TypeError(f"moves[{k}] must be a (pick, place) pair of points (m), got {type(m).__name__} {m!r}")
+        pair = list(m)
+        if len(pair) != 2:
+            raise InvalidInputError(f"moves[{k}] must be a (pick, place) pair of points (m), got {len(pair)} items: {m!r}")
+        out.append((pair[0], pair[1]))
+    return out
+
+
 def _point(v: object, what: str) -> tuple[float, float, float]:
-    try:
-        p = tuple(float(x) for x in v)  # type: ignore[attr-defined]
-    except TypeError as e:
-        raise TypeError(f"{what} must be a point (x, y, z) in m, got {v!r}") from e
+    if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
+        raise TypeError(f"{what} must be a point (x, y, z) in m, got {type(v).__name__} {v!r}")
+    items = list(v)  # type: ignore[call-overload]
+    p = tuple(_real(x, f"{what}[{i}]") for i, x in enumerate(items))
     if len(p) != 3 or not all(math.isfinite(x) for x in p):
         raise InvalidInputError(f"{what} must be three finite numbers (x, y, z) in m, got {v!r}")
     return (p[0], p[1], p[2])
@@ -122,6 +146,28 @@ def _segments(traj: Trajectory, move_names: list[str]) -> list[CycleSegment]:
             count[at] += 1
             segments.append(CycleSegment("dwell", f"dwell at {at} {count[at]}", st.start, st.duration, None, None))
     return segments
+
+
+def _check_cycle_args(robot: object, cell: object, limits: object, dynamics: object, method: object, returning: object) -> None:
+    """``plan_cycle``'s arguments checked at the entry: a ``TypeError`` naming the one of the wrong
+    type, an ``InvalidInputError`` for an unknown method."""
+    if not isinstance(method, str):
+        raise TypeError(f'method must be a string, "paper" or "time-optimal", got {type(method).__name__}')
+    if method not in CYCLE_METHODS:
+        raise InvalidInputError(f'method must be "paper" or "time-optimal", got {method!r}')
+    if not isinstance(robot, DeltaRobot):
+        raise TypeError(f"robot must be a deltaph.DeltaRobot, got {type(robot).__name__}")
+    if cell is not None and not isinstance(cell, Cell):
+        raise TypeError(f"cell must be a deltaph.Cell or None, got {type(cell).__name__}")
+    if limits is not None and not isinstance(limits, JointLimits):
+        raise TypeError(
+            f"limits must be a deltaph.JointLimits or None (e.g. JointLimits(position=0.6, velocity=4.0, acceleration=70.0)), "
+            f"got {type(limits).__name__}"
+        )
+    if dynamics is not None and not isinstance(dynamics, DeltaDynamics):
+        raise TypeError(f"dynamics must be a deltaph.DeltaDynamics or None, got {type(dynamics).__name__}")
+    if not isinstance(returning, (bool, np.bool_)):
+        raise TypeError(f"returning must be True or False (a bool), got {type(returning).__name__} {returning!r}")
 
 
 def plan_cycle(
@@ -151,13 +197,18 @@ def plan_cycle(
     each pick and place point. The cycle is checked for reachability at ``rate_hz`` and, with a
     cell, for clearance (``CollisionError``).
     """
-    if method not in CYCLE_METHODS:
-        raise InvalidInputError(f'method must be "paper" or "time-optimal", got {method!r}')
-    if not isinstance(robot, DeltaRobot):
-        raise TypeError(f"robot must be a deltaph.DeltaRobot, got {type(robot).__name__}")
-    if cell is not None and not isinstance(cell, Cell):
-        raise TypeError(f"cell must be a deltaph.Cell or None, got {type(cell).__name__}")
-    pairs = [(_point(a, f"moves[{k}] pick"), _point(b, f"moves[{k}] place")) for k, (a, b) in enumerate(moves)]
+    _check_cycle_args(robot, cell, limits, dynamics, method, returning)
+    for name, v in (
+        ("transition", transition),
+        ("dwell", dwell),
+        ("vertical_accel", vertical_accel),
+        ("horizontal_accel", horizontal_accel),
+        ("rate_hz", rate_hz),
+    ):
+        _real(v, name)
+    if clearance_z is not None:
+        _real(clearance_z, "clearance_z")
+    pairs = [(_point(a, f"moves[{k}] pick"), _point(b, f"moves[{k}] place")) for k, (a, b) in enumerate(_moves(moves))]
     if not pairs:
         raise InvalidInputError("moves must hold at least one (pick, place) pair")
     if cell is None and clearance_z is None:
@@ -213,6 +264,11 @@ def standard_cycle(
     (the vertical strokes are ``height − transition``, 5 mm with the defaults). ``dwell`` defaults
     to 0, as datasheets quote the figure without gripper time. Its ``picks_per_minute`` is the
     benchmark figure."""
+    for name, v in (("z", z), ("height", height), ("width", width), ("transition", transition), ("dwell", dwell)):
+        _real(v, name)
+    if isinstance(center, (str, bytes)) or not hasattr(center, "__len__") or len(center) != 2:
+        raise TypeError(f"center must be an (x, y) pair of numbers (m), got {center!r}")
+    center = (_real(center[0], "center[0]"), _real(center[1], "center[1]"))
     if not (height > transition):
         raise InvalidInputError(
             f"height = {height} m must exceed transition = {transition} m: the door path rises transition on its corner"

@@ -37,6 +37,10 @@ class DriveConvention:
     joint_names: tuple[str, str, str] = ("joint1", "joint2", "joint3")
 
     def __post_init__(self) -> None:
+        for name in ("offset", "direction", "joint_names"):
+            v = getattr(self, name)
+            if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
+                raise TypeError(f"{name} must be a sequence of three, got {type(v).__name__} {v!r}")
         off, dirs, names = tuple(self.offset), tuple(self.direction), tuple(self.joint_names)
         if len(off) != 3 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in off):
             raise InvalidInputError(f"offset must be three finite numbers (rad), got {self.offset!r}")
@@ -140,6 +144,8 @@ def drive_arg(drive: DriveConvention | None, joint_names: Sequence[str] | None =
     """``drive`` (default: deltaph's convention) with ``joint_names`` overriding its names."""
     d = drive or IDENTITY
     if joint_names is not None:
+        if isinstance(joint_names, (str, bytes)) or not hasattr(joint_names, "__iter__"):
+            raise TypeError(f"joint_names must be a sequence of three strings, got {type(joint_names).__name__} {joint_names!r}")
         names = tuple(joint_names)
         if len(names) != 3:
             raise InvalidInputError(f"joint_names must name 3 joints, got {len(names)}: {names!r}")

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from deltaph._core import DeltaDynamics, DeltaRobot, JointLimits, JointTrajectory, Margin, Trajectory
+from deltaph._core import DeltaDynamics, DeltaRobot, InvalidInputError, JointLimits, JointTrajectory, Margin, Trajectory
 from deltaph.analysis import joint_travel
 from deltaph.drive import IDENTITY, DriveConvention, drive_arg
 from deltaph.limits import margins
@@ -144,7 +144,8 @@ def to_joint_trajectory_msg(
         drive: a ``DriveConvention``, or None for deltaph's own.
 
     Raises:
-        ValueError: ``joint_names`` does not name three joints.
+        InvalidInputError: ``joint_names`` does not name three joints (a ``ValueError``).
+        TypeError: ``joint_names`` is a string.
 
     Examples:
         >>> import deltaph.paper
@@ -153,8 +154,10 @@ def to_joint_trajectory_msg(
         >>> len(msg["points"]), msg["points"][-1]["time_from_start"]
         (304, {'sec': 0, 'nanosec': 303000000})
     """
+    if isinstance(joint_names, (str, bytes)):
+        raise TypeError(f"joint_names must be a sequence of three strings, got the string {joint_names!r}")
     if joint_names is not None and len(joint_names) != 3:
-        raise ValueError(f"joint_names must name 3 joints, got {len(joint_names)}")
+        raise InvalidInputError(f"joint_names must name 3 joints, got {len(joint_names)}")
     d = drive_arg(drive, joint_names)
     joint_names = d.joint_names
     theta, omega, alpha = d.position(js.theta), d.rate(js.omega), d.rate(js.alpha)

@@ -176,10 +176,15 @@ class _Problem:
 
 
 def _check_bounds(bounds: tuple[float, float]) -> tuple[float, float]:
+    if isinstance(bounds, (str, bytes)) or not hasattr(bounds, "__iter__"):
+        raise TypeError(f"bounds must be a (lo, hi) pair of numbers, got {type(bounds).__name__} {bounds!r}")
+    items = list(bounds)
+    if any(isinstance(b, (bool, np.bool_)) or not isinstance(b, (int, float, np.integer, np.floating)) for b in items):
+        raise TypeError(f"bounds must be a (lo, hi) pair of numbers, got {bounds!r}")
     try:
-        lo, hi = (float(b) for b in bounds)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"bounds must be a (lo, hi) pair of numbers, got {bounds!r}") from None
+        lo, hi = (float(b) for b in items)
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidInputError(f"bounds must be a (lo, hi) pair of finite numbers, got {bounds!r}") from None
     if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
         raise InvalidInputError(f"bounds must satisfy 0 <= lo < hi (p1 < 0 makes the PH speed negative), got ({lo}, {hi})")
     if hi > MAX_P1:
@@ -188,6 +193,20 @@ def _check_bounds(bounds: tuple[float, float]) -> tuple[float, float]:
             "and accelerate p1² times harder; the paper's optima lie near 0.5, bounds=(0.05, 2.0) is the default"
         )
     return lo, hi
+
+
+def _check_args(task: object, robot: object, limits: object, required: bool = False) -> None:
+    """``TypeError`` naming ``task``, ``robot`` or ``limits`` when one is of the wrong type
+    (``limits`` may be None unless ``required``)."""
+    if not isinstance(task, PickPlace):
+        raise TypeError(f"task must be a deltaph.PickPlace, got {type(task).__name__} {task!r}")
+    if not isinstance(robot, DeltaRobot):
+        raise TypeError(f"robot must be a deltaph.DeltaRobot, got {type(robot).__name__}")
+    if not (isinstance(limits, JointLimits) or (limits is None and not required)):
+        raise TypeError(
+            f"limits must be a deltaph.JointLimits{'' if required else ' or None'} "
+            f"(e.g. JointLimits(position=0.6, velocity=4.0, acceleration=70.0)), got {type(limits).__name__}"
+        )
 
 
 def _speed_parameter(m: Margin) -> str | None:
@@ -513,8 +532,15 @@ def sweep_p1(
     """
     from deltaph.analysis import joint_travel, peak_joint_rates
 
+    _check_args(task, robot, limits)
+    if isinstance(p1_values, (str, bytes)) or not hasattr(p1_values, "__iter__"):
+        raise TypeError(f"p1_values must be a sequence of numbers, got {type(p1_values).__name__} {p1_values!r}")
+    values = list(p1_values)
+    for i, p in enumerate(values):
+        if isinstance(p, (bool, np.bool_)) or not isinstance(p, (int, float, np.integer, np.floating)):
+            raise TypeError(f"p1_values[{i}] must be a number, got {type(p).__name__} {p!r}")
     rows = []
-    for p in p1_values:
+    for p in values:
         traj = plan(task, float(p))
         js = traj.joint_trajectory(robot, rate_hz)
         peak_w, peak_a = peak_joint_rates(traj, robot, rate_hz)
@@ -635,7 +661,10 @@ def plan_time_optimal(
     Raises:
         InvalidTaskError: a limit the path breaks even at rest (a position limit, or a torque limit
             that gravity alone reaches), naming the joint and the place along the path.
-        InvalidInputError: malformed limits or options, or ``limits.torque`` without ``dynamics``.
+        InvalidInputError: malformed limits or options, ``nodes`` outside [8, 100000], or
+            ``limits.torque`` without ``dynamics``.
+        TypeError: a task, robot, limits, ``tcp`` (a ``CartesianLimits``, not a dict) or dynamics of
+            the wrong type, or ``nodes`` not an int.
 
     Examples:
         >>> cfg = deltaph.paper.cell("case2")
@@ -645,8 +674,14 @@ def plan_time_optimal(
     """
     from deltaph._core import _plan_time_optimal
 
-    if not isinstance(limits, JointLimits):
-        raise TypeError(f"limits must be a deltaph.JointLimits, got {type(limits).__name__}")
+    _check_args(task, robot, limits, required=True)
+    if tcp is not None and not isinstance(tcp, CartesianLimits):
+        raise TypeError(
+            f"tcp must be a deltaph.CartesianLimits or None, got {type(tcp).__name__} {tcp!r}: "
+            "pass deltaph.CartesianLimits(speed=..., acceleration=..., jerk=...) (m/s, m/s², m/s³)"
+        )
+    if dynamics is not None and not isinstance(dynamics, DeltaDynamics):
+        raise TypeError(f"dynamics must be a deltaph.DeltaDynamics or None, got {type(dynamics).__name__}")
     tcp = tcp or CartesianLimits()
     start = time.perf_counter()
     plan = _plan_time_optimal(task, robot, limits, tcp.speed, tcp.acceleration, tcp.jerk, dynamics, nodes)
