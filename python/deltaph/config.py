@@ -135,15 +135,24 @@ _OPTIONAL = {
 }
 
 
+def _show(v: Any, limit: int = 60) -> str:
+    """``repr(v)`` for a message, shortened (a deeply nested or long value is not pasted whole)."""
+    try:
+        r = repr(v)
+    except (RecursionError, ValueError):
+        return f"a {type(v).__name__}"
+    return r if len(r) <= limit else f"{r[: limit - 20]}… ({len(r)} characters)"
+
+
 def _number(path: Path, key: str, v: Any) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise ConfigError(f"{path}: {key} must be a finite number, got {v!r}")
+        raise ConfigError(f"{path}: {key} must be a finite number, got {_show(v)}")
     return float(v)
 
 
 def _vector(path: Path, key: str, v: Any, n: int) -> tuple[float, ...]:
     if not isinstance(v, list) or len(v) != n:
-        raise ConfigError(f"{path}: {key} must be a list of {n} numbers, got {v!r}")
+        raise ConfigError(f"{path}: {key} must be a list of {n} numbers, got {_show(v)}")
     return tuple(_number(path, f"{key}[{i}]", x) for i, x in enumerate(v))
 
 
@@ -154,9 +163,19 @@ def _limit(path: Path, key: str, v: Any) -> Any:
     return _number(path, key, v)
 
 
+#: Largest config file read (bytes): a cell's TOML is a few kB; more is not a config (or /dev/zero).
+MAX_CONFIG_BYTES = 16 * 1024 * 1024
+
+
 def _read(path: Path) -> dict[str, Any]:
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        with path.open("rb") as f:
+            data = f.read(MAX_CONFIG_BYTES + 1)
+        if len(data) > MAX_CONFIG_BYTES:
+            raise ConfigError(f"{path}: larger than {MAX_CONFIG_BYTES // (1024 * 1024)} MB, which no cell config is; give the TOML file")
+        return tomllib.loads(data.decode("utf-8"))
+    except ConfigError:
+        raise
     except FileNotFoundError:
         raise ConfigError(f"{path}: no such file") from None
     except IsADirectoryError:
@@ -167,16 +186,20 @@ def _read(path: Path) -> dict[str, Any]:
         raise ConfigError(f"{path}: not UTF-8 text (byte {e.start}); save the file as UTF-8") from None
     except tomllib.TOMLDecodeError as e:
         raise ConfigError(f"{path}: not valid TOML ({e})") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: nested too deeply to read (arrays or tables inside each other hundreds of levels deep)") from None
+    except (MemoryError, ValueError) as e:
+        raise ConfigError(f"{path}: cannot be read as TOML ({type(e).__name__}: {e})") from None
 
 
 def _tables(path: Path, raw: dict[str, Any]) -> dict[str, dict[str, Any]]:
     """The known tables, each checked for unknown and missing keys."""
     version = raw.pop("version", SCHEMA_VERSION)
     if version != SCHEMA_VERSION or isinstance(version, bool):
-        raise ConfigError(f"{path}: version = {version!r} is not supported; this deltaph reads version = {SCHEMA_VERSION}")
+        raise ConfigError(f"{path}: version = {_show(version)} is not supported; this deltaph reads version = {SCHEMA_VERSION}")
     for table in raw:
         if table not in _REQUIRED:
-            what = f"table [{table}]" if isinstance(raw[table], dict) else f"top-level key {table!r}"
+            what = f"table [{table}]" if isinstance(raw[table], dict) else f"top-level key {_show(table)}"
             raise ConfigError(
                 f"{path}: unknown {what}; expected version and the tables [robot], [task], [limits], [optimize], [dynamics], "
                 "[cell], [drive] and [cycle]"
@@ -189,7 +212,7 @@ def _tables(path: Path, raw: dict[str, Any]) -> dict[str, dict[str, Any]]:
                 raise ConfigError(f"{path}: missing table [{table}] with keys {', '.join(_REQUIRED[table])}")
             continue
         if not isinstance(t, dict):
-            raise ConfigError(f"{path}: {table} must be a table ([{table}]), got {t!r}")
+            raise ConfigError(f"{path}: {table} must be a table ([{table}]), got {_show(t)}")
         allowed = _REQUIRED[table] + _OPTIONAL[table]
         for key in t:
             if key not in allowed:
@@ -257,7 +280,7 @@ def _optimize(path: Path, o: dict[str, Any]) -> OptimizeOptions:
 
 def _box(path: Path, key: str, b: Any) -> Box:
     if not isinstance(b, dict) or set(b) != {"min", "max"}:
-        raise ConfigError(f"{path}: {key} must be a table with exactly min = [x, y, z] and max = [x, y, z] (m), got {b!r}")
+        raise ConfigError(f"{path}: {key} must be a table with exactly min = [x, y, z] and max = [x, y, z] (m), got {_show(b)}")
     try:
         return Box(min=_vector(path, f"{key}.min", b["min"], 3), max=_vector(path, f"{key}.max", b["max"], 3))
     except DeltaphError as e:
@@ -267,7 +290,7 @@ def _box(path: Path, key: str, b: Any) -> Box:
 def _cell(path: Path, c: dict[str, Any]) -> Cell:
     parts = c.get("partitions", [])
     if not isinstance(parts, list):
-        raise ConfigError(f"{path}: cell.partitions must be an array of tables ([[cell.partitions]] with min and max), got {parts!r}")
+        raise ConfigError(f"{path}: cell.partitions must be an array of tables ([[cell.partitions]] with min and max), got {_show(parts)}")
     boxes = [_box(path, f"cell.partitions[{i}]", b) for i, b in enumerate(parts)]
     part = _box(path, "cell.part", c["part"]) if "part" in c else None
     tx, ty, tz = _vector(path, "cell.tool_offset", c["tool_offset"], 3) if "tool_offset" in c else (0.0, 0.0, 0.0)
@@ -286,12 +309,12 @@ def _drive(path: Path, d: dict[str, Any]) -> DriveConvention:
     if "direction" in d:
         v = d["direction"]
         if not isinstance(v, list) or len(v) != 3 or not all(x in (1, -1) and not isinstance(x, bool) for x in v):
-            raise ConfigError(f"{path}: drive.direction must be a list of three of 1 or -1, got {v!r}")
+            raise ConfigError(f"{path}: drive.direction must be a list of three of 1 or -1, got {_show(v)}")
         args["direction"] = tuple(int(x) for x in v)
     if "joint_names" in d:
         v = d["joint_names"]
         if not isinstance(v, list) or len(v) != 3 or not all(isinstance(x, str) for x in v):
-            raise ConfigError(f"{path}: drive.joint_names must be a list of three strings, got {v!r}")
+            raise ConfigError(f"{path}: drive.joint_names must be a list of three strings, got {_show(v)}")
         args["joint_names"] = tuple(v)
     try:
         return DriveConvention(**args)
@@ -306,15 +329,15 @@ def _cycle(path: Path, c: dict[str, Any]) -> CycleSpec:
     pairs = []
     for i, m in enumerate(moves):
         if not isinstance(m, dict) or set(m) != {"pick", "place"}:
-            raise ConfigError(f"{path}: cycle.moves[{i}] must have exactly pick = [x, y, z] and place = [x, y, z] (m), got {m!r}")
+            raise ConfigError(f"{path}: cycle.moves[{i}] must have exactly pick = [x, y, z] and place = [x, y, z] (m), got {_show(m)}")
         pairs.append((_vector(path, f"cycle.moves[{i}].pick", m["pick"], 3), _vector(path, f"cycle.moves[{i}].place", m["place"], 3)))
     dwell = _number(path, "cycle.dwell", c["dwell"]) if "dwell" in c else 0.05
     returning = c.get("returning", True)
     if not isinstance(returning, bool):
-        raise ConfigError(f"{path}: cycle.returning must be true or false, got {returning!r}")
+        raise ConfigError(f"{path}: cycle.returning must be true or false, got {_show(returning)}")
     method = c.get("method", "paper")
     if method not in ("paper", "time-optimal"):
-        raise ConfigError(f'{path}: cycle.method must be "paper" or "time-optimal", got {method!r}')
+        raise ConfigError(f'{path}: cycle.method must be "paper" or "time-optimal", got {_show(method)}')
     return CycleSpec(pairs, dwell, returning, method)
 
 
@@ -344,6 +367,16 @@ def load_config(path: str | Path) -> Config:
         (2, 'auto')
     """
     path = Path(path)
+    try:
+        return _load(path)
+    except RecursionError:
+        raise ConfigError(
+            f"{path}: a value nested too deeply (lists inside lists hundreds of levels deep); give plain numbers and lists"
+        ) from None
+
+
+def _load(path: Path) -> Config:
+    """``load_config`` on ``path``."""
     tables = _tables(path, _read(path))
     robot = _robot(path, tables["robot"])
     task = _task(path, tables["task"])
