@@ -10,12 +10,16 @@ limit is written unless ``--allow-violations`` is given, and then the files say 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import math
+import os
 import sys
+import tempfile
 import textwrap
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -28,6 +32,8 @@ from deltaph.limits import margins
 from deltaph.optimize import InfeasibleError, OptimizeOptions, OptimizeResult, TimeOptimalResult, _optimize, plan_time_optimal, sweep_p1
 
 EXIT_OK, EXIT_INVALID, EXIT_INFEASIBLE = 0, 2, 3
+
+T = TypeVar("T")
 
 
 class CliError(Exception):
@@ -99,15 +105,118 @@ def describe_result(res: OptimizeResult | TimeOptimalResult) -> str:
 
 
 def _writable(path: Path | None, flag: str) -> None:
-    """Creates the folder of an output file, or says in one line why it cannot."""
+    """Says in one line why ``path`` cannot be an output file (a folder), without creating anything."""
     if path is None:
         return
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise CliError(f"{flag} {path}: cannot create the folder {path.parent} ({e.strerror})", EXIT_INVALID) from None
     if path.is_dir():
         raise CliError(f"{flag} {path}: is a folder; give a file name", EXIT_INVALID)
+
+
+def _is_special(path: Path) -> bool:
+    """An existing file that is not a regular file (``/dev/stdout``, ``/dev/null``, a pipe): written
+    in place, since it cannot be replaced by a rename."""
+    return path.exists() and not path.is_file() and not path.is_dir()
+
+
+def _same(a: Path, b: Path) -> bool:
+    """Whether ``a`` and ``b`` name the same file (resolved paths, or the same inode)."""
+    if a.resolve() == b.resolve():
+        return True
+    try:
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def check_outputs(config: str | Path | None, named: Sequence[tuple[str, Path | None]]) -> list[tuple[str, Path]]:
+    """The output files of one command, checked before any work is done: none may be a folder, the
+    config file itself, or the same file as another output (compared by resolved path). Returns the
+    (flag, path) pairs that are given."""
+    given = [(flag, Path(path)) for flag, path in named if path is not None]
+    for i, (flag, path) in enumerate(given):
+        _writable(path, flag)
+        if config is not None and _same(path, Path(config)):
+            raise CliError(
+                f"{flag} {path} is the config file itself: writing it would overwrite the cell; give another file name", EXIT_INVALID
+            )
+        for other_flag, other in given[:i]:
+            if not _is_special(path) and _same(path, other):
+                raise CliError(
+                    f"{other_flag} {other} and {flag} {path} are the same file: give each output its own file name", EXIT_INVALID
+                )
+    return given
+
+
+class Outputs:
+    """The files one command writes, all or nothing: each is written to a temporary file next to
+    it and renamed over its name only when every output has been written; on any failure the
+    temporary files (and the folders made for them) are removed and nothing is left behind.
+    Devices and pipes (``/dev/stdout``) are written in place. Use as a context manager::
+
+        with Outputs(cfg.path, [("--csv", args.csv), ("--json", args.json)]) as out:
+            out.write(args.csv, lambda p: write_csv(p, ...))
+    """
+
+    def __init__(self, config: str | Path | None, named: Sequence[tuple[str, Path | None]]):
+        self.flags = {Path(path): flag for flag, path in check_outputs(config, named)}
+        self._temps: list[tuple[Path, Path]] = []  # (temporary, final)
+        self._made: list[Path] = []  # folders created for the outputs, outermost first
+
+    def __enter__(self) -> Outputs:
+        for path, flag in self.flags.items():
+            missing = [d for d in (path.parent, *path.parent.parents) if not d.exists()][::-1]
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as e:
+                self._abort()
+                raise CliError(f"{flag} {path}: cannot create the folder {path.parent} ({e.strerror})", EXIT_INVALID) from None
+            self._made.extend(missing)
+        return self
+
+    def write(self, path: Path, write: Callable[[Path], T]) -> T:
+        """``write(p)`` with ``p`` the temporary file of the output ``path`` (``path`` itself for a
+        device or pipe); an ``OSError`` is a one-line ``CliError`` naming the output."""
+        path = Path(path)
+        flag = self.flags.get(path, "output")
+        try:
+            if _is_special(path):
+                return write(path)
+            final = path.resolve()  # a symbolic link keeps pointing at the file, which is replaced
+            fd, name = tempfile.mkstemp(dir=final.parent, prefix=f".{final.name}.", suffix=f".tmp{final.suffix}")
+            os.close(fd)
+            self._temps.append((Path(name), final))
+            return write(Path(name))
+        except OSError as e:
+            raise CliError(f"{flag} {path}: cannot write it ({e.strerror or e})", EXIT_INVALID) from None
+
+    def _commit(self) -> None:
+        umask = os.umask(0)
+        os.umask(umask)
+        try:
+            for tmp, final in self._temps:
+                mode = final.stat().st_mode & 0o7777 if final.exists() else 0o666 & ~umask
+                os.chmod(tmp, mode)
+                os.replace(tmp, final)
+        except OSError as e:
+            self._abort()
+            raise CliError(f"cannot write the outputs ({e.strerror or e})", EXIT_INVALID) from None
+        self._temps = []
+
+    def _abort(self) -> None:
+        for tmp, _ in self._temps:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+        self._temps = []
+        for folder in reversed(self._made):  # innermost first; only the empty ones go
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        self._made = []
+
+    def __exit__(self, kind: type[BaseException] | None, value: BaseException | None, tb: Any) -> None:
+        if kind is None:
+            self._commit()
+        else:
+            self._abort()
 
 
 def outputs(
@@ -122,27 +231,30 @@ def outputs(
     violations: list[Margin] | None = None,
     dynamics: DeltaDynamics | None = None,
     drive: DriveConvention | None = None,
+    config: str | Path | None = None,
 ) -> list[str]:
+    """Writes the requested CSV, JSON and plot of ``traj``, all or nothing (see :class:`Outputs`);
+    none may be ``config`` or another of them. Returns the "wrote ..." lines."""
     from deltaph.export import plan_summary, write_csv, write_json
 
-    for path, flag in ((csv, "--csv"), (json_path, "--json"), (png, "--plot")):
-        _writable(path, flag)
     written = []
-    if csv is not None:
-        n = write_csv(csv, traj, robot, rate, violations=violations, dynamics=dynamics, drive=drive)
-        written.append(f"wrote {csv} ({n} rows)")
-    if json_path is not None:
-        summary = plan_summary(traj, robot, rate, limits, res, dynamics)
-        write_json(json_path, summary, traj.joint_trajectory(robot, rate, dynamics), drive)
-        written.append(f"wrote {json_path}")
-    if png is not None:
-        from deltaph.plots import plot_trajectory
+    with Outputs(config, [("--csv", csv), ("--json", json_path), ("--plot", png)]) as out:
+        if csv is not None:
+            n = out.write(csv, lambda p: write_csv(p, traj, robot, rate, violations=violations, dynamics=dynamics, drive=drive))
+            written.append(f"wrote {csv} ({n} rows)")
+        if json_path is not None:
+            summary = plan_summary(traj, robot, rate, limits, res, dynamics)
+            js = traj.joint_trajectory(robot, rate, dynamics)
+            out.write(json_path, lambda p: write_json(p, summary, js, drive))
+            written.append(f"wrote {json_path}")
+        if png is not None:
+            from deltaph.plots import plot_trajectory
 
-        try:
-            plot_trajectory(traj, robot, png, limits, rate, dynamics=dynamics)
-        except ModuleNotFoundError as e:
-            raise CliError(str(e), EXIT_INVALID) from None
-        written.append(f"wrote {png}")
+            try:
+                out.write(png, lambda p: plot_trajectory(traj, robot, p, limits, rate, dynamics=dynamics))
+            except ModuleNotFoundError as e:
+                raise CliError(str(e), EXIT_INVALID) from None
+            written.append(f"wrote {png}")
     return written
 
 
@@ -282,6 +394,7 @@ def planned(cfg: Config, p1_override: str | None) -> tuple[Trajectory, OptimizeR
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
+    check_outputs(args.config, [("--csv", args.csv), ("--json", args.json), ("--plot", args.plot)])
     cfg = load_config(args.config)
     rate = args.rate if args.rate is not None else cfg.optimize.rate_hz
     traj, res = planned(cfg, args.p1)
@@ -300,7 +413,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         )
     clearance(cfg, traj, rate)
     drive = _drive(cfg, args.joint_names)
-    for line in outputs(traj, cfg.robot, rate, args.csv, args.json, args.plot, cfg.limits, res, bad or None, cfg.dynamics, drive):
+    for line in outputs(traj, cfg.robot, rate, args.csv, args.json, args.plot, cfg.limits, res, bad or None, cfg.dynamics, drive, cfg.path):
         print(line)
     if bad:
         print(f"warning: written with --allow-violations: the plan breaks {len(bad)} limit(s), worst {bad[0].describe()}", file=sys.stderr)
@@ -381,10 +494,10 @@ def p1_range(spec: str) -> np.ndarray:
         raise CliError(f"--p1 {spec}: need 0 <= START <= STOP and STEP > 0", EXIT_INVALID)
     if stop > _core.MAX_P1:
         raise CliError(f"--p1 {spec}: STOP must be <= {_core.MAX_P1:g}", EXIT_INVALID)
-    n = int(np.floor((stop - start) / step + 1e-9)) + 1
-    if n > MAX_SWEEP_ROWS:
-        raise CliError(f"--p1 {spec}: {n} rows; a sweep takes at most {MAX_SWEEP_ROWS}: raise STEP", EXIT_INVALID)
-    return start + step * np.arange(n)
+    rows = np.floor((stop - start) / step + 1e-9) + 1  # a float: a tiny STEP gives inf, not an OverflowError
+    if not rows <= MAX_SWEEP_ROWS:
+        raise CliError(f"--p1 {spec}: {rows:.3g} rows; a sweep takes at most {MAX_SWEEP_ROWS}: raise STEP", EXIT_INVALID)
+    return start + step * np.arange(int(rows))
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -393,6 +506,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     result = sweep_p1(cfg.task, cfg.robot, values, cfg.limits, cfg.optimize.rate_hz)
     print(result.to_text())
     return EXIT_OK
+
+
+#: Most payload steps of ``deltaph payload``: each step plans both planners (tens of ms each).
+MAX_PAYLOAD_STEPS = 1000
 
 
 def cmd_payload(args: argparse.Namespace) -> int:
@@ -405,8 +522,12 @@ def cmd_payload(args: argparse.Namespace) -> int:
             EXIT_INVALID,
         )
     top = args.max if args.max is not None else max(cfg.dynamics.payload, 1.0)
-    if not (np.isfinite(top) and top >= 0 and args.steps >= 1):
-        raise CliError("--max must be a finite number >= 0 (kg) and --steps >= 1", EXIT_INVALID)
+    if not (np.isfinite(top) and top >= 0 and 1 <= args.steps <= MAX_PAYLOAD_STEPS):
+        raise CliError(
+            f"--max must be a finite number >= 0 (kg) and --steps an integer in [1, {MAX_PAYLOAD_STEPS}], "
+            f"got --max {top} --steps {args.steps}",
+            EXIT_INVALID,
+        )
     payloads = np.linspace(0.0, top, args.steps + 1)
     planners = PAYLOAD_PLANNERS if args.planner == "both" else (args.planner,)
     print(payload_table(cfg.task, cfg.robot, cfg.dynamics, cfg.limits, payloads, cfg.optimize, planners).to_text())
@@ -422,12 +543,11 @@ def cmd_init(args: argparse.Namespace) -> int:
     path = Path(args.path)
     if path.is_dir():
         raise CliError(f"{path}: is a folder; give a file name, e.g. {path / 'cell.toml'}", EXIT_INVALID)
-    try:
-        write_template(path, force=args.force)
-    except FileExistsError:
-        raise CliError(f"{path} exists; pass --force to overwrite it, or give another PATH", EXIT_INVALID) from None
-    except OSError as e:
-        raise CliError(f"{path}: cannot write it ({e.strerror})", EXIT_INVALID) from None
+    if path.exists() and not args.force:
+        raise CliError(f"{path} exists; pass --force to overwrite it, or give another PATH", EXIT_INVALID)
+    # Written whole or not at all (a full disk leaves no half template).
+    with Outputs(None, [("PATH", path)]) as out:
+        out.write(path, lambda p: write_template(p, force=True))
     print(f"wrote {path}: the paper's Case 1 cell, every key commented; next: deltaph check {path}")
     return EXIT_OK
 
@@ -435,6 +555,7 @@ def cmd_init(args: argparse.Namespace) -> int:
 def cmd_cycle(args: argparse.Namespace) -> int:
     from deltaph.cycle import plan_cycle
 
+    check_outputs(args.config, [("--csv", args.csv), ("--json", args.json), ("--plot", args.plot)])
     cfg = load_config(args.config)
     if cfg.cycle is None:
         raise CliError(f"{cfg.path}: `deltaph cycle` needs a [cycle] table with [[cycle.moves]] (pick, place)", EXIT_INVALID)
@@ -463,7 +584,9 @@ def cmd_cycle(args: argparse.Namespace) -> int:
     if bad:
         raise CliError(f"the cycle breaks {len(bad)} limit(s) of [limits], worst {bad[0].describe()}; nothing written", EXIT_INFEASIBLE)
     drive = _drive(cfg, args.joint_names)
-    for line in outputs(r.trajectory, cfg.robot, rate, args.csv, args.json, args.plot, cfg.limits, None, None, cfg.dynamics, drive):
+    for line in outputs(
+        r.trajectory, cfg.robot, rate, args.csv, args.json, args.plot, cfg.limits, None, None, cfg.dynamics, drive, cfg.path
+    ):
         print(line)
     return EXIT_OK
 
@@ -476,18 +599,21 @@ def cmd_compare(args: argparse.Namespace) -> int:
     print(r.table())
     if args.plot is not None:
         out = Path(args.plot)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise CliError(f"--plot {out}: cannot create the folder ({e.strerror})", EXIT_INVALID) from None
+        if out.exists() and not out.is_dir():
+            raise CliError(f"--plot {out}: is a file; give a folder for the figures", EXIT_INVALID)
         try:
             from deltaph.plots import plot_cell_3d, plot_section_4_3
         except ModuleNotFoundError as e:
             raise CliError(str(e), EXIT_INVALID) from None
-        print(f"wrote {plot_section_4_3(r, out / 'section_4_3.png')}")
         robot = DeltaRobot.paper()
-        for key, m in (("ph_corners", r.ph_corners), ("superposition", r.superposition), ("door_path", r.door_path)):
-            print(f"wrote {plot_cell_3d(m.motion, robot, r.cell, out / f'cell_3d_{key}.png', title=m.name)}")
+        cells = {key: m for key, m in (("ph_corners", r.ph_corners), ("superposition", r.superposition), ("door_path", r.door_path))}
+        figures = [out / "section_4_3.png", *(out / f"cell_3d_{key}.png" for key in cells)]
+        with Outputs(None, [("--plot", f) for f in figures]) as files:
+            files.write(figures[0], lambda p: plot_section_4_3(r, p))
+            for key, m in cells.items():
+                files.write(out / f"cell_3d_{key}.png", lambda p, m=m: plot_cell_3d(m.motion, robot, r.cell, p, title=m.name))
+        for f in figures:
+            print(f"wrote {f}")
     clears = r.door_path.collided_partition is None
     collide = r.ph_corners.collided_partition is not None and r.superposition.collided_partition is not None
     print(
@@ -499,32 +625,64 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return EXIT_OK if clears else EXIT_INFEASIBLE
 
 
+#: Most moves a ``deltaph map`` plans (picks × places): about 5 GB of results and several minutes
+#: of planning on a few cores.
+MAX_MAP_MOVES = 10_000_000
+
+
 def grid_points(spec: str, what: str) -> np.ndarray:
-    """``X0:X1:NX,Y0:Y1:NY,Z`` (each axis a value or START:STOP:COUNT, metres) → the grid's points."""
+    """``X0:X1:NX,Y0:Y1:NY,Z`` (each axis a value or START:STOP:COUNT, metres) → the grid's points:
+    finite numbers, an integer COUNT >= 1, at most ``MAX_MAP_MOVES`` points."""
     axes = spec.split(",")
     if len(axes) != 3:
         raise CliError(f"--{what} {spec}: need three comma-separated axes x,y,z, each V or START:STOP:COUNT", EXIT_INVALID)
-    vals = []
+    specs = []
     for ax in axes:
         try:
             parts = [float(v) for v in ax.split(":")]
         except ValueError:
             raise CliError(f"--{what} {spec}: {ax!r} is not a number or START:STOP:COUNT", EXIT_INVALID) from None
+        if not all(math.isfinite(v) for v in parts):
+            raise CliError(f"--{what} {spec}: {ax!r}: every value must be a finite number (m)", EXIT_INVALID)
         if len(parts) == 1:
-            vals.append(np.array(parts))
+            specs.append((parts[0], parts[0], 1))
         elif len(parts) == 3 and parts[2] >= 1 and parts[2] == int(parts[2]):
-            vals.append(np.linspace(parts[0], parts[1], int(parts[2])))
+            if parts[2] > MAX_MAP_MOVES:
+                raise CliError(
+                    f"--{what} {spec}: COUNT {parts[2]:.0f} in {ax!r}; an axis takes at most {MAX_MAP_MOVES:.0e} points", EXIT_INVALID
+                )
+            specs.append((parts[0], parts[1], int(parts[2])))
         else:
             raise CliError(f"--{what} {spec}: {ax!r} must be V or START:STOP:COUNT with an integer COUNT >= 1", EXIT_INVALID)
-    x, y, z = np.meshgrid(*vals, indexing="ij")
+    total = math.prod(c for _, _, c in specs)
+    if total > MAX_MAP_MOVES:
+        raise CliError(f"--{what} {spec}: {total} points; a grid takes at most {MAX_MAP_MOVES:.0e}: use smaller COUNTs", EXIT_INVALID)
+    x, y, z = np.meshgrid(*(np.linspace(a, b, c) for a, b, c in specs), indexing="ij")
     return np.column_stack([x.ravel(), y.ravel(), z.ravel()])
 
 
 def cmd_map(args: argparse.Namespace) -> int:
     from deltaph.study import cycle_time_map
 
-    cfg = load_config(args.config)
+    named = [("--out", args.out), ("--plot", args.plot)]
+    check_outputs(args.config, named)
+    if args.out is not None and args.out.suffix not in (".npz", ".csv"):
+        raise CliError(f"--out {args.out}: the map is written as .npz or .csv, got the suffix {args.out.suffix!r}", EXIT_INVALID)
+    if args.plot is not None:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            from deltaph.plots import MISSING
+
+            raise CliError(MISSING, EXIT_INVALID) from None
     picks, places = grid_points(args.picks, "picks"), grid_points(args.places, "places")
+    if len(picks) * len(places) > MAX_MAP_MOVES:
+        raise CliError(
+            f"--picks and --places: {len(picks)} × {len(places)} = {len(picks) * len(places)} moves; a map takes at most "
+            f"{MAX_MAP_MOVES:.0e}: use fewer points per axis",
+            EXIT_INVALID,
+        )
+    cfg = load_config(args.config)
     t = cfg.task
     p1 = cfg.optimize.p1 if isinstance(cfg.optimize.p1, (int, float)) else 0.5
     res = cycle_time_map(
@@ -545,12 +703,16 @@ def cmd_map(args: argparse.Namespace) -> int:
     print(f"{res.shape[0]} × {res.shape[1]} moves ({args.method}): {100 * res.feasible_fraction:.1f}% feasible")
     if res.feasible.any():
         print(f"picks per minute: {np.nanmin(res.picks_per_minute):.1f} - {np.nanmax(res.picks_per_minute):.1f}")
-    if args.out is not None:
-        print(f"wrote {res.save(args.out)}")
-    if args.plot is not None:
-        from deltaph.plots import plot_cycle_time_map
+    with Outputs(cfg.path, named) as out:
+        if args.out is not None:
+            out.write(args.out, res.save)
+        if args.plot is not None:
+            from deltaph.plots import plot_cycle_time_map
 
-        print(f"wrote {plot_cycle_time_map(res, cfg.robot, args.plot)}")
+            out.write(args.plot, lambda p: plot_cycle_time_map(res, cfg.robot, p))
+    for path in (args.out, args.plot):
+        if path is not None:
+            print(f"wrote {path}")
     return EXIT_OK
 
 
@@ -638,6 +800,9 @@ def _ratio(num: float, den: float) -> str:
 
 
 def cmd_sim(args: argparse.Namespace) -> int:
+    pd_path = None if args.plot is None else args.plot.with_name(f"{args.plot.stem}_pd{args.plot.suffix or '.png'}")
+    sim_outputs = [("--json", args.json), ("--plot", args.plot), ("--plot (its PD-only plot)", pd_path)]
+    check_outputs(args.config, sim_outputs)
     cfg = load_config(args.config)
     if cfg.dynamics is None:
         raise CliError(
@@ -655,8 +820,6 @@ def cmd_sim(args: argparse.Namespace) -> int:
     kd = args.kd if args.kd is not None else kd0
     if not (np.isfinite(kp) and np.isfinite(kd) and kp >= 0 and kd >= 0):
         raise CliError(f"--kp and --kd must be finite numbers >= 0, got kp = {kp}, kd = {kd}", EXIT_INVALID)
-    for path, flag in ((args.plot, "--plot"), (args.json, "--json")):
-        _writable(path, flag)
     traj, res = planned(cfg, args.p1)
     if res is not None:
         print(describe_result(res))
@@ -676,11 +839,6 @@ def cmd_sim(args: argparse.Namespace) -> int:
         + (f" ({args.bandwidth:g} Hz loop)" if args.kp is None and args.kd is None else "")
     )
     print(sim_table(s))
-    if args.json is not None:
-        import json
-
-        args.json.write_text(json.dumps(s, indent=2) + "\n")
-        print(f"wrote {args.json}")
     if args.plot is not None:
         try:
             import matplotlib  # noqa: F401
@@ -688,9 +846,17 @@ def cmd_sim(args: argparse.Namespace) -> int:
             from deltaph.plots import MISSING
 
             raise CliError(MISSING, EXIT_INVALID) from None
-        pd_path = args.plot.with_name(f"{args.plot.stem}_pd{args.plot.suffix or '.png'}")
-        print(f"wrote {sim.plot_tracking(ff, args.plot)}")
-        print(f"wrote {sim.plot_tracking(pd, pd_path)}")
+    with Outputs(cfg.path, sim_outputs) as out:
+        if args.json is not None:
+            import json
+
+            out.write(args.json, lambda p: p.write_text(json.dumps(s, indent=2) + "\n"))
+        if args.plot is not None and pd_path is not None:
+            out.write(args.plot, lambda p: sim.plot_tracking(ff, p))
+            out.write(pd_path, lambda p: sim.plot_tracking(pd, p))
+    for path in (args.json, args.plot, pd_path):
+        if path is not None:
+            print(f"wrote {path}")
     return EXIT_OK
 
 
@@ -807,7 +973,9 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument(
         "--max", type=float, default=None, metavar="KG", help="largest payload in kg (default: the config's payload, at least 1)"
     )
-    pl.add_argument("--steps", type=int, default=6, metavar="N", help="number of payload steps from 0 to --max (default 6)")
+    pl.add_argument(
+        "--steps", type=int, default=6, metavar="N", help=f"number of payload steps from 0 to --max, 1 to {MAX_PAYLOAD_STEPS} (default 6)"
+    )
     pl.add_argument(
         "--planner",
         choices=("both", "paper", "time-optimal"),
@@ -850,9 +1018,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     mp.add_argument("config", metavar="CONFIG", help=CONFIG_HELP)
     mp.add_argument(
-        "--picks", required=True, metavar="X,Y,Z", help="pick grid, each axis V or START:STOP:COUNT (m); --picks=-0.2:... for a leading '-'"
+        "--picks",
+        required=True,
+        metavar="X,Y,Z",
+        help="pick grid, each axis V or START:STOP:COUNT (m, finite; COUNT an integer >= 1); --picks=-0.2:... for a leading '-'",
     )
-    mp.add_argument("--places", required=True, metavar="X,Y,Z", help="place grid, each axis V or START:STOP:COUNT (m)")
+    mp.add_argument(
+        "--places",
+        required=True,
+        metavar="X,Y,Z",
+        help=f"place grid, each axis V or START:STOP:COUNT (m); at most {MAX_MAP_MOVES:.0e} moves (picks × places) in all",
+    )
     mp.add_argument(
         "--method",
         choices=("paper", "optimize", "time-optimal"),
@@ -919,7 +1095,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into e.g. `head`
         sys.stderr.close()
         return EXIT_OK
-    except (OSError, ValueError, TypeError) as e:  # the last line of defence: one line, no traceback
+    except MemoryError:
+        print("deltaph: error: out of memory: ask for less (a lower --rate, a coarser grid, fewer steps)", file=sys.stderr)
+        return EXIT_INVALID
+    except RecursionError:
+        print("deltaph: error: an input nested too deeply to process", file=sys.stderr)
+        return EXIT_INVALID
+    except (OSError, ValueError, TypeError, ArithmeticError, LookupError, AttributeError) as e:  # the last line of defence: one line
         print(f"deltaph: error: {type(e).__name__}: {e}", file=sys.stderr)
         return EXIT_INVALID
 
