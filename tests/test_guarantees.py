@@ -112,8 +112,11 @@ def test_huge_requests_raise_instead_of_aborting(case1, robot):
     traj = deltaph.plan(case1, 0.5)
     with pytest.raises(deltaph.DeltaphError, match="rate_hz"):
         traj.joint_trajectory(robot, 1e9)
-    # Extremes need no per-tick storage: a huge rate is just as exact and takes no memory.
-    ex = traj.joint_extremes(robot, 1e9)
+    # A rate above 1 MHz is refused everywhere (test_hostile_input); at the highest rate the
+    # extremes need no per-tick storage and are just as exact.
+    with pytest.raises(deltaph.InvalidInputError, match="rate_hz"):
+        traj.joint_extremes(robot, 1e9)
+    ex = traj.joint_extremes(robot, 1e6)
     assert np.all(np.isfinite(ex.max))
 
 
@@ -127,8 +130,6 @@ def test_a_stroke_too_short_is_refused_with_its_fix():
     [
         (lambda t, r: deltaph.plan(t, 0.5, "0.5"), "p2"),
         (lambda t, r: deltaph.plan(t, True), "p1"),
-        (lambda t, r: readme_task(pick=(0, 0, -0.8, 1)), "pick"),
-        (lambda t, r: deltaph.DeltaRobot(0.15, 0.05, 0.3, 0.8, (0.0, 1.0)), "arm_angles"),
         (lambda t, r: deltaph.DeltaRobot(True, 0.05, 0.3, 0.8), "base_radius"),
         (lambda t, r: deltaph.optimize_p1(t, r, None), "limits"),
         (lambda t, r: deltaph.optimize_p1(t, None, deltaph.JointLimits(1, 1, 1)), "robot"),

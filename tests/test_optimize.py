@@ -99,12 +99,14 @@ def test_joint_limits_forms():
         dict(velocity=0.0),
         dict(velocity=(1.0, 2.0)),
         dict(position=(0.5, 0.1)),
-        dict(acceleration="x"),
         dict(position=[1, 2, 3, 4]),
     ):
         args = dict(position=0.6, velocity=4.0, acceleration=70.0) | bad
         with pytest.raises(deltaph.InvalidInputError):
             deltaph.JointLimits(**args)
+    # A string where a limit goes is a wrong type, as the docstring says.
+    with pytest.raises(TypeError, match="acceleration"):
+        deltaph.JointLimits(position=0.6, velocity=4.0, acceleration="x")
 
 
 def test_margins_are_used_fractions(case2, robot):
