@@ -13,6 +13,11 @@ MAX_P1: float
 P1_GRID: int
 DEFAULT_P1_BOUNDS: tuple[float, float]
 LIMIT_TOL: float
+#: Highest controller rate any call takes (Hz); a stream's dt is at least 1 / MAX_RATE_HZ.
+MAX_RATE_HZ: float
+#: Most samples one pass over a motion takes (check_reachable, singularity_margin, joint_trajectory,
+#: tick_count, a clearance check); a stream takes up to 1e9 ticks.
+MAX_TICKS: int
 
 _F64 = NDArray[np.float64]
 _PointLike = _F64 | Sequence[float] | Sequence[Sequence[float]]
@@ -28,6 +33,7 @@ class InvalidInputError(DeltaphError): ...
 class InvalidTaskError(InvalidInputError): ...
 class ResourceError(DeltaphError): ...
 class CollisionError(DeltaphError): ...
+class MissedPartError(DeltaphError): ...
 
 @final
 class SingularityMeasures:
@@ -580,7 +586,11 @@ def plan_batch(
     check_reachable: bool = True,
     threads: int | None = None,
     tcp: CartesianLimits | None = None,
-) -> BatchResult: ...
+) -> BatchResult:
+    """Plans every task in Rust on every core; ``threads`` (an int >= 1) uses that many instead,
+    clamped to the machine's cores (``std::thread::available_parallelism``); below 1 is an
+    ``InvalidInputError``. A batch too large for memory is a ``ResourceError`` before any task is
+    planned: split it into chunks."""
 
 # --- the time-optimal planner (rust/py/optimal.rs) ----------------------------------------------
 
@@ -621,5 +631,5 @@ def plan_time_optimal(
     limits: JointLimits,
     tcp: CartesianLimits | None = None,
     dynamics: DeltaDynamics | None = None,
-    nodes: int | None = None,
+    nodes: int = 300,
 ) -> TimeOptimalResult: ...

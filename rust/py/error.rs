@@ -40,6 +40,7 @@ pub(crate) fn err(e: Error) -> PyErr {
         Error::InvalidTask(m) => InvalidTaskError::new_err(m),
         Error::Collision(m) => CollisionError::new_err(m),
         Error::Missed(m) => MissedPartError::new_err(m),
+        Error::Resource(m) => ResourceError::new_err(m),
     }
 }
 

@@ -97,12 +97,7 @@ impl PyCartesianLimits {
     #[new]
     #[pyo3(signature = (*, speed=None, acceleration=None, jerk=None))]
     fn new(speed: Option<&Bound<'_, PyAny>>, acceleration: Option<&Bound<'_, PyAny>>, jerk: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let opt = |x: Option<&Bound<'_, PyAny>>, what: &str| -> PyResult<Option<f64>> {
-            match x {
-                Some(v) if !v.is_none() => Ok(Some(real(v, what)?)),
-                _ => Ok(None),
-            }
-        };
+        let opt = super::convert::real_opt;
         let inner = CartesianLimits::new(opt(speed, "speed")?, opt(acceleration, "acceleration")?, opt(jerk, "jerk")?).map_err(err)?;
         Ok(PyCartesianLimits { inner })
     }
@@ -133,10 +128,23 @@ impl PyCartesianLimits {
     }
 }
 
+/// A string or a bool where a limit goes: a `TypeError` naming it.
+fn wrong_type(x: &Bound<'_, PyAny>, what: &str) -> PyResult<()> {
+    if x.is_instance_of::<PyBool>() || x.is_instance_of::<pyo3::types::PyString>() {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what} must be a number, a (lo, hi) pair or three of either, got {}",
+            super::convert::short_repr(x)
+        )));
+    }
+    Ok(())
+}
+
 /// One quantity's spec → three ranges.
 fn ranges(q: Quantity, spec: &Bound<'_, PyAny>) -> PyResult<[Range; 3]> {
     let name = q.name();
+    wrong_type(spec, name)?;
     let one = |x: &Bound<'_, PyAny>, what: &str| -> PyResult<Range> {
+        wrong_type(x, what)?;
         if is_number(x) {
             return Range::symmetric(what, real(x, what)?).map_err(err);
         }

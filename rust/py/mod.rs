@@ -41,6 +41,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_P1", crate::planners::paper::MAX_RATIO)?;
     m.add("P1_GRID", crate::planners::paper::optimize::P1_GRID)?;
     m.add("DEFAULT_P1_BOUNDS", crate::planners::paper::optimize::DEFAULT_BOUNDS)?;
+    m.add("MAX_RATE_HZ", crate::motion::MAX_RATE_HZ)?;
+    m.add("MAX_TICKS", crate::motion::MAX_TICKS as u64)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -2,6 +2,7 @@
 //! returns a `TimeOptimalResult` whose `trajectory` is a `deltaph.Trajectory` (the same interface
 //! as the paper's plans: sampling, streaming, exact extremes, export).
 
+use super::convert::integer;
 use super::error::err;
 use super::limits::{limits_args, PyMargin};
 use super::robot::robot_arg;
@@ -164,6 +165,7 @@ impl PyTimeOptimalResult {
 ///     True
 #[pyfunction]
 #[pyo3(signature = (task, robot, limits, tcp=None, dynamics=None, nodes=None))]
+#[pyo3(text_signature = "(task, robot, limits, tcp=None, dynamics=None, nodes=300)")]
 pub(crate) fn plan_time_optimal(
     py: Python<'_>,
     task: &Bound<'_, PyAny>,
@@ -176,7 +178,7 @@ pub(crate) fn plan_time_optimal(
     let (t, r) = (task_arg(task, "task")?, robot_arg(robot, "robot")?);
     let limits = limits_args(limits, tcp, dynamics)?;
     let nodes = match nodes.filter(|n| !n.is_none()) {
-        Some(n) => super::convert::count(n, "nodes")?,
+        Some(n) => integer(n, "nodes", MIN_NODES, MAX_NODES)? as usize,
         None => OptimalOptions::default().nodes,
     };
     let options = OptimalOptions { nodes, ..Default::default() };
@@ -191,7 +193,11 @@ pub(crate) fn plan_time_optimal(
     Ok(PyTimeOptimalResult { plan, margins, wall_time: wall, inputs: (t, r, limits), lower: OnceLock::new() })
 }
 
-/// Registers the class and the function on the extension module.
+/// The node counts the planner takes (as `crate::optimal` checks them).
+const MIN_NODES: i64 = crate::planners::optimal::MIN_NODES as i64;
+const MAX_NODES: i64 = crate::planners::optimal::MAX_NODES as i64;
+
+/// Registers the classes and the function on the extension module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTimeOptimalResult>()?;
     m.add_function(wrap_pyfunction!(plan_time_optimal, m)?)?;

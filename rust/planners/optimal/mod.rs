@@ -52,6 +52,11 @@ use constraints::{ConstraintSet, Fit, Node, Row};
 pub use profile::{MotionState, OptimalMotion, PathTime, ProfileCursor, TimingLaw};
 use verify::{jerk_rows, node_rows, stretch_to_limits, verify, Check, Tightening};
 
+/// Fewest grid nodes the planner takes.
+pub const MIN_NODES: usize = 8;
+/// Most grid nodes the planner takes.
+pub const MAX_NODES: usize = 100_000;
+
 /// Solver settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OptimalOptions {
@@ -80,8 +85,8 @@ impl Default for OptimalOptions {
 impl OptimalOptions {
     /// Checks the settings.
     pub fn check(&self) -> Result<()> {
-        if !(self.nodes >= 8 && self.nodes <= 100_000) {
-            return Err(Error::InvalidInput(format!("nodes must be between 8 and 100000, got {}", self.nodes)));
+        if !(MIN_NODES..=MAX_NODES).contains(&self.nodes) {
+            return Err(Error::InvalidInput(format!("nodes must be between {MIN_NODES} and {MAX_NODES}, got {}", self.nodes)));
         }
         if !(self.verify_rate_hz.is_finite() && self.verify_rate_hz > 0.0 && self.verify_rate_hz <= 1e6) {
             return Err(Error::InvalidInput(format!("verify_rate_hz must be a number in (0, 1e6] Hz, got {}", self.verify_rate_hz)));
