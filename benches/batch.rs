@@ -41,7 +41,8 @@ fn bench(c: &mut Criterion) {
     g.bench_function("paper_reachable_1khz_512", |bch| bch.iter(|| black_box(plan_batch(&tasks(&a, &b), &paper, &reach))));
 
     let (a, b) = moves(16);
-    let opt = BatchPlanner::OptimizeP1 { bounds: (0.05, 2.0) };
+    let opt = BatchPlanner::OptimizeP1 { bounds: deltaph::planners::paper::optimize::DEFAULT_BOUNDS };
+    let limits = deltaph::Limits::joint(limits).unwrap();
     let eval = Evaluation { robot: Some(&robot), limits: Some(&limits), ..Evaluation::default() };
     g.throughput(Throughput::Elements(a.len() as u64));
     for threads in [1, 2] {

@@ -209,11 +209,13 @@ def toppra_time(traj, robot, limits) -> tuple[float, float]:
     import toppra.constraint as constraint
 
     logging.getLogger("toppra").setLevel(logging.ERROR)
-    ts = np.linspace(0.0, traj.duration, 3001)
-    P, _, _ = traj.sample(ts)
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
-    keep = np.concatenate([[True], np.diff(s) > 1e-9])
-    s, theta = s[keep] / s[keep][-1], robot.inverse(P[keep])
+    # The door path by arc length (the core's geometry, no timing): TOPP-RA's spline through
+    # 1001 evenly spaced points (samples in time crowd at the rest ends, and 3001 points make its
+    # spline ring at 801 grid points: it then finds no profile).
+    door = traj.task.path()
+    s = np.linspace(0.0, door.length, 1001)
+    theta = robot.inverse(door.points(s))
+    s = s / door.length
     lo, hi = limits.bounds()
     vlim = np.column_stack([lo[1], hi[1]])
     alim = np.column_stack([lo[2], hi[2]])

@@ -3,9 +3,8 @@
 //! baseline is `cargo bench --bench trajectory`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use deltaph::planners::optimal::bound::lower_bound;
-use deltaph::planners::optimal::{plan_time_optimal, OptimalLimits, OptimalOptions, ProfileCursor};
-use deltaph::{Cursor, DeltaRobot, Motion, PickPlace, Trajectory};
+use deltaph::planners::optimal::{lower_bound, plan_time_optimal, OptimalOptions, ProfileCursor};
+use deltaph::{AnyMotion, Cursor, DeltaRobot, JointLimits, Limits, Motion, PickPlace, Trajectory};
 use nalgebra::Vector3;
 use std::hint::black_box;
 
@@ -27,27 +26,35 @@ fn case2() -> (PickPlace, DeltaRobot) {
     (task, robot)
 }
 
+/// Symmetric joint limits without a position limit that binds (10 rad), as the paper's cases.
+fn lim(v: f64, a: f64, jerk: Option<f64>) -> Limits {
+    let mut j = JointLimits::symmetric(10.0, v, a).unwrap();
+    if let Some(x) = jerk {
+        j = j.with_jerk(x).unwrap();
+    }
+    Limits::joint(j).unwrap()
+}
+
 fn bench(c: &mut Criterion) {
     let (task, robot) = case1();
     let options = OptimalOptions::default();
     let mut g = c.benchmark_group("optimal");
     g.sample_size(10);
     for (name, jerk) in [("plan_no_jerk", None), ("plan_jerk_8000", Some(8000.0)), ("plan_jerk_2000", Some(2000.0))] {
-        let lim = OptimalLimits::symmetric(4.0, 70.0, jerk);
+        let lim = lim(4.0, 70.0, jerk);
         g.bench_function(name, |b| b.iter(|| black_box(plan_time_optimal(black_box(&task), &robot, &lim, &options))));
     }
     // Case 2 with the jerk limit (the jerk stage's LPs dominate these).
     let (task2, robot2) = case2();
     for (name, jerk) in [("plan_case2_jerk_8000", 8000.0), ("plan_case2_jerk_2000", 2000.0)] {
-        let lim = OptimalLimits::symmetric(3.0, 70.0, Some(jerk));
+        let lim = lim(3.0, 70.0, Some(jerk));
         g.bench_function(name, |b| b.iter(|| black_box(plan_time_optimal(black_box(&task2), &robot2, &lim, &options))));
     }
-    // The lower bound alone (part of every plan above).
-    let door = deltaph::task::door::DoorPath::new(&task2).unwrap();
-    let lim = OptimalLimits::symmetric(3.0, 70.0, Some(8000.0));
-    g.bench_function("lower_bound_case2_jerk_8000", |b| b.iter(|| black_box(lower_bound(black_box(&door), &robot2, &lim))));
-    let plan = plan_time_optimal(&task, &robot, &OptimalLimits::symmetric(4.0, 70.0, Some(8000.0)), &options).unwrap();
-    let motion = plan.motion;
+    // The lower bound alone (computed on demand, not part of the plans above).
+    let l2 = lim(3.0, 70.0, Some(8000.0));
+    g.bench_function("lower_bound_case2_jerk_8000", |b| b.iter(|| black_box(lower_bound(black_box(&task2), &robot2, &l2))));
+    let plan = plan_time_optimal(&task, &robot, &lim(4.0, 70.0, Some(8000.0)), &options).unwrap();
+    let AnyMotion::Optimal(motion) = plan.motion else { panic!("Case 1 plans time-optimally") };
     let dt = 1e-3;
     let ticks = (motion.duration() / dt) as usize + 1;
     let mut k = 0usize;

@@ -46,7 +46,9 @@ fn bench(c: &mut Criterion) {
             black_box(traj.joint_at(&robot, black_box(k as f64 * dt), &mut cur))
         })
     });
-    g.bench_function("joint_extremes_1khz", |b| b.iter(|| black_box(traj.joint_extremes(&robot, 1000.0))));
+    g.bench_function("joint_extremes_1khz", |b| {
+        b.iter(|| black_box(deltaph::limits::extremes::extremes(&traj, &robot, &deltaph::ExtremesRequest::kinematic(1000.0))))
+    });
     g.finish();
 }
 

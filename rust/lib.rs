@@ -5,24 +5,30 @@
 //! a door-shaped path under a clearance line with quintic PH corner transitions, polynomial speed
 //! laws per phase, and analytic Delta kinematics. SI units throughout (m, s, rad).
 //!
-//! Modules, one concept each:
-//! - [`kinematics`]: inverse (eq. 5-7) and forward kinematics, Jacobian (eq. 8-13), joint
-//!   accelerations.
-//! - [`curve`]: small curve traits (evaluate, derivatives, curvature, arc length and its inverse).
-//! - [`ph`]: the quintic PH corner transition (eq. 14-20).
-//! - [`speed_law`]: the cubic and quartic speed laws (eq. 26-39).
-//! - [`path`]: the task and the door path in its vertical plane (Section 3.1).
+//! The layers, bottom up (a module uses only those above it in this list):
+//! - [`error`]: the one error type; every failure is a typed [`Error`] with the value and the fix.
+//! - [`geometry`]: plane-curve traits ([`geometry::curve`]) and the quintic PH corner transition
+//!   (eq. 14-20, [`geometry::ph`]).
+//! - [`robot`]: the Delta mechanism: inverse (eq. 5-7) and forward kinematics, Jacobian (eq. 8-13)
+//!   and joint rates ([`robot::kinematics`]); Codourey's lumped rigid-body model, torques, energy
+//!   and the torque rows of the planners ([`robot::dynamics`]).
+//! - [`task`]: what the robot is asked to do: the pick-and-place task ([`task::pick_place`]), its
+//!   door path, the one door geometry every planner and check uses ([`task::door`]), the cell's
+//!   partitions and the swept-part clearance ([`task::cell`]), belts and the parts on them
+//!   ([`task::conveyor`]).
+//! - [`limits`]: the one limit vocabulary ([`Quantity`], [`Range`] and its usage rule, joint, TCP
+//!   and torque limits, [`Margin`], [`LIMIT_TOL`]) and the exact extremes of any motion
+//!   ([`limits::extremes`]).
 //! - [`motion`]: the [`Motion`] trait (a timing law along a path) and what is sampled from any
-//!   motion: Cartesian and joint states, ticks, reachability.
-//! - [`trajectory`]: the paper's phases and cycle time (Sections 3.2-3.3), a [`Motion`].
-//! - [`limits`]: joint limits, [`Quantity`], and the one rule for how much of a limit is used.
-//! - [`extremes`]: exact extremes of the joint quantities over any motion.
-//! - [`cell`]: partitions, the carried part and tool, the clearance line and swept-part clearance.
-//! - [`dynamics`]: Codourey's lumped rigid-body model: joint torques, energy, torque rows.
-//! - [`cycle`]: the production cycle: moves and dwells on one time base, a [`Motion`].
+//!   motion: Cartesian and joint states, ticks, reachability; cycles of moves and dwells
+//!   ([`motion::cycle`]); a motion carried by a moving frame ([`motion::frame`]).
+//! - [`planners`]: the paper's phases, speed laws and p1 search ([`planners::paper`]), the
+//!   time-optimal planner with its fallback ([`planners::optimal`]), the exact fit both end with
+//!   ([`planners::fit`]), the interception of parts on belts ([`planners::intercept`]), and
+//!   [`AnyMotion`], any of their motions.
 //! - [`batch`]: many tasks planned on every core, one result per task (studies at scale).
 //!
-//! The Python bindings live in `py/`, behind the `python` feature.
+//! The Python bindings live in `py/` (mirroring these folders), behind the `python` feature.
 
 pub mod batch;
 pub mod error;

@@ -26,8 +26,7 @@ use crate::motion::{Cursor, Motion};
 use crate::robot::dynamics::DeltaDynamics;
 use crate::robot::kinematics::DeltaRobot;
 
-/// Fewest samples in any piece.
-pub const MIN_SAMPLES_PER_PIECE: usize = 64;
+pub use crate::motion::MIN_SAMPLES_PER_PIECE;
 /// Most samples in any piece, whatever the rate: denser sampling adds nothing to the refined result.
 pub const MAX_SAMPLES_PER_PIECE: usize = 4096;
 

@@ -346,7 +346,7 @@ impl<M: Motion> Motion for Cycle<M> {
         CartesianState { p: self.end_point, v: self.end_velocity, a: Vector3::zeros() }
     }
     fn min_samples_per_piece(&self) -> usize {
-        self.moves().map(|m| m.min_samples_per_piece()).min().unwrap_or(crate::limits::extremes::MIN_SAMPLES_PER_PIECE)
+        self.moves().map(|m| m.min_samples_per_piece()).min().unwrap_or(crate::motion::MIN_SAMPLES_PER_PIECE)
     }
     #[inline]
     fn state_within(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {

@@ -55,6 +55,9 @@ pub struct Cursor {
 /// rate above it is almost always a unit mistake (a period given where a rate is expected).
 pub const MAX_RATE_HZ: f64 = 1e6;
 
+/// Fewest samples the exact extremes search ([`crate::limits::extremes`]) takes in any piece.
+pub const MIN_SAMPLES_PER_PIECE: usize = 64;
+
 /// Shortest stream period accepted (s), the period of [`MAX_RATE_HZ`].
 pub const MIN_DT: f64 = 1.0 / MAX_RATE_HZ;
 
@@ -166,7 +169,7 @@ pub trait Motion {
 
     /// Fewest samples the exact extremes search takes in each piece (see [`crate::limits::extremes`]).
     fn min_samples_per_piece(&self) -> usize {
-        crate::limits::extremes::MIN_SAMPLES_PER_PIECE
+        MIN_SAMPLES_PER_PIECE
     }
 
     /// Cartesian state at time `t` (see [`at_time_with`](Motion::at_time_with)).

@@ -121,7 +121,9 @@ impl Stretch for AnyMotion {
             AnyMotion::Paper(t) => Ok(AnyMotion::Paper(t.stretched(k)?)),
             AnyMotion::Optimal(o) => Ok(AnyMotion::Optimal(o.stretched(k))),
             AnyMotion::Cycle(_) => Err(Error::InvalidInput("a cycle is fitted move by move, not stretched as a whole".into())),
-            AnyMotion::Carried(_) => Err(Error::InvalidInput("a move on a belt cannot be slowed uniformly: the belt keeps its speed".into())),
+            AnyMotion::Carried(_) => {
+                Err(Error::InvalidInput("a move on a belt cannot be slowed uniformly: the belt keeps its speed".into()))
+            }
         }
     }
 }

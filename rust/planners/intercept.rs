@@ -148,7 +148,10 @@ fn check_request(r: &InterceptRequest) -> Result<()> {
     }
     if let Some(w) = r.window {
         if !(w.from.is_finite() && w.to.is_finite() && w.from < w.to) {
-            return Err(Error::InvalidInput(format!("the pick window needs finite from < to (m along the belt), got ({}, {})", w.from, w.to)));
+            return Err(Error::InvalidInput(format!(
+                "the pick window needs finite from < to (m along the belt), got ({}, {})",
+                w.from, w.to
+            )));
         }
     }
     Ok(())
@@ -258,12 +261,7 @@ fn frame_of(inner: &AnyMotion, task: &PickPlace, v_from: Vector3<f64>, v_to: Vec
 }
 
 /// Plans one carried move (see the module docs); returns it with the world position it ends at.
-fn plan_carried(
-    mv: &CarriedMove<'_>,
-    req: &InterceptRequest,
-    robot: &DeltaRobot,
-    limits: &Limits,
-) -> Result<Superposed<AnyMotion>> {
+fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot, limits: &Limits) -> Result<Superposed<AnyMotion>> {
     let still = mv.v_from == Vector3::zeros() && mv.v_to == Vector3::zeros();
     let task_to = |g: Vector3<f64>| {
         PickPlace::new(mv.from, g, req.clearance_z, req.transition, req.vertical_accel, req.horizontal_accel)
@@ -387,10 +385,7 @@ pub fn plan_intercept(req: &InterceptRequest, robot: &DeltaRobot, limits: &Limit
         Error::Missed(format!(
             "the part leaves the pick window at t = {t_out:.4} s at ({:.4}, {:.4}, {:.4}) m (belt travel {:.4} m from where it was \
              seen) before the robot can pick it and hold it for the grip: the earliest pick is at t = {tp:.4} s",
-            p.x,
-            p.y,
-            p.z,
-            window.to
+            p.x, p.y, p.z, window.to
         ))
     };
     // The earliest pick: leave at once, unless the robot would reach the part before it enters
@@ -462,7 +457,13 @@ impl InterceptSequence {
 /// Picks `parts` in order, each job starting where the last one ended (the first from `req`'s
 /// start), skipping and reporting the parts that leave the pick window before the robot can get
 /// to them. `req.part` is ignored (each part of `parts` in turn).
-pub fn plan_intercept_sequence(parts: &[Part], req: &InterceptRequest, robot: &DeltaRobot, limits: &Limits, cell: Option<&Cell>) -> Result<InterceptSequence> {
+pub fn plan_intercept_sequence(
+    parts: &[Part],
+    req: &InterceptRequest,
+    robot: &DeltaRobot,
+    limits: &Limits,
+    cell: Option<&Cell>,
+) -> Result<InterceptSequence> {
     let mut out = InterceptSequence { picks: Vec::new(), missed: Vec::new(), motion: None };
     let mut cur = *req;
     for (i, part) in parts.iter().enumerate() {

@@ -1,12 +1,14 @@
 //! `plan_batch` and `BatchResult`: many tasks planned in Rust on every core with the GIL released
 //! ([`crate::batch`]), the results handed out as numpy arrays (no Python object per task).
 
-use super::convert::{check_bytes, flag_or, float_array, integer, points, real, real_or, string, try_collect, try_vec, type_name, Floats, Points};
-use super::error::{err, invalid};
-use super::limits::limits_args;
-use super::robot::robot_arg;
 use crate::batch::{plan_batch as core_plan_batch, BatchPlanner, BatchTasks, Broadcast, Evaluation, ReasonCode, TaskResult};
 use crate::limits::Quantity;
+use crate::py::convert::{
+    check_bytes, flag_or, float_array, integer, points, real, real_or, string, try_collect, try_vec, type_name, Floats, Points,
+};
+use crate::py::error::{err, invalid};
+use crate::py::limits::limits_args;
+use crate::py::robot::kinematics::robot_arg;
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;

@@ -6,7 +6,7 @@
 //! argument and what it accepts. Batches loop in Rust with the GIL released, split over every core
 //! by rayon, and write straight into numpy arrays whose size is checked before they are made.
 
-use super::error::{err, invalid, ResourceError};
+use crate::py::error::{err, invalid, ResourceError};
 use nalgebra::Vector3;
 use numpy::ndarray::{Array, Array1, Array2, ArrayView, ArrayView2, ArrayViewMut2, Axis, Dimension, Ix1, Ix2};
 use numpy::{PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray, PyReadonlyArray1, PyUntypedArray, PyUntypedArrayMethods};

@@ -1,10 +1,10 @@
 //! `JointLimits`, `CartesianLimits` and `Margin`: the Python face of [`crate::limits`], where the
 //! usage rule lives, and [`limits_args`], the one conversion of a call's limit arguments.
 
-use super::convert::real;
-use super::dynamics::dynamics_arg;
-use super::error::{err, invalid};
 use crate::limits::{CartesianLimits, JointLimits, Limits, Margin, Quantity, Range};
+use crate::py::convert::real;
+use crate::py::error::{err, invalid};
+use crate::py::robot::dynamics::dynamics_arg;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyInt, PyTuple};
 
@@ -97,7 +97,7 @@ impl PyCartesianLimits {
     #[new]
     #[pyo3(signature = (*, speed=None, acceleration=None, jerk=None))]
     fn new(speed: Option<&Bound<'_, PyAny>>, acceleration: Option<&Bound<'_, PyAny>>, jerk: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let opt = super::convert::real_opt;
+        let opt = crate::py::convert::real_opt;
         let inner = CartesianLimits::new(opt(speed, "speed")?, opt(acceleration, "acceleration")?, opt(jerk, "jerk")?).map_err(err)?;
         Ok(PyCartesianLimits { inner })
     }
@@ -133,7 +133,7 @@ fn wrong_type(x: &Bound<'_, PyAny>, what: &str) -> PyResult<()> {
     if x.is_instance_of::<PyBool>() || x.is_instance_of::<pyo3::types::PyString>() {
         return Err(pyo3::exceptions::PyTypeError::new_err(format!(
             "{what} must be a number, a (lo, hi) pair or three of either, got {}",
-            super::convert::short_repr(x)
+            crate::py::convert::short_repr(x)
         )));
     }
     Ok(())
@@ -425,6 +425,11 @@ impl PyMargin {
 #[pyo3(signature = (speed, acceleration, jerk))]
 fn _cartesian_limits(speed: Option<f64>, acceleration: Option<f64>, jerk: Option<f64>) -> PyResult<PyCartesianLimits> {
     Ok(PyCartesianLimits { inner: CartesianLimits::new(speed, acceleration, jerk).map_err(err)? })
+}
+
+/// Margin records of every limit, in the core's order (quantity, joint, max before min).
+pub(crate) fn margin_list<M: crate::motion::Motion + ?Sized>(motion: &M, ms: &[crate::limits::Margin]) -> Vec<PyMargin> {
+    ms.iter().map(|m| PyMargin::new(m, motion.piece_name(motion.piece_index(m.time)))).collect()
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

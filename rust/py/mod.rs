@@ -1,26 +1,23 @@
-//! Python bindings (`deltaph._core`): the only code that knows about Python, split by concern as
-//! polars splits its bindings:
+//! Python bindings (`deltaph._core`): the only code that knows about Python. They mirror the
+//! core's folders, with three files of their own, as polars splits its bindings:
 //! - [`error`]: the exception classes and the mapping of core errors onto them;
-//! - [`convert`]: float, point and time inputs (numpy read in place, other sequences converted,
-//!   booleans and wrong types refused by name) and the batch helpers that fill numpy outputs with
-//!   the GIL released;
+//! - [`convert`]: float, point, integer, flag and time inputs (numpy read in place, other sequences
+//!   converted, booleans and wrong types refused by name), memory checks, and the helpers that fill
+//!   numpy outputs with the GIL released;
 //! - [`batch`]: `plan_batch` and `BatchResult`, many tasks at once;
-//! - [`optimal`]: the time-optimal planner's plan and its `Trajectory`;
-//! - [`robot`], [`task`], [`limits`], [`trajectory`], [`stream`], [`cell`], [`dynamics`], [`cycle`]: one file per Python
-//!   class or family.
+//! - [`robot`] (`DeltaRobot`, `DeltaDynamics`), [`task`] (`PickPlace`, `DoorPath`, `Cell`),
+//!   [`limits`] (`JointLimits`, `CartesianLimits`, `Margin`), [`motion`] (`Trajectory`,
+//!   `JointStream`, cycles), [`planners`] (`plan`, the p1 search, `plan_time_optimal`): one folder
+//!   or file per core module, one file per Python class or family.
 
 mod batch;
-mod cell;
 mod convert;
-mod cycle;
-mod dynamics;
 mod error;
 mod limits;
-mod optimal;
+mod motion;
+mod planners;
 mod robot;
-mod stream;
 mod task;
-mod trajectory;
 
 use pyo3::prelude::*;
 
@@ -30,13 +27,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     robot::register(m)?;
     task::register(m)?;
     limits::register(m)?;
-    trajectory::register(m)?;
-    stream::register(m)?;
-    cell::register(m)?;
-    dynamics::register(m)?;
-    cycle::register(m)?;
+    motion::register(m)?;
+    planners::register(m)?;
     batch::register(m)?;
-    optimal::register(m)?;
     m.add("SINGULARITY_TOL", crate::robot::kinematics::SINGULARITY_TOL)?;
     m.add("MAX_P1", crate::planners::paper::MAX_RATIO)?;
     m.add("P1_GRID", crate::planners::paper::optimize::P1_GRID)?;

@@ -1,7 +1,7 @@
 //! `DeltaRobot`: kinematics, one point or a batch.
 
-use super::convert::{batch, points, real, triple, vec3, Points};
-use super::error::{err, invalid};
+use crate::py::convert::{batch, points, real, triple, vec3, Points};
+use crate::py::error::{err, invalid};
 use crate::robot::kinematics::DeltaRobot;
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2};
@@ -246,7 +246,7 @@ pub(crate) fn robot_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<crate::r
         Ok(r) => Ok(r.get().inner),
         Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
             "{what} must be a deltaph.DeltaRobot, got {} {}",
-            super::convert::type_name(obj),
+            crate::py::convert::type_name(obj),
             obj.repr()?
         ))),
     }

@@ -1,7 +1,7 @@
 //! `PickPlace`: the task.
 
-use super::convert::{fill, float_array, real, triple, write_row};
-use super::error::err;
+use crate::py::convert::{fill, float_array, real, triple, write_row};
+use crate::py::error::err;
 use crate::task::door::{DoorCursor, DoorPath};
 use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
@@ -202,11 +202,11 @@ impl PyPickPlace {
     fn case(&self) -> u8 {
         self.inner.case().number()
     }
-    /// The task's fields as keyword arguments of the constructor.
     /// The door path of the task: the geometry alone, no timing.
     fn path(&self) -> PyResult<PyDoorPath> {
         Ok(PyDoorPath { inner: DoorPath::new(&self.inner).map_err(err)? })
     }
+    /// The task's fields as keyword arguments of the constructor.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("pick", self.pick())?;

@@ -1,9 +1,9 @@
 //! Python bindings of the cell (`deltaph.Box`, `deltaph.Cell`, clearance reports,
 //! `deltaph.CollisionError`). See `crate::task::cell` for the geometry.
 
-use super::convert::{float_array, points, real, real_or, short_repr, triple, try_collect, type_name, Points};
-use super::error::{err, invalid};
-use super::task::PyPickPlace;
+use crate::py::convert::{float_array, points, real, real_or, short_repr, triple, try_collect, type_name, Points};
+use crate::py::error::{err, invalid};
+use crate::py::task::pick_place::PyPickPlace;
 use crate::task::cell::{Aabb, Cell, ClearanceLine, ClearanceReport, PartitionClearance};
 use nalgebra::Vector3;
 use numpy::PyArray1;
@@ -275,7 +275,7 @@ impl PyCell {
     fn report(&self, py: Python<'_>, motion: &Bound<'_, PyAny>, rate_hz: Option<&Bound<'_, PyAny>>) -> PyResult<ClearanceReport> {
         let rate_hz = real_or(rate_hz, "rate_hz", 1000.0)?;
         crate::motion::check_rate(rate_hz).map_err(err)?;
-        if let Ok(traj) = motion.cast::<super::trajectory::PyTrajectory>() {
+        if let Ok(traj) = motion.cast::<crate::py::motion::PyTrajectory>() {
             // A deltaph motion: the bound that holds between the samples.
             let (cell, m) = (&self.inner, &traj.get().inner);
             return py.detach(|| cell.clearance_of(m, rate_hz)).map_err(err);

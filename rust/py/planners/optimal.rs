@@ -2,14 +2,14 @@
 //! returns a `TimeOptimalResult` whose `trajectory` is a `deltaph.Trajectory` (the same interface
 //! as the paper's plans: sampling, streaming, exact extremes, export).
 
-use super::convert::integer;
-use super::error::err;
-use super::limits::{limits_args, PyMargin};
-use super::robot::robot_arg;
-use super::task::task_arg;
-use super::trajectory::{margin_list, PyTrajectory};
 use crate::limits::Limits;
 use crate::planners::optimal::{lower_bound, plan_time_optimal as plan, OptimalOptions, OptimalPlan, Planner};
+use crate::py::convert::integer;
+use crate::py::error::err;
+use crate::py::limits::{limits_args, PyMargin};
+use crate::py::robot::kinematics::robot_arg;
+use crate::py::task::pick_place::task_arg;
+use crate::py::{limits::margin_list, motion::PyTrajectory};
 use crate::robot::kinematics::DeltaRobot;
 use crate::task::pick_place::PickPlace;
 use pyo3::prelude::*;

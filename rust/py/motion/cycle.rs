@@ -2,12 +2,12 @@
 //! behind `AnyMotion::Cycle`), `cycle_steps` lists its steps. `deltaph.plan_cycle` (Python) plans
 //! the moves and calls these.
 
-use super::convert::{real, real_or};
-use super::error::{err, invalid};
-use super::trajectory::PyTrajectory;
 use crate::motion::cycle::{Cycle, DwellAt, Step};
 use crate::motion::Motion;
 use crate::planners::AnyMotion;
+use crate::py::convert::{real, real_or};
+use crate::py::error::{err, invalid};
+use crate::py::motion::PyTrajectory;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
@@ -89,7 +89,7 @@ fn cycle_of(moves: &Bound<'_, PyAny>, dwell: &Bound<'_, PyAny>, lead_dwell: Opti
 /// is one step.
 #[pyfunction]
 fn cycle_steps(trajectory: &Bound<'_, PyAny>) -> PyResult<Vec<PyCycleStep>> {
-    let inner = super::trajectory::trajectory_arg(trajectory, "trajectory")?;
+    let inner = crate::py::motion::trajectory_arg(trajectory, "trajectory")?;
     Ok(match &inner {
         AnyMotion::Cycle(c) => c
             .entries()

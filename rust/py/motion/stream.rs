@@ -1,9 +1,9 @@
 //! `JointStream`: joint setpoints tick by tick for a servo loop.
 
-use super::convert::vec3;
-use super::error::{err, invalid};
 use crate::motion::{Cursor, Motion};
 use crate::planners::AnyMotion;
+use crate::py::convert::vec3;
+use crate::py::error::{err, invalid};
 use crate::robot::kinematics::{DeltaRobot, JointState};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -102,8 +102,8 @@ impl PyJointStream {
     /// platform at rest where the new motion is already moving: extend before the stream ends.
     #[pyo3(signature = (r#move, dwell=None))]
     fn extend(&mut self, r#move: &Bound<'_, PyAny>, dwell: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let r#move = super::trajectory::trajectory_arg(r#move, "move")?;
-        let dwell = super::convert::real_or(dwell, "dwell", 0.0)?;
+        let r#move = crate::py::motion::trajectory_arg(r#move, "move")?;
+        let dwell = crate::py::convert::real_or(dwell, "dwell", 0.0)?;
         let end = self.motion.duration();
         if self.tick > 0 {
             let sent = (self.tick - 1) as f64 * self.dt;

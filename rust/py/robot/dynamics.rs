@@ -2,9 +2,9 @@
 //! `TorqueRows`. Points come in as (3,) or (N, 3) like the kinematics; batches run in Rust with the
 //! GIL released.
 
-use super::convert::{batch, points, real, real_or, Points};
-use super::error::{err, invalid};
-use super::robot::robot_arg;
+use crate::py::convert::{batch, points, real, real_or, Points};
+use crate::py::error::{err, invalid};
+use crate::py::robot::kinematics::robot_arg;
 use crate::robot::dynamics::{DeltaDynamics, CODOUREY_SPLIT, STANDARD_GRAVITY};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArrayMethods};
