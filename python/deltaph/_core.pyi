@@ -633,3 +633,123 @@ def plan_time_optimal(
     dynamics: DeltaDynamics | None = None,
     nodes: int = 300,
 ) -> TimeOptimalResult: ...
+
+_Vec3 = tuple[float, float, float]
+
+class Conveyor:
+    def __init__(self, direction: Sequence[float], speed: float) -> None: ...
+    @property
+    def direction(self) -> _Vec3: ...
+    @property
+    def speed(self) -> float: ...
+    @property
+    def velocity(self) -> _Vec3: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Part:
+    def __init__(self, position: Sequence[float], time: float = 0.0, conveyor: Conveyor | None = None) -> None: ...
+    @property
+    def position(self) -> _Vec3: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def conveyor(self) -> Conveyor | None: ...
+    @property
+    def velocity(self) -> _Vec3: ...
+    def at(self, t: float) -> _Vec3: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class InterceptResult:
+    @property
+    def pick_time(self) -> float: ...
+    @property
+    def pick_point(self) -> _Vec3: ...
+    @property
+    def place_time(self) -> float: ...
+    @property
+    def place_point(self) -> _Vec3: ...
+    @property
+    def start_time(self) -> float: ...
+    @property
+    def depart_time(self) -> float: ...
+    @property
+    def end_time(self) -> float: ...
+    @property
+    def end_point(self) -> _Vec3: ...
+    @property
+    def end_velocity(self) -> _Vec3: ...
+    @property
+    def trajectory(self) -> Trajectory: ...
+    @property
+    def margins(self) -> list[Margin]: ...
+    @property
+    def binding(self) -> Margin: ...
+    @property
+    def wall_time(self) -> float: ...
+
+class MissedPart:
+    @property
+    def index(self) -> int: ...
+    @property
+    def reason(self) -> str: ...
+
+class InterceptSequence:
+    @property
+    def picks(self) -> list[InterceptResult]: ...
+    @property
+    def missed(self) -> list[MissedPart]: ...
+    @property
+    def trajectory(self) -> Trajectory | None: ...
+    @property
+    def picks_per_minute(self) -> float: ...
+    @property
+    def start_time(self) -> float: ...
+    @property
+    def margins(self) -> list[Margin]: ...
+    @property
+    def wall_time(self) -> float: ...
+
+def plan_intercept(
+    robot: DeltaRobot,
+    part: Part,
+    *,
+    place: Part | Sequence[float],
+    limits: JointLimits,
+    clearance_z: float,
+    transition: float,
+    start: Sequence[float] | None = None,
+    start_time: float = 0.0,
+    grip: float = 0.05,
+    release: float = 0.0,
+    method: str = "time-optimal",
+    p1: float | None = None,
+    vertical_accel: float | None = None,
+    horizontal_accel: float | None = None,
+    window: tuple[float, float] | None = None,
+    cell: Cell | None = None,
+    dynamics: DeltaDynamics | None = None,
+    tcp: CartesianLimits | None = None,
+    nodes: int = 300,
+) -> InterceptResult: ...
+def plan_intercept_sequence(
+    robot: DeltaRobot,
+    parts: Sequence[Part],
+    *,
+    place: Part | Sequence[float],
+    limits: JointLimits,
+    clearance_z: float,
+    transition: float,
+    start: Sequence[float] | None = None,
+    start_time: float = 0.0,
+    grip: float = 0.05,
+    release: float = 0.0,
+    method: str = "time-optimal",
+    p1: float | None = None,
+    vertical_accel: float | None = None,
+    horizontal_accel: float | None = None,
+    window: tuple[float, float] | None = None,
+    cell: Cell | None = None,
+    dynamics: DeltaDynamics | None = None,
+    tcp: CartesianLimits | None = None,
+    nodes: int = 300,
+) -> InterceptSequence: ...

@@ -159,16 +159,23 @@ fn check_request(r: &InterceptRequest) -> Result<()> {
 
 /// The default pick window of `part` on `robot`: the stretch of its belt, around where it was seen,
 /// on which the part, the point above it at the top of the door path and their neighbours within
-/// [`WINDOW_MARGIN`] (along and across the belt) are all reachable and clear of singularities.
-pub fn default_window(part: &Part, robot: &DeltaRobot, top_z: f64) -> Option<PickWindow> {
+/// [`WINDOW_MARGIN`] (along and across the belt) are all reachable, clear of singularities and
+/// inside the joint position limits of `limits`.
+pub fn default_window(part: &Part, robot: &DeltaRobot, top_z: f64, limits: &Limits) -> Option<PickWindow> {
     let dir = part.conveyor.direction();
     let across = Vector3::new(-dir.y, dir.x, 0.0);
+    let positions = limits.joint.get(Quantity::Position);
+    let inside = |q: &Vector3<f64>| match (robot.inverse(q), positions) {
+        (Ok(theta), Some(r)) => (0..3).all(|k| theta[k] >= r[k].lo && theta[k] <= r[k].hi),
+        (Ok(_), None) => true,
+        (Err(_), _) => false,
+    };
     let ok = |d: f64| {
         let p = part.position + dir * d;
         [p, Vector3::new(p.x, p.y, top_z)].iter().all(|q| {
             [Vector3::zeros(), dir * WINDOW_MARGIN, -dir * WINDOW_MARGIN, across * WINDOW_MARGIN, -across * WINDOW_MARGIN]
                 .iter()
-                .all(|o| robot.inverse(&(q + o)).is_ok() && robot.jacobian(&(q + o)).is_ok())
+                .all(|o| inside(&(q + o)) && robot.jacobian(&(q + o)).is_ok())
         })
     };
     // Scan 4 m of belt at 2 mm for the reachable stretch nearest the seen position, downstream first.
@@ -365,7 +372,7 @@ pub fn plan_intercept(req: &InterceptRequest, robot: &DeltaRobot, limits: &Limit
     check_request(req)?;
     let part = req.part;
     let top = req.clearance_z + req.transition;
-    let window = match req.window.or_else(|| default_window(&part, robot, top)) {
+    let window = match req.window.or_else(|| default_window(&part, robot, top, limits)) {
         Some(w) => w,
         None => {
             return Err(Error::Missed(format!(
@@ -392,15 +399,34 @@ pub fn plan_intercept(req: &InterceptRequest, robot: &DeltaRobot, limits: &Limit
     // the window; then wait so that it arrives as the part enters (a few re-plans: the wait moves
     // the part the move goes to, and so the move's duration a little).
     let earliest = t_in.max(req.start_time);
+    if earliest + req.grip > t_out {
+        return Err(missed(earliest));
+    }
+    robot.inverse(&req.start).map_err(|e| e.context("the start"))?;
+    // A move toward a part on a belt that runs out of reach chases a part that is leaving: the
+    // start is reachable and the window's points are, so the part is gone before it is reached.
+    let approach = |wait: f64| {
+        approach(req, robot, limits, wait).map_err(|e| match e {
+            Error::Unreachable(m) | Error::Singular(m) if !part.is_fixed() => {
+                let p = part.at(t_out);
+                Error::Missed(format!(
+                    "the part leaves the pick window at t = {t_out:.4} s at ({:.4}, {:.4}, {:.4}) m before the robot can get to \
+                     it: the move toward it runs out of reach ({m})",
+                    p.x, p.y, p.z
+                ))
+            }
+            e => e,
+        })
+    };
     let mut wait = 0.0f64;
-    let mut approach_move = approach(req, robot, limits, wait)?;
+    let mut approach_move = approach(wait)?;
     for _ in 0..8 {
         let arrival = req.start_time + wait + approach_move.duration();
         if arrival >= earliest - 1e-9 {
             break;
         }
         wait += earliest - arrival;
-        approach_move = approach(req, robot, limits, wait)?;
+        approach_move = approach(wait)?;
     }
     let pick_time = req.start_time + wait + approach_move.duration();
     if pick_time + req.grip > t_out {

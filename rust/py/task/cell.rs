@@ -443,6 +443,14 @@ impl PyCell {
     }
 }
 
+/// A `Cell` argument named `what`: its partitions and tool.
+pub(crate) fn cell_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Cell> {
+    match obj.cast::<PyCell>() {
+        Ok(c) => Ok(c.get().inner.clone()),
+        Err(_) => Err(PyTypeError::new_err(format!("{what} must be a deltaph.Cell, got {}", type_name(obj)))),
+    }
+}
+
 /// Adds the cell's classes to the module.
 pub(super) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBox>()?;
