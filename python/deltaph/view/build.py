@@ -1,0 +1,258 @@
+"""Builders of :class:`~deltaph.view.scene.Scene`: from a planned trajectory (one move or a cycle)
+and from a deltaph config file planned the way ``deltaph plan`` / ``deltaph cycle`` plan it.
+
+The robot is drawn from its joint angles: the planned platform positions at the frame times go
+through ``DeltaRobot.inverse`` and the page's poses come back through ``DeltaRobot.forward`` (see
+:meth:`RobotTrack.pose`), so a drawn robot is an assembled robot of the real dimensions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from deltaph._core import CartesianLimits, Cell, CollisionError, DeltaDynamics, DeltaRobot, JointLimits, Margin, Trajectory, cycle_steps
+from deltaph.view.scene import (
+    COLORS,
+    MAX_FRAMES,
+    MAX_PATH_POINTS,
+    BeltItem,
+    BoxItem,
+    Marker,
+    PartTrack,
+    PathItem,
+    RobotTrack,
+    Scene,
+    Span,
+    Vec3,
+    frame_count,
+)
+
+__all__ = ["scene_of_config", "scene_of_trajectory", "write_html"]
+
+
+def _add(p: Sequence[float], o: Sequence[float]) -> Vec3:
+    return (float(p[0] + o[0]), float(p[1] + o[1]), float(p[2] + o[2]))
+
+
+def _mm(p: Sequence[float]) -> str:
+    return "(" + ", ".join(f"{1000 * x:.1f}" for x in p) + ") mm"
+
+
+def _spans(trajectory: Trajectory, lane: str) -> list[Span]:
+    """The timeline's spans: a cycle's steps (moves and dwells), else the move's phases."""
+    if trajectory.kind == "cycle":
+        out, moves = [], 0
+        for st in cycle_steps(trajectory):
+            if st.motion is not None:
+                moves += 1
+                label = f"move {(moves + 1) // 2}" if moves % 2 else f"return {moves // 2}"
+            else:
+                label = f"dwell at {st.at or 'pick'}"
+            out.append(Span(st.start, st.start + st.duration, label, lane))
+        return out
+    return [Span(ph.start_time, ph.start_time + ph.duration, ph.name, lane) for ph in trajectory.phases]
+
+
+def _carried(trajectory: Trajectory, cell: Cell, tool: Vec3, origin: Vec3, times: np.ndarray) -> list[PartTrack]:
+    """The carried part (the cell's part box in the tool frame) over each move that carries it:
+    the whole move, or in a cycle each move from a pick to a place (odd steps are the returns)."""
+    if cell.part is None:
+        return []
+    box = cell.part
+    spans: list[tuple[float, float]] = []
+    if trajectory.kind == "cycle":
+        moves = [st for st in cycle_steps(trajectory) if st.motion is not None]
+        spans = [(st.start, st.start + st.duration) for k, st in enumerate(moves) if k % 2 == 0]
+    else:
+        spans = [(0.0, trajectory.duration)]
+    out = []
+    for a, b in spans:
+        t = times[(times >= a) & (times <= b)]
+        t = np.unique(np.concatenate([[a], t, [b]]))
+        p = np.asarray(trajectory.sample(t)[0], dtype=float) + np.asarray(tool) + np.asarray(origin)
+        out.append(PartTrack(t, p, min=box.min, max=box.max, label="carried part"))
+    return out
+
+
+def scene_of_trajectory(
+    trajectory: Trajectory,
+    robot: DeltaRobot,
+    cell: Cell | None = None,
+    *,
+    limits: JointLimits | None = None,
+    margins: Sequence[Margin] | None = None,
+    rate_hz: float = 1000.0,
+    dynamics: DeltaDynamics | None = None,
+    tcp: CartesianLimits | None = None,
+    origin: Sequence[float] = (0.0, 0.0, 0.0),
+    name: str = "robot",
+    title: str | None = None,
+    belts: Sequence[BeltItem] = (),
+    parts: Sequence[PartTrack] = (),
+    max_frames: int = MAX_FRAMES,
+) -> Scene:
+    """The scene of one robot running ``trajectory`` (a move or a cycle, platform-centre positions
+    in the robot's base frame, m), its base placed at ``origin`` (m) in the scene.
+
+    Drawn: the robot at ``frame_count(duration)`` frames (joint angles by ``robot.inverse``), the
+    TCP path (platform + the cell's tool offset), pick and place, the cell's partitions and its
+    carried part, ``belts`` and ``parts`` as given (already in scene coordinates), and the binding
+    limit: the most used of ``margins`` (or of ``trajectory.margins(robot, limits, ...)`` when
+    ``limits`` is given) marked where and when it is reached.
+
+    Args:
+        trajectory: a ``deltaph.Trajectory``.
+        robot: the ``DeltaRobot`` that runs it.
+        cell: the ``Cell`` (partitions, part, tool offset) or None.
+        limits: joint limits for the binding marker (ignored when ``margins`` is given).
+        margins: the margins to mark (most used first, as ``deltaph.margins`` returns them).
+        rate_hz: the controller rate for the margins (Hz).
+        dynamics, tcp: as for ``Trajectory.margins`` (torque and TCP limits).
+        origin: the robot base frame's origin in the scene (m): a station along a line.
+        name: the robot's name on the page.
+        title: the page's heading (default: the trajectory's kind and duration).
+        belts, parts: conveyor belts and moving parts in scene coordinates.
+        max_frames: the most animation frames.
+
+    Returns:
+        A :class:`Scene`; write it with :func:`write_html`.
+    """
+    if not isinstance(trajectory, Trajectory):
+        raise TypeError(f"trajectory must be a deltaph.Trajectory, got {type(trajectory).__name__}")
+    if not isinstance(robot, DeltaRobot):
+        raise TypeError(f"robot must be a deltaph.DeltaRobot, got {type(robot).__name__}")
+    o = tuple(float(x) for x in origin)
+    tool: Vec3 = tuple(cell.tool_offset) if cell is not None else (0.0, 0.0, 0.0)  # type: ignore[assignment]
+    dur = float(trajectory.duration)
+    times = np.linspace(0.0, dur, frame_count(dur, max_frames))
+    theta = np.asarray(robot.inverse(np.asarray(trajectory.sample(times)[0], dtype=float)), dtype=float).reshape(-1, 3)
+    track = RobotTrack(robot, times, theta, origin=o, name=name, tool_offset=tool)  # type: ignore[arg-type]
+
+    dense = np.linspace(0.0, dur, max(2, min(MAX_PATH_POINTS, int(np.ceil(dur * 2000)) + 1)))
+    trace = np.asarray(trajectory.sample(dense)[0], dtype=float) + np.asarray(tool) + np.asarray(o)
+    scene = Scene(title=title or f"deltaph view: {trajectory.kind} move, {dur:.4f} s", max_frames=max_frames)
+    scene.robots.append(track)
+    scene.paths.append(PathItem(trace, dense, label="TCP path", color=COLORS["path"]))
+    task = trajectory.task if trajectory.kind != "cycle" else None
+    if trajectory.kind == "cycle":
+        moves = [st.motion for st in cycle_steps(trajectory) if st.motion is not None]
+        picks = {tuple(m.task.pick) for k, m in enumerate(moves) if k % 2 == 0}
+        places = {tuple(m.task.place) for k, m in enumerate(moves) if k % 2 == 0}
+    else:
+        picks, places = {tuple(trajectory.task.pick)}, {tuple(trajectory.task.place)}
+    for k, p in enumerate(sorted(picks)):
+        scene.markers.append(Marker(_add(_add(p, tool), o), f"pick {k + 1}" if len(picks) > 1 else "pick", COLORS["pick"]))
+    for k, p in enumerate(sorted(places)):
+        scene.markers.append(Marker(_add(_add(p, tool), o), f"place {k + 1}" if len(places) > 1 else "place", COLORS["place"]))
+    if task is not None:
+        a, b = np.asarray(task.pick), np.asarray(task.place)
+        z = task.clearance_z + tool[2]
+        line = np.array([[a[0], a[1], z], [b[0], b[1], z]]) + np.asarray(tool) * [1, 1, 0] + np.asarray(o)
+        scene.paths.append(PathItem(line, label="clearance line", color=COLORS["clearance"], width=1.5, dashed=True))
+    if cell is not None:
+        for k, box in enumerate(cell.partitions):
+            scene.boxes.append(BoxItem(_add(box.min, o), _add(box.max, o), label=f"partition {k + 1}"))
+        scene.parts.extend(_carried(trajectory, cell, tool, o, times))  # type: ignore[arg-type]
+    scene.belts.extend(belts)
+    scene.parts.extend(parts)
+    scene.spans.extend(_spans(trajectory, name if o != (0.0, 0.0, 0.0) else ""))
+
+    ms = list(margins) if margins is not None else (list(trajectory.margins(robot, limits, rate_hz, dynamics, tcp)) if limits else [])
+    scene.info.append(
+        f"{name}: R = {1000 * robot.base_radius:.0f} mm, r = {1000 * robot.platform_radius:.0f} mm, "
+        f"upper arm {1000 * robot.upper_arm:.0f} mm, forearm {1000 * robot.lower_arm:.0f} mm"
+    )
+    p1 = "" if trajectory.p1 is None else f", p1 = {trajectory.p1:.4f}"
+    scene.info.append(f"{trajectory.kind}: {dur:.4f} s, path {1000 * trajectory.path_length:.1f} mm{p1}")
+    if ms:
+        m = max(ms, key=lambda x: x.used)
+        at = _add(_add(np.asarray(trajectory.at_time(m.time)[0], dtype=float), tool), o)
+        joint = f" joint {m.joint}" if m.joint is not None else ""
+        scene.markers.append(
+            Marker(at, f"binding: {m.quantity}{joint} {100 * m.used:.0f}%", COLORS["binding"], time=m.time, detail=m.describe(), size=6.0)
+        )
+        scene.info.append(f"binding limit: {m.quantity}{joint}, {100 * m.used:.1f}% used at t = {m.time:.4f} s (pink marker)")
+        bad = [x for x in ms if not x.ok]
+        if bad:
+            scene.warnings.append(f"{len(bad)} limit(s) broken, worst {bad[0].describe()}")
+    return scene
+
+
+def _plan_cycle(cfg: Any, rate: float) -> Trajectory:
+    """The ``[cycle]`` of ``cfg`` planned with the arguments ``deltaph cycle`` passes."""
+    from deltaph.cli import EXIT_INFEASIBLE, CliError
+    from deltaph.cycle import plan_cycle
+
+    t, spec = cfg.task, cfg.cycle
+    try:
+        r = plan_cycle(
+            cfg.robot,
+            spec.moves,
+            cell=cfg.cell,
+            limits=cfg.limits if cfg.optimize.p1 == "auto" else None,
+            transition=t.transition,
+            dwell=spec.dwell,
+            method=spec.method,
+            returning=spec.returning,
+            vertical_accel=t.vertical_accel,
+            horizontal_accel=t.horizontal_accel,
+            clearance_z=None if cfg.cell is not None else t.clearance_z,
+            dynamics=cfg.dynamics,
+            rate_hz=rate,
+        )
+    except CollisionError as e:
+        raise CliError(f"collision: {e}", EXIT_INFEASIBLE) from None
+    return r.trajectory
+
+
+def scene_of_config(
+    path: str | Path,
+    *,
+    p1: str | None = None,
+    cycle: bool | None = None,
+    rate_hz: float | None = None,
+    origin: Sequence[float] = (0.0, 0.0, 0.0),
+    max_frames: int = MAX_FRAMES,
+) -> Scene:
+    """The scene of a deltaph config file, planned as the CLI plans it: its ``[cycle]`` as
+    ``deltaph cycle`` does when it has one (and ``cycle`` is not False), else its ``[task]`` as
+    ``deltaph plan`` does (``p1``: "auto" or a value over the config's ``optimize.p1``); the
+    binding limit from its ``[limits]`` (and ``[dynamics]``, ``[tcp_limits]``) at ``rate_hz``
+    (default ``optimize.rate_hz``). The title names the config file.
+    """
+    from deltaph.cli import EXIT_INVALID, CliError, config_margins, planned
+    from deltaph.config import load_config
+
+    cfg = load_config(path)
+    rate = float(rate_hz) if rate_hz is not None else cfg.optimize.rate_hz
+    use_cycle = cfg.cycle is not None if cycle is None else bool(cycle)
+    if use_cycle:
+        if cfg.cycle is None:
+            raise CliError(f"{cfg.path}: a cycle view needs a [cycle] table with [[cycle.moves]] (pick, place)", EXIT_INVALID)
+        traj = _plan_cycle(cfg, rate)
+    else:
+        traj, _ = planned(cfg, p1)
+    ms = config_margins(cfg, traj, rate)
+    what = f"cycle of {len(cfg.cycle.moves)} pick(s)" if use_cycle and cfg.cycle else f"{traj.kind} move"
+    scene = scene_of_trajectory(
+        traj,
+        cfg.robot,
+        cfg.cell,
+        margins=ms,
+        origin=origin,
+        title=f"{Path(path).name}: {what}, {traj.duration:.4f} s",
+        max_frames=max_frames,
+    )
+    if use_cycle:
+        scene.info.insert(1, f"{60 * len(cfg.cycle.moves) / traj.duration:.1f} picks/min")  # type: ignore[union-attr]
+    return scene
+
+
+def write_html(scene: Scene, path: str | Path) -> Path:
+    """Writes ``scene`` as one self-contained HTML page (every script and style inline, nothing
+    fetched: it opens from a file, offline) and returns the path."""
+    return scene.to_html(path)
