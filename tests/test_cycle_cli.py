@@ -158,7 +158,7 @@ def test_cli_compare(tmp_path):
     out = r.stdout
     assert "ref. [4], Fig. 14" in out and "Fig. 15" in out and "Fig. 16" in out
     assert "both baselines collide, the door path clears the partition" in out
-    for name in ("section_4_3.png", "cell_3d_ph_corners.png", "cell_3d_superposition.png", "cell_3d_door_path.png"):
+    for name in ("section_4_3.png", "cell_3d.html"):
         assert (tmp_path / "figs" / name).stat().st_size > 10_000
 
 

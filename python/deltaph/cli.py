@@ -30,6 +30,7 @@ from deltaph.config import Config, load_config
 from deltaph.drive import DriveConvention, drive_arg
 from deltaph.limits import margins
 from deltaph.optimize import InfeasibleError, OptimizeOptions, OptimizeResult, TimeOptimalResult, _optimize, plan_time_optimal, sweep_p1
+from deltaph.view import cli as view_cli
 
 EXIT_OK, EXIT_INVALID, EXIT_INFEASIBLE = 0, 2, 3
 
@@ -605,16 +606,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
         if out.exists() and not out.is_dir():
             raise CliError(f"--plot {out}: is a file; give a folder for the figures", EXIT_INVALID)
         try:
-            from deltaph.plots import plot_cell_3d, plot_section_4_3
+            from deltaph.plots import plot_section_4_3
         except ModuleNotFoundError as e:
             raise CliError(str(e), EXIT_INVALID) from None
-        robot = DeltaRobot.paper()
-        cells = {key: m for key, m in (("ph_corners", r.ph_corners), ("superposition", r.superposition), ("door_path", r.door_path))}
-        figures = [out / "section_4_3.png", *(out / f"cell_3d_{key}.png" for key in cells)]
+        figures = [out / "section_4_3.png", out / "cell_3d.html"]
         with Outputs(None, [("--plot", f) for f in figures]) as files:
             files.write(figures[0], lambda p: plot_section_4_3(r, p))
-            for key, m in cells.items():
-                files.write(out / f"cell_3d_{key}.png", lambda p, m=m: plot_cell_3d(m.motion, robot, r.cell, p, title=m.name))
+            files.write(figures[1], lambda p: view_cli.write_comparison_html(r, p))
         for f in figures:
             print(f"wrote {f}")
     clears = r.door_path.collided_partition is None
@@ -1008,8 +1006,9 @@ def build_parser() -> argparse.ArgumentParser:
         "Rebuilds the paper's Section 4.3 scenario (pick (-140, 0, -780) mm, place (140, 0, -780) mm, a 40 mm partition) "
         "and prints each method's cycle time and minimum clearance; exit 0 when the door path clears, 3 when it collides.",
     )
-    cm.add_argument("--plot", type=Path, default=None, metavar="DIR", help="write Figs. 14-16 and 3-D cell views into DIR")
+    cm.add_argument("--plot", type=Path, default=None, metavar="DIR", help="write Figs. 14-16 and the 3-D view cell_3d.html into DIR")
     cm.set_defaults(func=cmd_compare)
+    view_cli.add_parser(sub)
     mp = _sub(
         sub,
         "map",

@@ -31,7 +31,7 @@ from deltaph.view.scene import (
     frame_count,
 )
 
-__all__ = ["scene_of_config", "scene_of_trajectory", "write_html"]
+__all__ = ["scene_of_comparison", "scene_of_config", "scene_of_trajectory", "write_comparison_html", "write_html"]
 
 
 def _add(p: Sequence[float], o: Sequence[float]) -> Vec3:
@@ -42,8 +42,16 @@ def _mm(p: Sequence[float]) -> str:
     return "(" + ", ".join(f"{1000 * x:.1f}" for x in p) + ") mm"
 
 
-def _spans(trajectory: Trajectory, lane: str) -> list[Span]:
-    """The timeline's spans: a cycle's steps (moves and dwells), else the move's phases."""
+def _kind(motion: Any) -> str:
+    """A ``Trajectory``'s kind ("paper", "cycle", ...), "motion" for any other timed motion."""
+    return str(motion.kind) if isinstance(motion, Trajectory) else "motion"
+
+
+def _spans(trajectory: Any, lane: str) -> list[Span]:
+    """The timeline's spans: a cycle's steps (moves and dwells), else the move's phases (none for
+    a motion that is not a ``Trajectory``)."""
+    if not isinstance(trajectory, Trajectory):
+        return []
     if trajectory.kind == "cycle":
         out, moves = [], 0
         for st in cycle_steps(trajectory):
@@ -57,18 +65,18 @@ def _spans(trajectory: Trajectory, lane: str) -> list[Span]:
     return [Span(ph.start_time, ph.start_time + ph.duration, ph.name, lane) for ph in trajectory.phases]
 
 
-def _carried(trajectory: Trajectory, cell: Cell, tool: Vec3, origin: Vec3, times: np.ndarray) -> list[PartTrack]:
+def _carried(trajectory: Any, cell: Cell, tool: Vec3, origin: Vec3, times: np.ndarray) -> list[PartTrack]:
     """The carried part (the cell's part box in the tool frame) over each move that carries it:
     the whole move, or in a cycle each move from a pick to a place (odd steps are the returns)."""
     if cell.part is None:
         return []
     box = cell.part
     spans: list[tuple[float, float]] = []
-    if trajectory.kind == "cycle":
+    if _kind(trajectory) == "cycle":
         moves = [st for st in cycle_steps(trajectory) if st.motion is not None]
         spans = [(st.start, st.start + st.duration) for k, st in enumerate(moves) if k % 2 == 0]
     else:
-        spans = [(0.0, trajectory.duration)]
+        spans = [(0.0, float(trajectory.duration))]
     out = []
     for a, b in spans:
         t = times[(times >= a) & (times <= b)]
@@ -79,7 +87,7 @@ def _carried(trajectory: Trajectory, cell: Cell, tool: Vec3, origin: Vec3, times
 
 
 def scene_of_trajectory(
-    trajectory: Trajectory,
+    trajectory: Any,
     robot: DeltaRobot,
     cell: Cell | None = None,
     *,
@@ -96,7 +104,10 @@ def scene_of_trajectory(
     max_frames: int = MAX_FRAMES,
 ) -> Scene:
     """The scene of one robot running ``trajectory`` (a move or a cycle, platform-centre positions
-    in the robot's base frame, m), its base placed at ``origin`` (m) in the scene.
+    in the robot's base frame, m), its base placed at ``origin`` (m) in the scene. Any timed
+    motion with ``duration`` (s) and ``sample(times) -> (p, v, a)`` works too (a baseline of
+    :mod:`deltaph.compare`): it then has no phases, pick and place are its ends, and the binding
+    limit needs ``margins``.
 
     Drawn: the robot at ``frame_count(duration)`` frames (joint angles by ``robot.inverse``), the
     TCP path (platform + the cell's tool offset), pick and place, the cell's partitions and its
@@ -105,7 +116,7 @@ def scene_of_trajectory(
     ``limits`` is given) marked where and when it is reached.
 
     Args:
-        trajectory: a ``deltaph.Trajectory``.
+        trajectory: a ``deltaph.Trajectory`` or another timed motion.
         robot: the ``DeltaRobot`` that runs it.
         cell: the ``Cell`` (partitions, part, tool offset) or None.
         limits: joint limits for the binding marker (ignored when ``margins`` is given).
@@ -121,8 +132,8 @@ def scene_of_trajectory(
     Returns:
         A :class:`Scene`; write it with :func:`write_html`.
     """
-    if not isinstance(trajectory, Trajectory):
-        raise TypeError(f"trajectory must be a deltaph.Trajectory, got {type(trajectory).__name__}")
+    if not (hasattr(trajectory, "duration") and callable(getattr(trajectory, "sample", None))):
+        raise TypeError(f"trajectory must be a deltaph.Trajectory or a motion with duration and sample(), got {type(trajectory).__name__}")
     if not isinstance(robot, DeltaRobot):
         raise TypeError(f"robot must be a deltaph.DeltaRobot, got {type(robot).__name__}")
     o = tuple(float(x) for x in origin)
@@ -134,16 +145,20 @@ def scene_of_trajectory(
 
     dense = np.linspace(0.0, dur, max(2, min(MAX_PATH_POINTS, int(np.ceil(dur * 2000)) + 1)))
     trace = np.asarray(trajectory.sample(dense)[0], dtype=float) + np.asarray(tool) + np.asarray(o)
-    scene = Scene(title=title or f"deltaph view: {trajectory.kind} move, {dur:.4f} s", max_frames=max_frames)
+    kind = _kind(trajectory)
+    scene = Scene(title=title or f"deltaph view: {kind} move, {dur:.4f} s", max_frames=max_frames)
     scene.robots.append(track)
     scene.paths.append(PathItem(trace, dense, label="TCP path", color=COLORS["path"]))
-    task = trajectory.task if trajectory.kind != "cycle" else None
-    if trajectory.kind == "cycle":
+    task = trajectory.task if kind not in ("cycle", "motion") else None
+    if kind == "cycle":
         moves = [st.motion for st in cycle_steps(trajectory) if st.motion is not None]
         picks = {tuple(m.task.pick) for k, m in enumerate(moves) if k % 2 == 0}
         places = {tuple(m.task.place) for k, m in enumerate(moves) if k % 2 == 0}
+    elif task is not None:
+        picks, places = {tuple(task.pick)}, {tuple(task.place)}
     else:
-        picks, places = {tuple(trajectory.task.pick)}, {tuple(trajectory.task.place)}
+        ends = np.asarray(trajectory.sample([0.0, dur])[0], dtype=float)
+        picks, places = {tuple(map(float, ends[0]))}, {tuple(map(float, ends[1]))}
     for k, p in enumerate(sorted(picks)):
         scene.markers.append(Marker(_add(_add(p, tool), o), f"pick {k + 1}" if len(picks) > 1 else "pick", COLORS["pick"]))
     for k, p in enumerate(sorted(places)):
@@ -166,11 +181,12 @@ def scene_of_trajectory(
         f"{name}: R = {1000 * robot.base_radius:.0f} mm, r = {1000 * robot.platform_radius:.0f} mm, "
         f"upper arm {1000 * robot.upper_arm:.0f} mm, forearm {1000 * robot.lower_arm:.0f} mm"
     )
-    p1 = "" if trajectory.p1 is None else f", p1 = {trajectory.p1:.4f}"
-    scene.info.append(f"{trajectory.kind}: {dur:.4f} s, path {1000 * trajectory.path_length:.1f} mm{p1}")
+    p1 = "" if kind in ("cycle", "motion") or trajectory.p1 is None else f", p1 = {trajectory.p1:.4f}"
+    length = f", path {1000 * trajectory.path_length:.1f} mm" if hasattr(trajectory, "path_length") else ""
+    scene.info.append(f"{kind}: {dur:.4f} s{length}{p1}")
     if ms:
         m = max(ms, key=lambda x: x.used)
-        at = _add(_add(np.asarray(trajectory.at_time(m.time)[0], dtype=float), tool), o)
+        at = _add(_add(np.asarray(trajectory.sample([m.time])[0], dtype=float).reshape(3), tool), o)
         joint = f" joint {m.joint}" if m.joint is not None else ""
         scene.markers.append(
             Marker(at, f"binding: {m.quantity}{joint} {100 * m.used:.0f}%", COLORS["binding"], time=m.time, detail=m.describe(), size=6.0)
@@ -250,6 +266,48 @@ def scene_of_config(
     if use_cycle:
         scene.info.insert(1, f"{60 * len(cfg.cycle.moves) / traj.duration:.1f} picks/min")  # type: ignore[union-attr]
     return scene
+
+
+#: Spacing (m) of the comparison's stations along x: a Delta's reach (arm + forearm) apart.
+COMPARE_SPACING = 1.2
+
+
+def scene_of_comparison(result: Any, robot: DeltaRobot | None = None, spacing: float = COMPARE_SPACING) -> Scene:
+    """One scene of ``deltaph compare``'s Section 4.3 (a ``deltaph.compare.ComparisonResult``):
+    the three methods side by side as three stations of a line (origins ``spacing`` m apart along
+    x), each robot running its method in its own copy of the cell, all on one clock, and where a
+    method's part first comes closest to a partition (its collision when it collides) marked."""
+    robot = robot if robot is not None else DeltaRobot.paper()
+    scenes = []
+    for k, m in enumerate(result.methods):
+        o = ((k - 1) * spacing, 0.0, 0.0)
+        name = COMPARE_NAMES[k]
+        sc = scene_of_trajectory(m.motion, robot, result.cell, origin=o, name=name, title="")
+        sc.paths[0] = PathItem(sc.paths[0].points, sc.paths[0].times, label=f"TCP path {name[:3]}", color=COMPARE_COLORS[k])
+        near = m.report.violation or m.report.closest
+        if near is not None:
+            hit = m.collided_partition is not None
+            q = np.asarray(m.motion.sample([near.time])[0], dtype=float).reshape(3) + np.asarray(result.cell.tool_offset)
+            text = f"{'collision' if hit else 'closest'}: {1000 * near.distance:.1f} mm"
+            sc.markers.append(Marker(_add(q, o), text, COLORS["collision" if hit else "closest"], time=near.time, detail=f"{name}: {text}"))
+        verdict = f"collides with partition {m.collided_partition}" if m.collided_partition is not None else "clears"
+        sc.info = [f"{name[:3]} {m.name}: {m.cycle_time:.4f} s, min clearance {1000 * m.min_clearance:.1f} mm, {verdict}"]
+        scenes.append(sc)
+    out = Scene.combine(scenes, title="deltaph compare: Section 4.3, three methods on one clock")
+    out.info.insert(0, "pick (-140, 0, -780) mm, place (140, 0, -780) mm, a 40 mm partition; left to right: (a), (b), (c)")
+    return out
+
+
+#: The comparison's three methods as the page names them (their full names are in the info lines).
+COMPARE_NAMES = ("(a) PH corners [4]", "(b) superposition [4]", "(c) door path")
+#: The comparison's three path colours: (a), (b), (c) the door path.
+COMPARE_COLORS = ("#f08c00", "#9c36b5", COLORS["path"])
+
+
+def write_comparison_html(result: Any, path: str | Path, robot: DeltaRobot | None = None) -> Path:
+    """Writes :func:`scene_of_comparison` of ``result`` as one interactive page (``deltaph compare
+    --plot DIR`` writes it as ``DIR/cell_3d.html``) and returns the path."""
+    return write_html(scene_of_comparison(result, robot), path)
 
 
 def write_html(scene: Scene, path: str | Path) -> Path:

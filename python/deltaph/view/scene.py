@@ -251,7 +251,7 @@ class BoxItem:
 
     def __post_init__(self) -> None:
         lo, hi = _vec3(self.min, "BoxItem.min"), _vec3(self.max, "BoxItem.max")
-        if any(a > b for a, b in zip(lo, hi)):
+        if any(a > b for a, b in zip(lo, hi, strict=True)):
             raise _fail(f"BoxItem.min {lo} must be <= max {hi} on every axis")
         object.__setattr__(self, "min", lo)
         object.__setattr__(self, "max", hi)
@@ -325,7 +325,7 @@ class PartTrack:
         object.__setattr__(self, "times", t)
         object.__setattr__(self, "positions", p)
         lo, hi = _vec3(self.min, "PartTrack.min"), _vec3(self.max, "PartTrack.max")
-        if any(a > b for a, b in zip(lo, hi)):
+        if any(a > b for a, b in zip(lo, hi, strict=True)):
             raise _fail(f"PartTrack.min {lo} must be <= max {hi} on every axis")
         object.__setattr__(self, "min", lo)
         object.__setattr__(self, "max", hi)
@@ -337,7 +337,7 @@ class PartTrack:
         p = _interp(t, self.times, self.positions)
         seen = np.ones(len(t), dtype=bool) if self.hold else (t >= self.times[0] - 1e-12) & (t <= self.times[-1] + 1e-12)
         rows = _round(p)
-        return [row if ok else None for row, ok in zip(rows, seen)]
+        return [row if ok else None for row, ok in zip(rows, seen, strict=True)]
 
 
 @dataclass(frozen=True)
@@ -690,7 +690,8 @@ _TEMPLATE = """<!DOCTYPE html>
 <canvas id="view" aria-label="3-D view of the robot cell"></canvas>
 <div id="info" class="panel"><h1 id="title"></h1><div id="lines"></div><div id="warnings"></div><div id="now"></div></div>
 <div id="legend" class="panel"></div>
-<div id="hint">drag: rotate &middot; shift-drag or right-drag: pan &middot; wheel: zoom &middot; double-click: reset &middot; space: play/pause</div>
+<div id="hint">drag: rotate &middot; shift-drag or right-drag: pan &middot; wheel: zoom &middot;
+double-click: reset &middot; space: play/pause</div>
 <pre id="deltaph-errors" hidden></pre>
 </div>
 <div id="bar">
