@@ -56,8 +56,9 @@ FRAME_DENSITY = 100.0
 MIN_FRAMES = 60
 #: Most points of one polyline in the page (a longer path is thinned evenly, ends kept).
 MAX_PATH_POINTS = 2000
-#: Decimals of the coordinates written into the page (m): 1 µm.
-DECIMALS = 6
+#: Decimals of the coordinates written into the page (m, rad): 1 nm, so that the page holds the
+#: pose to the 1e-9 m the tests check.
+DECIMALS = 9
 
 #: The colours of the page (CSS hex), one home for the legend, the renderer and the tests.
 COLORS = {
@@ -501,7 +502,7 @@ class Scene:
 
     def frames(self) -> dict[str, Any]:
         """The page's data: every item and, per frame, every moving point (JSON-ready, m and s,
-        rounded to 1 µm). The page draws exactly this; the tests read it back from the HTML."""
+        rounded to 1 nm). The page draws exactly this; the tests read it back from the HTML."""
         t = self.frame_times()
         robots = []
         for r in self.robots:
@@ -543,7 +544,7 @@ class Scene:
             "title": self.title,
             "info": list(self.info),
             "warnings": list(self.warnings),
-            "t": np.round(t, 6).tolist(),
+            "t": t.tolist(),
             "robots": robots,
             "boxes": [
                 {"min": list(b.min), "max": list(b.max), "label": b.label, "color": b.color, "opacity": b.opacity} for b in self.boxes

@@ -1,4 +1,4 @@
-/* deltaph view: draws the scene of <script id="deltaph-scene"> on a 2-D canvas (orthographic,
+/* deltaph view: draws the scene (the JSON element "deltaph-scene") on a 2-D canvas (orthographic,
    z up, equal scale on every axis), animated over its frames. No library, no network: the page
    works from a file. Geometry comes precomputed from Python (deltaph.view.scene.Scene.frames);
    this script only projects, sorts by depth and paints it. */
