@@ -34,12 +34,9 @@ from deltaph.view.scene import (
 __all__ = ["scene_of_comparison", "scene_of_config", "scene_of_trajectory", "write_comparison_html", "write_html"]
 
 
-def _add(p: Sequence[float], o: Sequence[float]) -> Vec3:
+def _add(p: Any, o: Any) -> Vec3:
+    """``p + o`` as a tuple (points, offsets: sequences or arrays of three, m)."""
     return (float(p[0] + o[0]), float(p[1] + o[1]), float(p[2] + o[2]))
-
-
-def _mm(p: Sequence[float]) -> str:
-    return "(" + ", ".join(f"{1000 * x:.1f}" for x in p) + ") mm"
 
 
 def _kind(motion: Any) -> str:
