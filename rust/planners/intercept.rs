@@ -403,30 +403,47 @@ pub fn plan_intercept(req: &InterceptRequest, robot: &DeltaRobot, limits: &Limit
         return Err(missed(earliest));
     }
     robot.inverse(&req.start).map_err(|e| e.context("the start"))?;
-    // A move toward a part on a belt that runs out of reach chases a part that is leaving: the
-    // start is reachable and the window's points are, so the part is gone before it is reached.
-    let approach = |wait: f64| {
-        approach(req, robot, limits, wait).map_err(|e| match e {
-            Error::Unreachable(m) | Error::Singular(m) if !part.is_fixed() => {
-                let p = part.at(t_out);
-                Error::Missed(format!(
-                    "the part leaves the pick window at t = {t_out:.4} s at ({:.4}, {:.4}, {:.4}) m before the robot can get to \
-                     it: the move toward it runs out of reach ({m})",
-                    p.x, p.y, p.z
-                ))
-            }
-            e => e,
-        })
-    };
+    // A part not yet in the window: wait about as long as it takes to enter less the move's
+    // duration (estimated without jerk, to where it enters, so a little short: the loop below then
+    // only lengthens the wait), so that the first move already goes to a point inside the window.
     let mut wait = 0.0f64;
-    let mut approach_move = approach(wait)?;
+    if t_in > req.start_time && t_in.is_finite() {
+        let entry = PickPlace::new(req.start, part.at(t_in), req.clearance_z, req.transition, req.vertical_accel, req.horizontal_accel)?;
+        if let Ok(m) = door_move(&entry, robot, &limits.without_jerk(), &req.planner) {
+            wait = (t_in - req.start_time - m.duration()).max(0.0);
+        }
+    }
+    // A door move to a part on a belt that no timing can make (out of reach, a position limit the
+    // path breaks near the window's edges, a stroke or a move too short) may be possible a little
+    // later, with the part further along: wait longer, in steps of a twentieth of the time the
+    // part spends in the window, until it leaves it (then it is missed, with the last reason).
+    let step = if part.is_fixed() { f64::INFINITY } else { ((t_out - t_in) / 20.0).clamp(1e-3, 0.05) };
+    let approach_at = |mut wait: f64| -> Result<(f64, Superposed<AnyMotion>)> {
+        loop {
+            match approach(req, robot, limits, wait) {
+                Ok(m) => return Ok((wait, m)),
+                Err(Error::Unreachable(m) | Error::Singular(m) | Error::InvalidTask(m)) if !part.is_fixed() => {
+                    wait += step;
+                    if req.start_time + wait + req.grip > t_out {
+                        let p = part.at(t_out);
+                        return Err(Error::Missed(format!(
+                            "the part leaves the pick window at t = {t_out:.4} s at ({:.4}, {:.4}, {:.4}) m before the robot can \
+                             get to it: no move reaches it inside the window ({m})",
+                            p.x, p.y, p.z
+                        )));
+                    }
+                }
+                Err(e) => return Err(e),
+            }
+        }
+    };
+    let (mut wait, mut approach_move) = approach_at(wait)?;
     for _ in 0..8 {
         let arrival = req.start_time + wait + approach_move.duration();
         if arrival >= earliest - 1e-9 {
             break;
         }
-        wait += earliest - arrival;
-        approach_move = approach(wait)?;
+        (wait, approach_move) = approach_at(wait + earliest - arrival)?;
     }
     let pick_time = req.start_time + wait + approach_move.duration();
     if pick_time + req.grip > t_out {

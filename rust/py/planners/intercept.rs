@@ -238,6 +238,7 @@ fn read_args(
     transition: &Bound<'_, PyAny>,
     start: Option<&Bound<'_, PyAny>>,
     start_time: Option<&Bound<'_, PyAny>>,
+    start_velocity: Option<&Bound<'_, PyAny>>,
     grip: Option<&Bound<'_, PyAny>>,
     release: Option<&Bound<'_, PyAny>>,
     method: Option<&Bound<'_, PyAny>>,
@@ -303,7 +304,10 @@ fn read_args(
         place,
         start,
         start_time,
-        start_velocity: Vector3::zeros(),
+        start_velocity: match start_velocity.filter(|v| !v.is_none()) {
+            Some(v) => Vector3::from(triple(v, "start_velocity")?),
+            None => Vector3::zeros(),
+        },
         clearance_z: real(clearance_z, "clearance_z")?,
         transition: real(transition, "transition")?,
         grip: real_or(grip, "grip", 0.05)?,
@@ -321,8 +325,9 @@ fn read_args(
 /// `limits` (joint; `tcp` and torque with `dynamics` too), on the door path of `clearance_z` and
 /// `transition` seen in the belt's frame.
 ///
-/// The robot is at rest at `start` (default: the place point at `start_time`) at `start_time`
-/// (s). The tool reaches the part at the earliest time the whole job is feasible with the part
+/// The robot is at `start` (default: the place point at `start_time`) at `start_time` (s), at
+/// rest or moving at `start_velocity` (m/s; the velocity a release on a moving place ends with,
+/// for a job that follows it). The tool reaches the part at the earliest time the whole job is feasible with the part
 /// inside the pick window (`window`: (from, to) m of belt travel from where the part was seen;
 /// default the stretch of belt the robot reaches with a 20 mm margin), follows it for `grip` s
 /// (within 0.1 mm and 1 mm/s), carries it to `place` (a point, or a `Part` on a second belt) and
@@ -348,9 +353,9 @@ fn read_args(
 ///     >>> job.pick_time > 0 and job.binding.used <= 1 + 1e-6
 ///     True
 #[pyfunction]
-#[pyo3(signature = (robot, part, *, place, limits, clearance_z, transition, start=None, start_time=None, grip=None, release=None, method=None, p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=None))]
+#[pyo3(signature = (robot, part, *, place, limits, clearance_z, transition, start=None, start_time=None, start_velocity=None, grip=None, release=None, method=None, p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=None))]
 #[pyo3(
-    text_signature = "(robot, part, *, place, limits, clearance_z, transition, start=None, start_time=0.0, grip=0.05, release=0.0, method=\"time-optimal\", p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=300)"
+    text_signature = "(robot, part, *, place, limits, clearance_z, transition, start=None, start_time=0.0, start_velocity=None, grip=0.05, release=0.0, method=\"time-optimal\", p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=300)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_intercept(
@@ -363,6 +368,7 @@ pub(crate) fn plan_intercept(
     transition: &Bound<'_, PyAny>,
     start: Option<&Bound<'_, PyAny>>,
     start_time: Option<&Bound<'_, PyAny>>,
+    start_velocity: Option<&Bound<'_, PyAny>>,
     grip: Option<&Bound<'_, PyAny>>,
     release: Option<&Bound<'_, PyAny>>,
     method: Option<&Bound<'_, PyAny>>,
@@ -385,6 +391,7 @@ pub(crate) fn plan_intercept(
         transition,
         start,
         start_time,
+        start_velocity,
         grip,
         release,
         method,
@@ -416,9 +423,9 @@ pub(crate) fn plan_intercept(
 /// Raises:
 ///     as `plan_intercept`, except MissedPartError (a miss is reported); the error names the part.
 #[pyfunction]
-#[pyo3(signature = (robot, parts, *, place, limits, clearance_z, transition, start=None, start_time=None, grip=None, release=None, method=None, p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=None))]
+#[pyo3(signature = (robot, parts, *, place, limits, clearance_z, transition, start=None, start_time=None, start_velocity=None, grip=None, release=None, method=None, p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=None))]
 #[pyo3(
-    text_signature = "(robot, parts, *, place, limits, clearance_z, transition, start=None, start_time=0.0, grip=0.05, release=0.0, method=\"time-optimal\", p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=300)"
+    text_signature = "(robot, parts, *, place, limits, clearance_z, transition, start=None, start_time=0.0, start_velocity=None, grip=0.05, release=0.0, method=\"time-optimal\", p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=300)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_intercept_sequence(
@@ -431,6 +438,7 @@ pub(crate) fn plan_intercept_sequence(
     transition: &Bound<'_, PyAny>,
     start: Option<&Bound<'_, PyAny>>,
     start_time: Option<&Bound<'_, PyAny>>,
+    start_velocity: Option<&Bound<'_, PyAny>>,
     grip: Option<&Bound<'_, PyAny>>,
     release: Option<&Bound<'_, PyAny>>,
     method: Option<&Bound<'_, PyAny>>,
@@ -467,6 +475,7 @@ pub(crate) fn plan_intercept_sequence(
         transition,
         start,
         start_time,
+        start_velocity,
         grip,
         release,
         method,

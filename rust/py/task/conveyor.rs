@@ -53,6 +53,11 @@ impl PyConveyor {
     fn velocity(&self) -> (f64, f64, f64) {
         tuple3(&self.inner.velocity())
     }
+    /// Pickle support (e.g. for Dask workers): the constructor and its arguments.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> (Bound<'py, pyo3::types::PyType>, ((f64, f64, f64), f64)) {
+        let c = slf.get().inner;
+        (slf.get_type(), (tuple3(&c.direction()), c.speed()))
+    }
     fn __repr__(&self) -> String {
         let d = self.inner.direction();
         format!("Conveyor(direction=({}, {}, {}), speed={})", d.x, d.y, d.z, self.inner.speed())
@@ -114,6 +119,11 @@ impl PyPart {
     fn at(&self, t: &Bound<'_, PyAny>) -> PyResult<(f64, f64, f64)> {
         let t = crate::py::convert::real(t, "t")?;
         Ok(tuple3(&self.inner.at(t)))
+    }
+    /// Pickle support: the constructor and its arguments.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> (Bound<'py, pyo3::types::PyType>, ((f64, f64, f64), f64, Option<PyConveyor>)) {
+        let p = slf.get();
+        (slf.get_type(), (tuple3(&p.inner.position), p.inner.time, p.conveyor()))
     }
     fn __repr__(&self) -> String {
         let p = self.inner.position;
