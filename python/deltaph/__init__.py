@@ -5,116 +5,115 @@ kinematics, cycle-time optimisation under joint limits. SI units everywhere (m, 
 
 The real-time work (kinematics, PH arc-length inversion, sampling, streaming) runs in the Rust
 core ``deltaph._core``; this package adds configuration, optimisation, the CLI, plots and export.
+
+The names below (``__all__``) are what a user builds (robot, task, limits, dynamics, cell,
+options), the verbs (plan, optimise, check), the I/O and the errors. The rest is in modules:
+``deltaph.types`` (the result types), ``deltaph.io`` (config, template, export, drives),
+``deltaph.study`` (payload tables, cycle-time maps, design sweeps), ``deltaph.paper`` (the paper's
+cells and its Section 4.3), ``deltaph.sim`` (the MuJoCo physics check), ``deltaph.plots``,
+``deltaph.cycle``, ``deltaph.dynamics``, ``deltaph.limits``, ``deltaph.optimize`` and
+``deltaph.cli``. ``deltaph.study``, ``deltaph.paper``, ``deltaph.sim`` and ``deltaph.plots`` are
+attributes of ``deltaph`` imported on first use (``sim`` needs mujoco, ``plots`` matplotlib).
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from deltaph import _core
+from deltaph import types as types
 from deltaph._core import (
-    MAX_P1,
-    SINGULARITY_TOL,
     Box,
     Cell,
-    ClearanceLine,
-    ClearanceReport,
     CollisionError,
-    CycleStep,
     DeltaDynamics,
     DeltaphError,
     DeltaRobot,
     InvalidInputError,
     InvalidTaskError,
-    JointExtremes,
     JointLimits,
-    JointStream,
-    JointTrajectory,
-    Margin,
-    PartitionClearance,
-    Phase,
     PickPlace,
     ResourceError,
     SingularityError,
-    SingularityMargin,
-    SingularityMeasures,
-    Speeds,
-    Trajectory,
     UnreachableError,
     __version__,
     cycle_of,
-    cycle_steps,
     plan,
+    plan_batch,
 )
 from deltaph.analysis import joint_travel, peak_joint_rates
-from deltaph.compare import ComparisonResult, MethodResult, compare_section_4_3
-from deltaph.config import Config, ConfigError, load_config
-from deltaph.cycle import CycleResult, CycleSegment, plan_cycle, standard_cycle
-from deltaph.export import plan_summary, to_joint_trajectory_msg, write_csv, write_json
+from deltaph.cycle import plan_cycle, standard_cycle
+from deltaph.io.config import Config, ConfigError, load_config
+from deltaph.io.export import plan_summary, to_joint_trajectory_msg, write_csv, write_json
 from deltaph.limits import CartesianLimits, margins
-from deltaph.optimize import (
-    InfeasibleError,
-    OptimizeOptions,
-    OptimizeResult,
-    SweepResult,
-    TimeOptimalResult,
-    optimize_p1,
-    plan_time_optimal,
-    sweep_p1,
-)
+from deltaph.optimize import InfeasibleError, OptimizeOptions, optimize_p1, plan_time_optimal, sweep_p1
+
+if TYPE_CHECKING:
+    from deltaph import cli, dynamics, paper, plots, sim, study  # noqa: F401  (lazy attributes, for type checkers)
+
+#: Names the Rust core gains with conveyor tracking; exported as soon as ``deltaph._core`` has them.
+_CORE_SOON = ("Conveyor", "Part", "plan_intercept", "plan_intercept_sequence", "MissedPartError")
+for _name in _CORE_SOON:
+    if hasattr(_core, _name):
+        globals()[_name] = getattr(_core, _name)
+del _name
 
 __all__ = [
-    "MAX_P1",
-    "SINGULARITY_TOL",
+    "__version__",
+    # what a user builds
     "Box",
     "CartesianLimits",
     "Cell",
-    "ClearanceLine",
-    "ClearanceReport",
-    "CollisionError",
-    "ComparisonResult",
-    "CycleResult",
-    "CycleSegment",
-    "CycleStep",
-    "MethodResult",
-    "Config",
-    "ConfigError",
     "DeltaDynamics",
     "DeltaRobot",
-    "DeltaphError",
-    "InfeasibleError",
-    "InvalidInputError",
-    "InvalidTaskError",
-    "JointExtremes",
     "JointLimits",
-    "JointStream",
-    "JointTrajectory",
-    "Margin",
     "OptimizeOptions",
-    "OptimizeResult",
-    "PartitionClearance",
-    "Phase",
     "PickPlace",
-    "ResourceError",
-    "SingularityError",
-    "SingularityMargin",
-    "SingularityMeasures",
-    "Speeds",
-    "SweepResult",
-    "TimeOptimalResult",
-    "Trajectory",
-    "UnreachableError",
-    "__version__",
-    "compare_section_4_3",
+    # the verbs
     "cycle_of",
-    "cycle_steps",
     "joint_travel",
-    "load_config",
     "margins",
     "optimize_p1",
     "peak_joint_rates",
     "plan",
+    "plan_batch",
     "plan_cycle",
-    "plan_summary",
     "plan_time_optimal",
     "standard_cycle",
     "sweep_p1",
+    # I/O
+    "Config",
+    "load_config",
+    "plan_summary",
     "to_joint_trajectory_msg",
     "write_csv",
     "write_json",
+    # errors
+    "CollisionError",
+    "ConfigError",
+    "DeltaphError",
+    "InfeasibleError",
+    "InvalidInputError",
+    "InvalidTaskError",
+    "ResourceError",
+    "SingularityError",
+    "UnreachableError",
+    # conveyor tracking (when the core has it)
+    *(name for name in _CORE_SOON if hasattr(_core, name)),
 ]
+
+#: Submodules that are attributes of ``deltaph`` but imported only when first used: ``sim`` imports
+#: mujoco, ``plots`` matplotlib, ``study`` may reach for dask, ``cli`` builds the parser.
+_LAZY = frozenset({"cli", "dynamics", "paper", "plots", "sim", "study"})
+
+
+def __getattr__(name: str) -> Any:
+    """``deltaph.study``, ``deltaph.paper``, ``deltaph.sim``, ... imported on first access."""
+    if name in _LAZY:
+        return importlib.import_module(f"deltaph.{name}")
+    raise AttributeError(f"module 'deltaph' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | _LAZY)

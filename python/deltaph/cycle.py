@@ -23,6 +23,7 @@ import numpy as np
 
 from deltaph._core import (
     Cell,
+    CycleStep,
     DeltaDynamics,
     DeltaRobot,
     InvalidInputError,
@@ -33,9 +34,9 @@ from deltaph._core import (
     cycle_steps,
     plan,
 )
-from deltaph.optimize import OptimizeOptions, _optimize
+from deltaph.optimize import OptimizeOptions, optimize_p1
 
-__all__ = ["CYCLE_METHODS", "CycleResult", "CycleSegment", "plan_cycle", "standard_cycle"]
+__all__ = ["CYCLE_METHODS", "CycleResult", "CycleSegment", "CycleStep", "cycle_of", "cycle_steps", "plan_cycle", "standard_cycle"]
 
 _Point = Sequence[float]
 
@@ -44,7 +45,7 @@ def _paper_move(task: PickPlace, robot: DeltaRobot, limits: JointLimits | None, 
     """The paper's plan of one move: p1 optimised (bracket) under ``limits`` when given, else 0.5."""
     if limits is None:
         return plan(task, 0.5)
-    return _optimize(task, robot, limits, OptimizeOptions(method="bracket"), dynamics).trajectory
+    return optimize_p1(task, robot, limits, options=OptimizeOptions(method="bracket"), dynamics=dynamics).trajectory
 
 
 def _time_optimal_move(task: PickPlace, robot: DeltaRobot, limits: JointLimits | None, dynamics: DeltaDynamics | None) -> Trajectory:

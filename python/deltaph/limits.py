@@ -10,9 +10,9 @@ everything a person reads (``Margin.joint``, messages); array columns count from
 
 from __future__ import annotations
 
-from deltaph._core import LIMIT_TOL, CartesianLimits, DeltaDynamics, DeltaRobot, JointLimits, Margin, Trajectory
+from deltaph._core import LIMIT_TOL, SINGULARITY_TOL, CartesianLimits, DeltaDynamics, DeltaRobot, JointLimits, Margin, Trajectory
 
-__all__ = ["LIMIT_TOL", "CartesianLimits", "JointLimits", "Margin", "margins"]
+__all__ = ["LIMIT_TOL", "SINGULARITY_TOL", "CartesianLimits", "JointLimits", "Margin", "broken", "margins"]
 
 
 def margins(
@@ -52,3 +52,8 @@ def margins(
         ('acceleration', 1, False)
     """
     return sorted(traj.margins(robot, limits, rate_hz, dynamics, tcp), key=lambda m: -m.used)
+
+
+def broken(ms: list[Margin]) -> list[Margin]:
+    """The margins of ``ms`` whose limit is broken (``not Margin.ok``), in their order."""
+    return [m for m in ms if not m.ok]

@@ -41,7 +41,13 @@ from deltaph._core import peak_usage_grid as _core_grid
 from deltaph.limits import CartesianLimits, JointLimits, Margin, margins
 
 METHODS = ("interior-point", "bracket", "time-optimal")
+#: The default p1 search range, ``0 <= lo < hi <= MAX_P1``: the one Python home of the default of
+#: ``OptimizeOptions``, ``optimize_p1``, the TOML ``[optimize]`` table and the studies (read from the
+#: Rust core's ``DEFAULT_P1_BOUNDS``, the default of its bindings, so the two cannot drift).
+P1_BOUNDS: tuple[float, float] = DEFAULT_P1_BOUNDS
 __all__ = [
+    "MAX_P1",
+    "P1_BOUNDS",
     "InfeasibleError",
     "OptimizeOptions",
     "OptimizeResult",
@@ -77,7 +83,7 @@ class OptimizeOptions:
 
     p1: str | float = "auto"
     p2: float | None = None
-    bounds: tuple[float, float] = DEFAULT_P1_BOUNDS
+    bounds: tuple[float, float] = P1_BOUNDS
     method: str = "interior-point"
     rate_hz: float = 1000.0
     solver_options: dict | None = None
@@ -214,7 +220,7 @@ def _check_bounds(bounds: tuple[float, float]) -> tuple[float, float]:
     if hi > MAX_P1:
         raise InvalidInputError(
             f"bounds: the upper p1 bound {hi:g} is above {MAX_P1:g}: the PH phases would last about 1/p1 of their p1 = 1 duration "
-            "and accelerate p1² times harder; the paper's optima lie near 0.5, bounds=(0.05, 2.0) is the default"
+            f"and accelerate p1² times harder; the paper's optima lie near 0.5, bounds={P1_BOUNDS} is the default"
         )
     return lo, hi
 
@@ -331,16 +337,19 @@ def optimize_p1(
     bounds: tuple[float, float] | None = None,
     method: str | None = None,
     rate_hz: float | None = None,
-    options: dict | None = None,
+    options: OptimizeOptions | dict | None = None,
     dynamics: DeltaDynamics | None = None,
     tcp: CartesianLimits | None = None,
 ) -> OptimizeResult:
     """Minimises T_all over p1 (p2 = p1) under ``limits`` (and ``tcp``); see the module docstring.
 
-    ``bounds``, ``method`` and ``rate_hz`` default to ``OptimizeOptions()``'s: (0.05, 2.0),
+    How it searches is ``options``, an ``OptimizeOptions`` (the TOML ``[optimize]`` table's type), or
+    ``bounds``, ``method`` and ``rate_hz`` one by one (not both): by default ``P1_BOUNDS`` (0.05, 2.0),
     ``"interior-point"`` (scipy ``minimize(method="trust-constr")``, as the paper) and 1000 Hz;
     ``method="bracket"`` finds the largest feasible p1 by root bracketing (same answer to 1e-3,
-    several times faster). ``options`` are passed to trust-constr over deltaph's ``IP_OPTIONS``.
+    several times faster). ``OptimizeOptions.solver_options`` are passed to trust-constr over
+    deltaph's ``IP_OPTIONS`` (a plain dict as ``options`` is taken as those, as before). The options'
+    ``p1`` and ``p2`` are ignored: p1 is what is optimised, with p2 = p1.
     With ``dynamics`` (a ``DeltaDynamics``) the motor torques are limited too (``limits.torque``).
     Raises ``InfeasibleError`` when no p1 in ``bounds`` meets every limit. ``wall_time`` is the
     solve time, without the one-off import of scipy.
@@ -352,7 +361,8 @@ def optimize_p1(
         bounds: the p1 search range (lo, hi), ``0 <= lo < hi <= MAX_P1``.
         method: ``"interior-point"`` or ``"bracket"``.
         rate_hz: the controller rate of the limit checks (Hz).
-        options: extra scipy trust-constr options.
+        options: an ``OptimizeOptions`` (instead of ``bounds``, ``method``, ``rate_hz``), or a dict
+            of extra scipy trust-constr options.
         dynamics: a ``DeltaDynamics`` (needed for ``limits.torque``).
         tcp: a ``CartesianLimits`` for the TCP, or None.
 
@@ -364,7 +374,8 @@ def optimize_p1(
         InfeasibleError: no p1 in ``bounds`` meets every limit; names the limit, joint, amount, phase
             and the task change that fixes it (``parameter``, ``suggested``).
         TypeError: an argument of the wrong type (e.g. ``limits`` as a dict).
-        InvalidInputError: bad bounds, method or rate.
+        InvalidInputError: bad bounds, method or rate; ``options`` with ``method="time-optimal"``
+            (that is ``plan_time_optimal``); ``options`` together with ``bounds``, ``method`` or ``rate_hz``.
 
     Examples:
         >>> import deltaph.paper
@@ -372,6 +383,9 @@ def optimize_p1(
         >>> res = deltaph.optimize_p1(cfg.task, cfg.robot, cfg.limits, method="bracket")
         >>> round(res.p1, 3), res.binding.quantity, res.binding.joint
         (0.445, 'acceleration', 1)
+        >>> same = deltaph.optimize_p1(cfg.task, cfg.robot, cfg.limits, options=deltaph.OptimizeOptions(method="bracket"))
+        >>> same.p1 == res.p1
+        True
     """
     if not isinstance(task, PickPlace):
         raise TypeError(f"task must be a deltaph.PickPlace, got {type(task).__name__}")
@@ -382,14 +396,43 @@ def optimize_p1(
             "limits must be a deltaph.JointLimits (e.g. JointLimits(position=0.6, velocity=4.0, acceleration=70.0)), "
             f"got {type(limits).__name__}"
         )
-    d = OptimizeOptions()
-    opt = OptimizeOptions(
-        bounds=d.bounds if bounds is None else bounds,
-        method=d.method if method is None else method,
-        rate_hz=d.rate_hz if rate_hz is None else rate_hz,
-        solver_options=options,
-    )
+    if isinstance(options, OptimizeOptions):
+        given = [name for name, v in (("bounds", bounds), ("method", method), ("rate_hz", rate_hz)) if v is not None]
+        if given:
+            raise InvalidInputError(
+                f"{', '.join(given)} given both as arguments and in options: set them once, in options=OptimizeOptions(...)"
+            )
+        opt = options
+    elif options is None or isinstance(options, dict):
+        d = OptimizeOptions()
+        opt = OptimizeOptions(
+            bounds=d.bounds if bounds is None else bounds,
+            method=d.method if method is None else method,
+            rate_hz=d.rate_hz if rate_hz is None else rate_hz,
+            solver_options=options,
+        )
+    else:
+        raise TypeError(f"options must be a deltaph.OptimizeOptions (or a dict of trust-constr options), got {type(options).__name__}")
+    check_options(opt)
     return _optimize(task, robot, limits, opt, dynamics, tcp)
+
+
+def check_options(opt: OptimizeOptions) -> None:
+    """Refuses what ``optimize_p1`` refuses among valid ``OptimizeOptions``: ``method="time-optimal"``
+    (valid for the TOML and the CLI, where it selects ``plan_time_optimal`` instead of the paper's
+    optimum), with an ``InvalidInputError`` naming the value.
+
+    Raises:
+        TypeError: ``opt`` is not an ``OptimizeOptions``.
+        InvalidInputError: ``opt.method`` is ``"time-optimal"``.
+    """
+    if not isinstance(opt, OptimizeOptions):
+        raise TypeError(f"options must be a deltaph.OptimizeOptions, got {type(opt).__name__}")
+    if opt.method == "time-optimal":
+        raise InvalidInputError(
+            f"options.method {opt.method!r}: optimize_p1 optimises the paper's p1 ('interior-point' or 'bracket'); "
+            "for method 'time-optimal' call plan_time_optimal"
+        )
 
 
 def _optimize(
@@ -404,8 +447,7 @@ def _optimize(
 
     lo, hi = opt.bounds
     start = time.perf_counter()
-    if opt.method == "time-optimal":
-        raise InvalidInputError("optimize_p1 optimises the paper's p1; for method 'time-optimal' call plan_time_optimal")
+    check_options(opt)
     if limits.torque is not None and dynamics is None:
         raise InvalidInputError("limits.torque is set: pass dynamics=DeltaDynamics(...) so that the torques can be computed")
     prob = _Problem(task, robot, limits, opt.rate_hz, dynamics, tcp)

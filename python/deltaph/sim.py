@@ -315,6 +315,17 @@ class TrackResult:
     kd: F64
     rate_hz: float
 
+    def errors(self) -> dict[str, Any]:
+        """The tracking errors as plain data (m, rad): TCP max and RMS, per-joint max and RMS, the
+        largest loop-closure gap."""
+        return {
+            "tcp_error_max": self.tcp_error_max,
+            "tcp_error_rms": self.tcp_error_rms,
+            "joint_error_max": [float(x) for x in self.joint_error_max],
+            "joint_error_rms": [float(x) for x in self.joint_error_rms],
+            "loop_violation_max": self.loop_violation_max,
+        }
+
 
 def track(
     traj: Trajectory,
@@ -404,6 +415,26 @@ def track(
         kd=kd_a,
         rate_hz=rate_hz,
     )
+
+
+def summary(traj: Trajectory, ff: TrackResult, pd: TrackResult) -> dict[str, Any]:
+    """The physics check as plain data (what ``deltaph sim --json`` writes after the config's path):
+    the plan, the gains, the errors of ``ff`` (feed-forward + PD) and ``pd`` (PD only, the same
+    gains), their TCP error ratio and the torque agreement of ``ff``."""
+    ag = ff.agreement
+    return {
+        "planner": traj.kind,
+        "p1": traj.p1,
+        "duration": traj.duration,
+        "rate_hz": ff.rate_hz,
+        "kp": [float(x) for x in ff.kp],
+        "kd": [float(x) for x in ff.kd],
+        "feedforward": ff.errors(),
+        "pd_only": pd.errors(),
+        "tcp_error_ratio": pd.tcp_error_max / ff.tcp_error_max if ff.tcp_error_max > 0 else None,
+        "torque_agreement": {"peak_torque": ag.peak_torque, "rms_error": ag.rms_error, "peak_error": ag.peak_error},
+        "units": "m, rad, N·m; rms_error and peak_error are shares of peak_torque",
+    }
 
 
 def plot_tracking(result: TrackResult, path: str | Path, title: str = "") -> Path:

@@ -1,5 +1,6 @@
-"""The paper's cells, from the one source: the TOML files shipped in ``deltaph/cells`` (linked
-from ``examples/``).
+"""The paper's cells, from the one source: the TOML files shipped in ``deltaph/paper/cells``
+(linked from ``examples/``), its assumed masses, and its Section 4.3 comparison rebuilt
+(:mod:`deltaph.paper.section_4_3`, ``compare_section_4_3``).
 
 - ``case1``: Section 4.1 Case 1 on the Section 4.2 robot under the limits of eq. (49), mounted as
   the paper evidently ran it (arm 1 perpendicular to the motion): feasible, p1* ≈ 0.46.
@@ -17,9 +18,23 @@ from __future__ import annotations
 from pathlib import Path
 
 from deltaph._core import DeltaDynamics
-from deltaph.config import Config, load_config
+from deltaph.io.config import Config, load_config
+from deltaph.paper.section_4_3 import ComparisonResult, MethodResult, compare_section_4_3
 
 CELLS_DIR = Path(__file__).with_name("cells")
+__all__ = [
+    "ASSUMED_TORQUE",
+    "CELLS_DIR",
+    "NAMES",
+    "OTHER",
+    "ComparisonResult",
+    "MethodResult",
+    "assumed_dynamics",
+    "cell",
+    "cells",
+    "compare_section_4_3",
+    "path",
+]
 NAMES = ("case1", "case1_eq2_mounting", "case2")
 #: Shipped cells that are not the paper's: ``autonox_rl5``, an industrial Delta with public dynamic
 #: parameters on the 25/305/25 mm cycle.

@@ -21,8 +21,10 @@ import numpy as np
 
 from deltaph._core import DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, InvalidTaskError, JointLimits, PickPlace, plan_batch
 from deltaph._resources import allocating, check_memory
+from deltaph.analysis import picks_per_minute
 from deltaph.cycle import standard_cycle
-from deltaph.optimize import InfeasibleError, OptimizeOptions, _optimize, plan_time_optimal
+from deltaph.optimize import P1_BOUNDS, InfeasibleError, OptimizeOptions, optimize_p1, plan_time_optimal
+from deltaph.study.planners import PlannerRow, planner_row, planner_rows
 
 __all__ = [
     "CycleTimeMap",
@@ -32,19 +34,17 @@ __all__ = [
     "PayloadEntry",
     "PayloadRow",
     "PayloadTable",
+    "PlannerRow",
     "cycle_time_map",
     "design_sweep",
     "payload_table",
     "picks_per_minute",
     "plan_partition",
+    "planner_row",
+    "planner_rows",
     "run_moves",
     "standard_cycle",
 ]
-
-
-def picks_per_minute(move_duration: float) -> float:
-    """Picks per minute of a there-and-back cycle of two moves of ``move_duration`` s, no dwell."""
-    return 60.0 / (2.0 * move_duration)
 
 
 PAYLOAD_PLANNERS = ("paper", "time-optimal")
@@ -171,7 +171,7 @@ def payload_table(
         for planner in planners:
             try:
                 if planner == "paper":
-                    res = _optimize(task, robot, limits, opt, dyn)
+                    res = optimize_p1(task, robot, limits, options=opt, dynamics=dyn)
                     entries.append(
                         PayloadEntry(planner, res.duration, picks_per_minute(res.duration), res.p1, res.binding.describe(), True)
                     )
@@ -425,7 +425,7 @@ def cycle_time_map(
     vertical_accel: float = 15.0,
     horizontal_accel: float = 30.0,
     p1: float = 0.5,
-    bounds: tuple[float, float] = (0.05, 2.0),
+    bounds: tuple[float, float] = P1_BOUNDS,
     rate_hz: float = 1000.0,
     check_reachable: bool = True,
 ) -> CycleTimeMap:
@@ -552,7 +552,7 @@ def design_sweep(
     horizontal_accel: float = 30.0,
     method: str = "paper",
     p1: float = 0.5,
-    bounds: tuple[float, float] = (0.05, 2.0),
+    bounds: tuple[float, float] = P1_BOUNDS,
     dynamics: DeltaDynamics | None = None,
     rate_hz: float = 1000.0,
     required_fraction: float = 1.0,

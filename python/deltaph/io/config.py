@@ -26,7 +26,7 @@ Example (the paper's Case 1 cell; see ``examples/*.toml``)::
     arm_inertia = 0.025          # also arm_mass, arm_com, elbow_mass, forearm_mass, platform_mass,
                                  # and optionally payload, forearm_split, gravity
 
-    [optimize]                   # optional; defaults from deltaph.optimize.OptimizeOptions
+    [optimize]                   # optional; defaults from deltaph.OptimizeOptions
     p1 = "auto"                  # or a number in [0, 1e6]
     p2 = 0.5                     # optional, default p2 = p1 (not allowed with p1 = "auto")
     bounds = [0.05, 2.0]
@@ -43,7 +43,7 @@ Example (the paper's Case 1 cell; see ``examples/*.toml``)::
     min = [-0.01, -0.01, -0.02]
     max = [0.01, 0.01, 0.0]
 
-    [drive]                      # optional; how the drives count (deltaph.drive.DriveConvention)
+    [drive]                      # optional; how the drives count (deltaph.io.DriveConvention)
     offset = [0.0, 0.0, 0.0]     # rad: theta_drive = direction*theta + offset
     direction = [1, 1, 1]        # +1 or -1 per joint
     joint_names = ["j1", "j2", "j3"]   # names in the ROS JointTrajectory
@@ -67,9 +67,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from deltaph._core import Box, Cell, DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, JointLimits, PickPlace
-from deltaph.drive import DriveConvention
-from deltaph.limits import CartesianLimits
+from deltaph._core import Box, Cell, DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, JointLimits, PickPlace, Trajectory
+from deltaph.dynamics import OPTIONAL as DYNAMICS_OPTIONAL
+from deltaph.dynamics import REQUIRED as DYNAMICS_REQUIRED
+from deltaph.io.drive import DriveConvention
+from deltaph.limits import CartesianLimits, Margin, margins
 from deltaph.optimize import OptimizeOptions
 
 SCHEMA_VERSION = 1
@@ -99,6 +101,14 @@ class Config:
     cycle: CycleSpec | None = None
     tcp: CartesianLimits | None = None
 
+    def margins(self, traj: Trajectory, rate_hz: float | None = None) -> list[Margin]:
+        """Every margin of this config's limits (joint, torque with ``dynamics``, TCP) on ``traj`` at
+        ``rate_hz`` (default ``optimize.rate_hz``), most used first; none without ``[limits]``."""
+        if self.limits is None:
+            return []
+        rate = self.optimize.rate_hz if rate_hz is None else rate_hz
+        return margins(traj, self.robot, self.limits, rate, self.dynamics, self.tcp)
+
 
 @dataclass(frozen=True)
 class CycleSpec:
@@ -116,7 +126,7 @@ _REQUIRED = {
     "task": ("pick", "place", "clearance_z", "transition", "vertical_accel", "horizontal_accel"),
     "limits": ("position", "velocity", "acceleration"),
     "optimize": (),
-    "dynamics": ("arm_inertia", "arm_mass", "arm_com", "elbow_mass", "forearm_mass", "platform_mass"),
+    "dynamics": DYNAMICS_REQUIRED,
     "cell": (),
     "drive": (),
     "cycle": ("moves",),
@@ -127,7 +137,7 @@ _OPTIONAL = {
     "task": (),
     "limits": ("jerk", "torque"),
     "optimize": ("p1", "p2", "bounds", "method", "rate_hz"),
-    "dynamics": ("payload", "forearm_split", "gravity"),
+    "dynamics": DYNAMICS_OPTIONAL,
     "cell": ("partitions", "part", "tool_offset", "margin"),
     "drive": ("offset", "direction", "joint_names"),
     "cycle": ("dwell", "returning", "method"),

@@ -12,7 +12,7 @@ import numpy as np
 
 from deltaph._core import CartesianLimits, DeltaDynamics, DeltaRobot, InvalidInputError, JointLimits, JointTrajectory, Margin, Trajectory
 from deltaph.analysis import joint_travel
-from deltaph.drive import IDENTITY, DriveConvention, drive_arg
+from deltaph.io.drive import IDENTITY, DriveConvention, drive_arg
 from deltaph.limits import margins
 
 CSV_COLUMNS = [
@@ -66,7 +66,7 @@ def controller_table(
 ) -> np.ndarray:
     """The cycle at the controller rate: an (N, 19) array in the order of ``CSV_COLUMNS``, (N, 22)
     with the ``TORQUE_COLUMNS`` when ``dynamics`` is given (N = ceil(T_all · rate) + 1; SI units).
-    With ``drive`` the joint columns are in that drive's convention (``deltaph.drive``)."""
+    With ``drive`` the joint columns are in that drive's convention (``deltaph.io.drive``)."""
     js = traj.joint_trajectory(robot, rate_hz, dynamics)
     p, v, a = traj.sample(js.t)
     d = drive or IDENTITY

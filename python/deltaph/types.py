@@ -1,0 +1,58 @@
+"""The result types: what deltaph's functions return and a user reads, but does not build.
+
+``plan`` returns a ``Trajectory`` (its ``Phase`` list, its ``Speeds``, sampled as a
+``JointTrajectory`` or streamed as a ``JointStream``, with ``JointExtremes`` and a
+``SingularityMargin``); ``margins`` a list of ``Margin``; ``optimize_p1`` an ``OptimizeResult``;
+``plan_time_optimal`` a ``TimeOptimalResult``; ``sweep_p1`` a ``SweepResult``; ``plan_batch`` a
+``BatchResult``; ``plan_cycle`` a ``CycleResult`` of ``CycleSegment`` (``deltaph.cycle.cycle_steps`` a
+list of ``CycleStep``);
+``Cell.check`` a ``ClearanceReport`` (its ``PartitionClearance`` rows, its ``ClearanceLine``);
+``DeltaRobot.singularity_measures`` the ``SingularityMeasures``; ``deltaph.paper.compare_section_4_3`` a
+``ComparisonResult`` of ``MethodResult``. Import them from here for annotations and ``isinstance``.
+"""
+
+from deltaph._core import (
+    BatchResult,
+    ClearanceLine,
+    ClearanceReport,
+    CycleStep,
+    JointExtremes,
+    JointStream,
+    JointTrajectory,
+    Margin,
+    PartitionClearance,
+    Phase,
+    SingularityMargin,
+    SingularityMeasures,
+    Speeds,
+    TimeOptimalResult,
+    Trajectory,
+)
+from deltaph.cycle import CycleResult, CycleSegment
+from deltaph.optimize import OptimizeResult, SweepResult, SweepRow
+from deltaph.paper.section_4_3 import ComparisonResult, MethodResult
+
+__all__ = [
+    "BatchResult",
+    "ClearanceLine",
+    "ClearanceReport",
+    "ComparisonResult",
+    "CycleResult",
+    "CycleSegment",
+    "CycleStep",
+    "JointExtremes",
+    "JointStream",
+    "JointTrajectory",
+    "Margin",
+    "MethodResult",
+    "OptimizeResult",
+    "PartitionClearance",
+    "Phase",
+    "SingularityMargin",
+    "SingularityMeasures",
+    "Speeds",
+    "SweepResult",
+    "SweepRow",
+    "TimeOptimalResult",
+    "Trajectory",
+]
