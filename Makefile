@@ -22,6 +22,7 @@ lint:
 	$(PY) -m ruff check python tests benches examples
 	$(PY) -m ruff format --check python tests benches examples
 	$(PY) -m mypy.stubtest deltaph._core --allowlist stubtest-allowlist.txt
+	$(PY) -m mypy python/deltaph
 
 test:
 	cargo test

@@ -19,6 +19,7 @@ import time
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -187,7 +188,7 @@ class _Problem:
             self._worst[key] = self.trajectory(key).peak_usage(self.robot, self.limits, self.rate_hz, self.dynamics, self.tcp).used
         return self._worst[key]
 
-    def grid(self, p1s: Sequence[float]) -> np.ndarray:
+    def grid(self, p1s: Sequence[float] | np.ndarray) -> np.ndarray:
         """``worst`` at many p1 in one call: planned and evaluated in Rust on every core."""
         self.evaluations += len(p1s)
         used = _core_grid(self.task, self.robot, np.asarray(p1s, dtype=np.float64), self.limits, self.rate_hz, self.dynamics, tcp=self.tcp)
@@ -299,7 +300,7 @@ def _diagnose(prob: _Problem, lo: float, hi: float) -> InfeasibleError:
     return InfeasibleError(head + f"; lowering {' or '.join(tried)} alone does not make it feasible", m, primary, None, best)
 
 
-def _lowest_feasible(prob: _Problem, lever: str, p_grid: Sequence[float]) -> float | None:
+def _lowest_feasible(prob: _Problem, lever: str, p_grid: Sequence[float] | np.ndarray) -> float | None:
     """The largest value of the acceleration ``lever`` (3 significant digits, rounded down) at
     which some p1 of ``p_grid`` meets every limit, searching down to 1/1000 of the current value;
     None when none does."""
@@ -308,7 +309,8 @@ def _lowest_feasible(prob: _Problem, lever: str, p_grid: Sequence[float]) -> flo
     def feasible(value: float) -> bool | None:
         """True/False, or None when the task itself is invalid at that value."""
         try:
-            task = PickPlace(**{**prob.task.to_dict(), lever: value})
+            args: dict[str, Any] = {**prob.task.to_dict(), lever: value}
+            task = PickPlace(**args)
             sub = _Problem(task, prob.robot, prob.limits, prob.rate_hz, prob.dynamics, prob.tcp)
             return bool((sub.grid(p_grid) <= 1.0).any())
         except DeltaphError:
@@ -569,7 +571,11 @@ class SweepResult:
 
 
 def sweep_p1(
-    task: PickPlace, robot: DeltaRobot, p1_values: Sequence[float], limits: JointLimits | None = None, rate_hz: float = 1000.0
+    task: PickPlace,
+    robot: DeltaRobot,
+    p1_values: Sequence[float] | np.ndarray,
+    limits: JointLimits | None = None,
+    rate_hz: float = 1000.0,
 ) -> SweepResult:
     """Plans the task at each p1 (p2 = p1) and tabulates it; marks rows that break ``limits``.
 

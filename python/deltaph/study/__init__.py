@@ -58,7 +58,7 @@ def _payloads(payloads: Any) -> list[float]:
         raise TypeError(f"payloads must be a sequence of numbers (kg), got {type(payloads).__name__}")
     if hasattr(payloads, "__len__") and len(payloads) > MAX_PAYLOADS:
         raise InvalidInputError(f"payloads: {len(payloads)} values; a payload table takes at most {MAX_PAYLOADS}: use fewer steps")
-    out = []
+    out: list[float] = []
     for i, m in enumerate(payloads):
         if isinstance(m, (bool, np.bool_)) or not isinstance(m, (int, float, np.integer, np.floating)):
             raise TypeError(f"payloads[{i}] must be a number (kg), got {type(m).__name__} {m!r}")
@@ -125,7 +125,7 @@ def payload_table(
     robot: DeltaRobot,
     dynamics: DeltaDynamics,
     limits: JointLimits,
-    payloads: Sequence[float],
+    payloads: Sequence[float] | np.ndarray,
     options: OptimizeOptions | None = None,
     planners: Sequence[str] = PAYLOAD_PLANNERS,
 ) -> PayloadTable:
@@ -527,7 +527,7 @@ def _fraction(mask: np.ndarray) -> float:
 
 def _seq(x: float | Sequence[float], what: str) -> list[float]:
     """A number or a sequence of numbers named ``what`` as a list (bools and strings refused)."""
-    items = list(np.ravel(x)) if isinstance(x, (list, tuple, np.ndarray)) else [x]
+    items: list[Any] = list(np.ravel(x)) if isinstance(x, (list, tuple, np.ndarray)) else [x]
     for i, v in enumerate(items):
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
             raise TypeError(f"{what}[{i}] must be a number (m), got {type(v).__name__} {v!r}")
@@ -595,7 +595,8 @@ def design_sweep(
     }
     rows = []
     for dim in itertools.product(*dims):
-        robot = DeltaRobot(*dim, arm_angles=arm_angles)
+        base, platform, upper, lower = dim
+        robot = DeltaRobot(base, platform, upper, lower, arm_angles=arm_angles)
         out = run_moves(robot, limits, dynamics, a, g, params, client, partition_size)
         ok = out["feasible"]
         mean = float(out["duration"][ok].mean()) if ok.any() else float("nan")
