@@ -35,7 +35,7 @@ import deltaph  # noqa: E402
 from deltaph import paper  # noqa: E402
 from numpy_baseline import NumpyPlan, joint_motion  # noqa: E402
 
-# The paper's cells, from their one source (deltaph/cells/*.toml).
+# The paper's cells, from their one source (deltaph/paper/cells/*.toml).
 _CELLS = paper.cells()
 CASE1 = _CELLS["case1"].task.to_dict()
 CASE2 = _CELLS["case2"].task.to_dict()

@@ -13,11 +13,10 @@ Run: ``python benches/dynamics_study.py`` (about a minute).
 
 from __future__ import annotations
 
-import math
-
 import deltaph
+import deltaph.dynamics
 from deltaph import paper
-from deltaph.config import Config
+from deltaph.io import Config
 from deltaph.study import payload_table
 
 
@@ -69,9 +68,7 @@ def physics_section() -> None:
     )
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name, cfg, dyn, lim, _ in cells():
-        w = 2 * math.pi * 10.0
-        inertia = dyn.arm_lumped_inertia(cfg.robot)
-        kp, kd = inertia * w * w, 2 * inertia * w
+        kp, kd = deltaph.dynamics.pd_gains(cfg.robot, dyn)
         plans = [("paper p1*", deltaph.optimize_p1(cfg.task, cfg.robot, lim, method="bracket", dynamics=dyn).trajectory)]
         plans.append(("time-optimal", deltaph.plan_time_optimal(cfg.task, cfg.robot, lim, dynamics=dyn).trajectory))
         for planner, traj in plans:
@@ -79,9 +76,7 @@ def physics_section() -> None:
             pd = sim.track(traj, cfg.robot, dyn, kp, kd, feedforward=False)
             splits = []
             for split in (2 / 3, 0.5, 1.0):
-                d = deltaph.DeltaDynamics(
-                    dyn.arm_inertia, dyn.arm_mass, dyn.arm_com, dyn.elbow_mass, dyn.forearm_mass, dyn.platform_mass, dyn.payload, split
-                )
+                d = deltaph.dynamics.replace(dyn, forearm_split=split)
                 ag = sim.torque_agreement(traj, cfg.robot, d, model=sim.build_model(cfg.robot, dyn))
                 splits.append(f"{ag.rms_error:.2%} / {ag.peak_error:.2%}")
             print(

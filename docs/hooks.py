@@ -59,7 +59,7 @@ def cli_reference() -> str:
 
 def on_page_markdown(markdown: str, **_: object) -> str:
     if "<!-- init-template -->" in markdown:
-        from deltaph.template import TEMPLATE
+        from deltaph.io.template import TEMPLATE
 
         markdown = markdown.replace("<!-- init-template -->", f"```toml\n{TEMPLATE}```")
     if "<!-- cli-reference -->" in markdown:

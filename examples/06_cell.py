@@ -37,7 +37,7 @@ try:
 except deltaph.CollisionError as e:
     print("lowered:", str(e)[:120], "...")
 
-result = deltaph.compare_section_4_3()
+result = deltaph.paper.compare_section_4_3()
 print(result.table())
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else tempfile.mkdtemp(prefix="deltaph-"))

@@ -11,11 +11,11 @@ and exits 0.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
 import deltaph
+import deltaph.dynamics
 from deltaph import paper
 
 try:
@@ -33,20 +33,7 @@ def autonox() -> tuple[deltaph.DeltaRobot, deltaph.DeltaDynamics, deltaph.PickPl
     return cfg.robot, cfg.dynamics, cfg.task
 
 
-def with_split(dyn: deltaph.DeltaDynamics, split: float) -> deltaph.DeltaDynamics:
-    return deltaph.DeltaDynamics(
-        dyn.arm_inertia, dyn.arm_mass, dyn.arm_com, dyn.elbow_mass, dyn.forearm_mass, dyn.platform_mass, dyn.payload, split, dyn.gravity
-    )
-
-
-def gains(robot: deltaph.DeltaRobot, dyn: deltaph.DeltaDynamics, hz: float = 10.0) -> tuple[float, float]:
-    """PD gains for a critically damped joint loop at `hz` on the lumped arm inertia."""
-    w = 2 * math.pi * hz
-    inertia = dyn.arm_lumped_inertia(robot)
-    return inertia * w * w, 2 * inertia * w
-
-
-def cells() -> list[tuple[str, deltaph.DeltaRobot, deltaph.DeltaDynamics, deltaph.Trajectory]]:
+def cells() -> list[tuple[str, deltaph.DeltaRobot, deltaph.DeltaDynamics, deltaph.types.Trajectory]]:
     out = []
     for name in ("case1", "case2"):
         cfg = paper.cell(name)
@@ -63,7 +50,7 @@ def main() -> None:
     ap.add_argument("plot", type=Path, nargs="?", default=None, help="directory for tracking plots (optional)")
     args = ap.parse_args()
     for name, robot, dyn, traj in cells():
-        kp, kd = gains(robot, dyn)
+        kp, kd = deltaph.dynamics.pd_gains(robot, dyn)
         ff = sim.track(traj, robot, dyn, kp, kd)
         pd = sim.track(traj, robot, dyn, kp, kd, feedforward=False)
         print(f"\n== {name}: T = {traj.duration:.4f} s, kp = {kp:.1f} N·m/rad, kd = {kd:.2f} N·m·s/rad (10 Hz)")
@@ -74,7 +61,7 @@ def main() -> None:
         )
         print(f"   loop violation max {ff.loop_violation_max:.2e} m; peak simulator torque {ff.agreement.peak_torque:.3f} N·m")
         for split in (0.5, 2 / 3, 1.0):
-            ag = sim.torque_agreement(traj, robot, with_split(dyn, split))
+            ag = sim.torque_agreement(traj, robot, deltaph.dynamics.replace(dyn, forearm_split=split))
             print(f"   split {split:.3f}: torque error rms {ag.rms_error:.2%}, peak {ag.peak_error:.2%} of peak torque")
         if args.plot is not None:
             args.plot.mkdir(parents=True, exist_ok=True)

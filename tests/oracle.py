@@ -51,6 +51,7 @@ at the pick and the place.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -116,8 +117,7 @@ class DynParams:
         """From a ``DynParams`` or anything with the same attributes (a ``deltaph.DeltaDynamics``)."""
         if isinstance(dyn, DynParams):
             return dyn
-        names = ("arm_inertia", "arm_mass", "arm_com", "elbow_mass", "forearm_mass", "platform_mass", "payload", "forearm_split", "gravity")
-        return cls(*(float(getattr(dyn, n)) for n in names))
+        return cls(*(float(getattr(dyn, f.name)) for f in dataclasses.fields(cls)))
 
     @property
     def moving_mass(self) -> float:

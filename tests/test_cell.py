@@ -6,7 +6,7 @@ import math
 import deltaph
 import numpy as np
 import pytest
-from deltaph.compare import PAPER_PARTITION, PhCornerMotion, SuperpositionMotion, compare_section_4_3
+from deltaph.paper.section_4_3 import PAPER_PARTITION, PhCornerMotion, SuperpositionMotion, compare_section_4_3
 from hypothesis import given, settings
 from hypothesis import strategies as st
 

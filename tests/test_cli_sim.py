@@ -10,6 +10,8 @@ import sys
 from pathlib import Path
 
 import deltaph
+import deltaph.dynamics
+import deltaph.paper
 import pytest
 
 pytest.importorskip("mujoco")
@@ -18,7 +20,12 @@ from deltaph import sim  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 # The invented masses of examples/07_physics_check.py and tests/test_sim.py on the paper's robot.
-PARAMS = dict(arm_inertia=0.025, arm_mass=0.5, arm_com=0.14, elbow_mass=0.05, forearm_mass=0.2, platform_mass=0.3, payload=0.1)
+# The paper robot's assumed masses (deltaph.paper.assumed_dynamics) by parameter name, payload 0.1 kg.
+PARAMS = {
+    k: v
+    for k, v in deltaph.dynamics.parameters(deltaph.paper.assumed_dynamics(0.1)).items()
+    if k in (*deltaph.dynamics.REQUIRED, "payload")
+}
 DYNAMICS = "\n[dynamics]\n" + "".join(f"{k} = {v}\n" for k, v in PARAMS.items())
 
 

@@ -10,8 +10,7 @@ from pathlib import Path
 import deltaph
 import numpy as np
 import pytest
-from deltaph.config import load_config
-from deltaph.drive import DriveConvention
+from deltaph.io import DriveConvention, load_config
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -176,7 +175,7 @@ def test_drive_convention_round_trip():
 
 
 def test_drive_applies_at_the_edge_only(robot, case1, tmp_path):
-    from deltaph.export import to_joint_trajectory_msg, write_csv
+    from deltaph.io.export import to_joint_trajectory_msg, write_csv
 
     traj = deltaph.plan(case1, 0.5)
     d = DriveConvention(offset=(0.0, 0.5, 0.0), direction=(-1, 1, -1), joint_names=("x1", "x2", "x3"))
@@ -204,7 +203,7 @@ def test_drive_applies_at_the_edge_only(robot, case1, tmp_path):
 
 
 def test_csv_units_line_keeps_parsers_working(robot, case1, tmp_path):
-    from deltaph.export import CSV_COLUMNS, write_csv
+    from deltaph.io.export import CSV_COLUMNS, write_csv
 
     n = write_csv(tmp_path / "u.csv", deltaph.plan(case1, 0.5), robot, 500.0)
     data = np.loadtxt(tmp_path / "u.csv", delimiter=",", skiprows=2)

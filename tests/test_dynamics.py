@@ -4,10 +4,17 @@ model's formulas written out (independently of the Rust code), batches against s
 import math
 
 import deltaph
+import deltaph.dynamics
+import deltaph.paper
 import numpy as np
 import pytest
 
-PARAMS = dict(arm_inertia=0.025, arm_mass=0.5, arm_com=0.14, elbow_mass=0.05, forearm_mass=0.2, platform_mass=0.3, payload=0.1)
+# The paper robot's assumed masses (deltaph.paper.assumed_dynamics) by parameter name, payload 0.1 kg.
+PARAMS = {
+    k: v
+    for k, v in deltaph.dynamics.parameters(deltaph.paper.assumed_dynamics(0.1)).items()
+    if k in (*deltaph.dynamics.REQUIRED, "payload")
+}
 
 
 @pytest.fixture
@@ -117,9 +124,7 @@ def test_parameters_and_payload(robot, dyn):
     assert eval(repr(dyn), {"DeltaDynamics": deltaph.DeltaDynamics}).forearm_split == dyn.forearm_split
 
 
-@pytest.mark.parametrize(
-    "name", ["arm_inertia", "arm_mass", "arm_com", "elbow_mass", "forearm_mass", "platform_mass", "payload", "gravity"]
-)
+@pytest.mark.parametrize("name", [n for n in deltaph.dynamics.PARAMETERS if n != "forearm_split"])
 @pytest.mark.parametrize("bad", [-0.1, math.nan, math.inf])
 def test_bad_parameters_are_named(name, bad):
     with pytest.raises(deltaph.InvalidInputError, match=name):
@@ -165,7 +170,7 @@ def test_autonox_example_is_consistent():
     else:  # pragma: no cover
         import tomli as tomllib
 
-    raw = tomllib.loads((Path(__file__).resolve().parents[1] / "python" / "deltaph" / "cells" / "autonox_rl5.toml").read_text())
+    raw = tomllib.loads((Path(__file__).resolve().parents[1] / "python" / "deltaph" / "paper" / "cells" / "autonox_rl5.toml").read_text())
     robot = deltaph.DeltaRobot(**raw["robot"])
     dyn = deltaph.DeltaDynamics(**raw["dynamics"])
     assert (robot.base_radius, robot.upper_arm, robot.lower_arm, robot.platform_radius) == (0.330, 0.420, 1.055, 0.125)

@@ -149,7 +149,7 @@ def test_singularity_is_raised_near_the_boundary(robot):
         robot.joint_motion(p, [0, 0, 0], [0, 0, 0])
     sm = robot.singularity_measures(p)
     arm, vol = sm.arm, sm.volume
-    assert arm < deltaph.SINGULARITY_TOL
+    assert arm < deltaph.limits.SINGULARITY_TOL
     sm = robot.singularity_measures([0, 0, -0.78])
     arm, vol = sm.arm, sm.volume
     assert 0.5 < arm <= 1 and 0.1 < vol <= 1

@@ -1,6 +1,7 @@
 """The MuJoCo physics check (deltaph.sim); skipped when mujoco is not installed."""
 
 import deltaph
+import deltaph.dynamics
 import deltaph.paper
 import numpy as np
 import pytest
@@ -8,7 +9,12 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 from deltaph import sim  # noqa: E402
 
-PARAMS = dict(arm_inertia=0.025, arm_mass=0.5, arm_com=0.14, elbow_mass=0.05, forearm_mass=0.2, platform_mass=0.3, payload=0.1)
+# The paper robot's assumed masses (deltaph.paper.assumed_dynamics) by parameter name, payload 0.1 kg.
+PARAMS = {
+    k: v
+    for k, v in deltaph.dynamics.parameters(deltaph.paper.assumed_dynamics(0.1)).items()
+    if k in (*deltaph.dynamics.REQUIRED, "payload")
+}
 KP, KD = 175.0, 5.6  # a 10 Hz critically damped joint loop on the arm inertia
 
 

@@ -92,7 +92,7 @@ def test_payload_table_time_optimal_slows_where_the_paper_plan_gives_up(autonox)
 
 
 def test_csv_has_torque_columns_with_dynamics(tmp_path, autonox):
-    from deltaph.export import write_csv
+    from deltaph.io.export import write_csv
 
     traj = deltaph.plan(autonox.task, 0.3)
     n = write_csv(tmp_path / "c.csv", traj, autonox.robot, 1000.0, dynamics=autonox.dynamics)

@@ -80,7 +80,7 @@ class CycleSegment:
 
 @dataclass(frozen=True)
 class CycleResult:
-    """A planned cycle: ``trajectory`` (a ``deltaph.Trajectory`` of kind "cycle": export, plots,
+    """A planned cycle: ``trajectory`` (a ``deltaph.types.Trajectory`` of kind "cycle": export, plots,
     streaming work as for one move), ``duration`` (s), ``picks_per_minute`` (60 × moves / duration;
     see the module docstring), ``segments`` in time order, ``moves`` (the number of picks) and
     ``returning``."""

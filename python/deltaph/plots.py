@@ -160,7 +160,7 @@ def _box_in_plane(box: Any, origin: Any, d: Any) -> tuple[float, float, float, f
 
 
 def plot_section_4_3(result: Any, path: str | Path, samples: int = 1500, zoom: float = 0.008) -> Path:
-    """Figs. 14-16 of the seed paper from a :func:`deltaph.compare.compare_section_4_3` result:
+    """Figs. 14-16 of the seed paper from a :func:`deltaph.paper.compare_section_4_3` result:
     one row per method (the two baselines of ref. [4], then the door path), the entire path in its
     vertical plane on the left and a close-up of the partition on the right (``zoom`` m either side
     of it), equal axis scales, in mm. Partitions are red; the closest approach is marked with a
@@ -232,7 +232,7 @@ def plot_cell_3d(traj: Any, robot: DeltaRobot, cell: Any, path: str | Path, inst
     partitions as boxes, the carried part's box at the pick and place, and the robot — base,
     upper and lower arms, platform — drawn at ``instants`` evenly spaced times. ``traj`` is any
     motion with ``duration`` and ``sample(times)`` (a ``Trajectory`` or a baseline of
-    :mod:`deltaph.compare`). Returns the path written."""
+    :mod:`deltaph.paper.section_4_3`). Returns the path written."""
     plt = _pyplot()
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # type: ignore[import-untyped]
 

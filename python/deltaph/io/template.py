@@ -1,6 +1,6 @@
 """The commented template cell configuration that ``deltaph init`` writes.
 
-It is the paper's Case 1 cell as the paper ran it (``deltaph/cells/case1.toml``): it loads with
+It is the paper's Case 1 cell as the paper ran it (``deltaph/paper/cells/case1.toml``): it loads with
 ``load_config`` and ``deltaph check`` passes on it, so a new cell starts from something that works.
 Every key is explained with its unit and default; optional tables are present but commented out.
 """
@@ -14,7 +14,7 @@ __all__ = ["TEMPLATE", "write_template"]
 TEMPLATE = """\
 # A deltaph cell: the robot, the pick-and-place task, the joint limits and the optimiser.
 # Written by `deltaph init`; the full schema is the docs' "TOML schema" page (and the docstring of
-# deltaph.config). SI units everywhere: m, s, rad (m/s², rad/s, rad/s², kg, N·m).
+# deltaph.io.config). SI units everywhere: m, s, rad (m/s², rad/s, rad/s², kg, N·m).
 # Try it: `deltaph check THIS_FILE`, then `deltaph plan THIS_FILE --csv out.csv`.
 # These values are the paper's Case 1 cell (Su et al. 2023, Section 4) with arm 1 along +y.
 

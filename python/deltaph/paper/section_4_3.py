@@ -304,7 +304,7 @@ def compare_section_4_3(
         InvalidInputError: partitions that need a clearance line above pick z + h1 (raise h1).
 
     Examples:
-        >>> res = deltaph.compare_section_4_3()
+        >>> res = deltaph.paper.compare_section_4_3()
         >>> [m.collided_partition is None for m in res.methods]
         [False, False, True]
     """
