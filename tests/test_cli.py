@@ -1,4 +1,5 @@
-"""The deltaph command end to end through a subprocess, on the shipped configs."""
+"""The deltaph command end to end (``deltaph.cli.main`` in this process; a subprocess where only a
+fresh interpreter shows it), on the shipped configs."""
 
 import csv
 import json
@@ -15,27 +16,28 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 
 
-def run(*args, cwd=None, env=None):
-    return subprocess.run([sys.executable, "-m", "deltaph", *map(str, args)], capture_output=True, text=True, cwd=cwd, env=env, timeout=300)
+def run_subprocess(*args, env=None):
+    """``python -m deltaph ARGS`` in a fresh interpreter: for what only a new process shows (an
+    optional dependency hidden by ``PYTHONPATH``)."""
+    return subprocess.run([sys.executable, "-m", "deltaph", *map(str, args)], capture_output=True, text=True, env=env, timeout=300)
 
 
-def test_demo_writes_its_folder(tmp_path):
-    r = run("demo", "--out", tmp_path / "out")
-    assert r.returncode == 0, r.stderr
-    out = r.stdout
+@pytest.mark.slow
+def test_demo_writes_its_folder(demo):
+    out, folder = demo
     assert "case 1" in out and "case 2" in out and "T_all" in out and "F_joint" in out and "peak |θ̈|" in out
     assert "infeasible" in out and "horizontal_accel" in out  # Case 1 under eq. (49), eq. (2) mounting
     assert "optimal p1" in out  # Case 2 under eq. (50)
     assert "pick (-0.14, 0.0, -0.78) m: θ = (0.54724" in out
     for name in ("case1", "case2"):
         for ext in ("csv", "json", "png"):
-            assert (tmp_path / "out" / f"{name}.{ext}").stat().st_size > 0
-    assert str((tmp_path / "out").resolve()) in out
+            assert (folder / f"{name}.{ext}").stat().st_size > 0
+    assert str(folder.resolve()) in out
 
 
-def test_plan_with_outputs(tmp_path):
+def test_plan_with_outputs(tmp_path, cli):
     csv_path, json_path, png = tmp_path / "c.csv", tmp_path / "c.json", tmp_path / "c.png"
-    r = run("plan", EXAMPLES / "case1.toml", "--csv", csv_path, "--json", json_path, "--plot", png, "--rate", 2000)
+    r = cli("plan", EXAMPLES / "case1.toml", "--csv", csv_path, "--json", json_path, "--plot", png, "--rate", 2000)
     assert r.returncode == 0, r.stderr
     assert "optimal p1 = 0.4596" in r.stdout
     with open(csv_path) as f:
@@ -74,37 +76,37 @@ def test_plan_with_outputs(tmp_path):
     assert png.stat().st_size > 10_000
 
 
-def test_plan_fixed_p1_and_infeasible_exit_code(tmp_path):
+def test_plan_fixed_p1_and_infeasible_exit_code(tmp_path, cli):
     # A fixed p1 that breaks [limits]: exit 3, the margins table, nothing written.
     csv = tmp_path / "out.csv"
-    r = run("plan", EXAMPLES / "case1_eq2_mounting.toml", "--p1", "0.5", "--csv", csv)
+    r = cli("plan", EXAMPLES / "case1_eq2_mounting.toml", "--p1", "0.5", "--csv", csv)
     assert r.returncode == 3, r.stderr
     assert "p1 = 0.5" in r.stdout and "BROKEN" in r.stdout and "--allow-violations" in r.stderr
     assert r.stderr.count("\n") == 1 and not csv.exists()
     # With the override it is written, and the file says so.
-    r = run("plan", EXAMPLES / "case1_eq2_mounting.toml", "--p1", "0.5", "--csv", csv, "--allow-violations")
+    r = cli("plan", EXAMPLES / "case1_eq2_mounting.toml", "--p1", "0.5", "--csv", csv, "--allow-violations")
     assert r.returncode == 0, r.stderr
     assert csv.read_text().startswith("# WARNING: this plan breaks") and "warning" in r.stderr
-    r = run("plan", EXAMPLES / "case1_eq2_mounting.toml")
+    r = cli("plan", EXAMPLES / "case1_eq2_mounting.toml")
     assert r.returncode == 3
     assert r.stderr.count("\n") == 1 and "infeasible" in r.stderr and "joint 1 velocity" in r.stderr and "horizontal_accel" in r.stderr
-    r = run("plan", EXAMPLES / "case1_eq2_mounting.toml", "--p1", "-1")
+    r = cli("plan", EXAMPLES / "case1_eq2_mounting.toml", "--p1", "-1")
     assert r.returncode == 2 and "p1" in r.stderr
 
 
-def test_check_reports_margins():
-    r = run("check", EXAMPLES / "case2.toml")
+def test_check_reports_margins(cli):
+    r = cli("check", EXAMPLES / "case2.toml")
     assert r.returncode == 0, r.stderr
     assert "valid; case 2" in r.stdout and "workspace:" in r.stdout and "singularity:" in r.stdout and "limit margins" in r.stdout
     assert r.stdout.count("% ") >= 18
 
 
-def test_sweep_table():
-    r = run("sweep", EXAMPLES / "case2.toml", "--p1", "0.1:0.9:0.2")
+def test_sweep_table(cli):
+    r = cli("sweep", EXAMPLES / "case2.toml", "--p1", "0.1:0.9:0.2")
     assert r.returncode == 0, r.stderr
     lines = r.stdout.strip().splitlines()
     assert len(lines) == 1 + 5 and "T_all" in lines[0] and "BREAKS" in r.stdout
-    r = run("sweep", EXAMPLES / "case2.toml", "--p1", "0.1-0.9")
+    r = cli("sweep", EXAMPLES / "case2.toml", "--p1", "0.1-0.9")
     assert r.returncode == 2 and "START:STOP:STEP" in r.stderr
 
 
@@ -136,12 +138,12 @@ GOOD = (EXAMPLES / "case2.toml").read_text()
         (lambda s: s.replace("[robot]", "[robot"), "not valid TOML"),
     ],
 )
-def test_malformed_configs(tmp_path, mutate, expect):
+def test_malformed_configs(tmp_path, mutate, expect, cli):
     path = _write(tmp_path, mutate(GOOD))
     with pytest.raises(deltaph.ConfigError) as info:
         deltaph.load_config(path)
     assert expect in str(info.value) and str(path) in str(info.value)
-    r = run("check", path)
+    r = cli("check", path)
     assert r.returncode == 2 and expect in r.stderr and r.stderr.count("\n") == 1
 
 
@@ -161,10 +163,10 @@ def test_plot_without_matplotlib_names_the_extra(tmp_path):
     (blocker / "matplotlib").mkdir(parents=True)
     (blocker / "matplotlib" / "__init__.py").write_text("raise ImportError('blocked for the test')\n")
     env = dict(os.environ, PYTHONPATH=str(blocker))
-    r = run("plan", EXAMPLES / "case2.toml", "--plot", tmp_path / "x.png", env=env)
+    r = run_subprocess("plan", EXAMPLES / "case2.toml", "--plot", tmp_path / "x.png", env=env)
     assert r.returncode == 2
     assert "pip install matplotlib" in r.stderr and "deltaph[plot]" not in r.stderr  # deltaph is on no index
-    r = run("demo", "--out", tmp_path / "d", env=env)
+    r = run_subprocess("demo", "--out", tmp_path / "d", env=env)
     assert r.returncode == 0 and "no plot" in r.stdout and (tmp_path / "d" / "case2.csv").exists()
 
 

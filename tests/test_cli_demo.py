@@ -4,8 +4,6 @@
 import csv
 import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import deltaph
@@ -15,18 +13,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 JERK = 8000.0
-
-
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "deltaph", *map(str, args)], capture_output=True, text=True, timeout=300)
-
-
-@pytest.fixture(scope="module")
-def demo(tmp_path_factory):
-    out = tmp_path_factory.mktemp("demo")
-    r = run("demo", "--out", out)
-    assert r.returncode == 0, r.stderr
-    return r.stdout, out
 
 
 def planner_lines(stdout, cell):
@@ -118,11 +104,11 @@ def test_plot_planners(tmp_path):
     assert out == tmp_path / "p.png" and out.stat().st_size > 20_000
 
 
-def test_plan_writes_a_time_optimal_csv_and_json(tmp_path):
+def test_plan_writes_a_time_optimal_csv_and_json(tmp_path, cli):
     text = (ROOT / "examples" / "case2.toml").read_text().replace('method = "bracket"', 'method = "time-optimal"')
     cfg_path = tmp_path / "to.toml"
     cfg_path.write_text(text)
-    r = run("plan", cfg_path, "--csv", tmp_path / "o.csv", "--json", tmp_path / "o.json")
+    r = cli("plan", cfg_path, "--csv", tmp_path / "o.csv", "--json", tmp_path / "o.json")
     assert r.returncode == 0, r.stderr
     cfg = deltaph.paper.cell("case2")
     opt = deltaph.plan_time_optimal(cfg.task, cfg.robot, cfg.limits)

@@ -29,15 +29,17 @@ PARAMS = {
 DYNAMICS = "\n[dynamics]\n" + "".join(f"{k} = {v}\n" for k, v in PARAMS.items())
 
 
-def run(*args, env=None):
-    return subprocess.run([sys.executable, "-m", "deltaph", *map(str, args)], capture_output=True, text=True, env=env, timeout=300)
-
-
 @pytest.fixture(scope="module")
 def config(tmp_path_factory):
     path = tmp_path_factory.mktemp("sim") / "case2_dyn.toml"
     path.write_text((EXAMPLES / "case2.toml").read_text() + DYNAMICS)
     return path
+
+
+def run_subprocess(*args, env=None):
+    """``python -m deltaph ARGS`` in a fresh interpreter: for what only a new process shows (an
+    optional dependency hidden by ``PYTHONPATH``)."""
+    return subprocess.run([sys.executable, "-m", "deltaph", *map(str, args)], capture_output=True, text=True, env=env, timeout=300)
 
 
 def critically_damped(bandwidth_hz):
@@ -55,9 +57,9 @@ def table_row(stdout, label):
 
 
 @pytest.fixture(scope="module")
-def cli_run(config, tmp_path_factory):
+def cli_run(config, tmp_path_factory, cli):
     out = tmp_path_factory.mktemp("sim_out")
-    r = run("sim", config, "--json", out / "s.json", "--plot", out / "track.png")
+    r = cli("sim", config, "--json", out / "s.json", "--plot", out / "track.png")
     assert r.returncode == 0, r.stderr
     return r, out
 
@@ -123,8 +125,8 @@ def test_plots_are_written(cli_run):
         assert f"wrote {out / name}" in r.stdout
 
 
-def test_gains_rate_and_p1_flags(config, tmp_path):
-    r = run("sim", config, "--kp", 50, "--kd", 2, "--rate", 500, "--p1", 0.5, "--json", tmp_path / "s.json")
+def test_gains_rate_and_p1_flags(config, tmp_path, cli):
+    r = cli("sim", config, "--kp", 50, "--kd", 2, "--rate", 500, "--p1", 0.5, "--json", tmp_path / "s.json")
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "s.json").read_text())
     assert s["kp"] == [50.0] * 3 and s["kd"] == [2.0] * 3 and s["rate_hz"] == 500.0 and s["p1"] == 0.5
@@ -133,17 +135,17 @@ def test_gains_rate_and_p1_flags(config, tmp_path):
     direct = sim.track(traj, deltaph.DeltaRobot.paper(), deltaph.DeltaDynamics(**PARAMS), 50.0, 2.0, 500.0)
     assert s["feedforward"]["tcp_error_max"] == pytest.approx(direct.tcp_error_max, rel=1e-9)
     assert "(10 Hz loop)" not in r.stdout
-    r = run("sim", config, "--bandwidth", 20, "--json", tmp_path / "b.json")
+    r = cli("sim", config, "--bandwidth", 20, "--json", tmp_path / "b.json")
     assert r.returncode == 0, r.stderr
     kp, kd = critically_damped(20.0)
     s = json.loads((tmp_path / "b.json").read_text())
     assert s["kp"] == pytest.approx([kp] * 3, rel=1e-12) and s["kd"] == pytest.approx([kd] * 3, rel=1e-12)
 
 
-def test_time_optimal_config(config, tmp_path):
+def test_time_optimal_config(config, tmp_path, cli):
     path = tmp_path / "to.toml"
     path.write_text(config.read_text().replace('method = "bracket"', 'method = "time-optimal"'))
-    r = run("sim", path, "--json", tmp_path / "s.json")
+    r = cli("sim", path, "--json", tmp_path / "s.json")
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "s.json").read_text())
     cfg = deltaph.paper.cell("case2")
@@ -151,12 +153,12 @@ def test_time_optimal_config(config, tmp_path):
     assert s["duration"] == pytest.approx(deltaph.plan_time_optimal(cfg.task, cfg.robot, cfg.limits).duration, rel=1e-9)
 
 
-def test_time_optimal_under_torque_limits(tmp_path):
+def test_time_optimal_under_torque_limits(tmp_path, cli):
     """The Autonox example with method = "time-optimal": the plan binds on its 360 N·m torque
     limit and the simulator needs no more than the model says (within the 5 % agreement)."""
     path = tmp_path / "ax.toml"
     path.write_text((EXAMPLES / "autonox_rl5.toml").read_text() + '\n[optimize]\nmethod = "time-optimal"\n')
-    r = run("sim", path, "--json", tmp_path / "s.json")
+    r = cli("sim", path, "--json", tmp_path / "s.json")
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "s.json").read_text())
     cfg = deltaph.paper.cell("autonox_rl5")
@@ -166,8 +168,8 @@ def test_time_optimal_under_torque_limits(tmp_path):
     assert s["torque_agreement"]["peak_error"] < 0.05 and s["tcp_error_ratio"] >= 5.0
 
 
-def test_missing_dynamics_exits_2():
-    r = run("sim", EXAMPLES / "case2.toml")
+def test_missing_dynamics_exits_2(cli):
+    r = cli("sim", EXAMPLES / "case2.toml")
     assert r.returncode == 2 and "[dynamics]" in r.stderr and r.stderr.count("\n") == 1 and r.stdout == ""
 
 
@@ -181,8 +183,8 @@ def test_missing_dynamics_exits_2():
         (["--p1", "fast"], "--p1"),
     ],
 )
-def test_bad_flags_exit_2(config, args, expect):
-    r = run("sim", config, *args)
+def test_bad_flags_exit_2(config, args, expect, cli):
+    r = cli("sim", config, *args)
     assert r.returncode == 2 and expect in r.stderr and r.stderr.count("\n") == 1
 
 
@@ -190,5 +192,5 @@ def test_without_mujoco_names_the_install(config, tmp_path):
     blocker = tmp_path / "block"
     (blocker / "mujoco").mkdir(parents=True)
     (blocker / "mujoco" / "__init__.py").write_text("raise ImportError('blocked for the test')\n")
-    r = run("sim", config, env=dict(os.environ, PYTHONPATH=str(blocker)))
+    r = run_subprocess("sim", config, env=dict(os.environ, PYTHONPATH=str(blocker)))
     assert r.returncode == 2 and "pip install mujoco" in r.stderr and "[sim]" in r.stderr and r.stderr.count("\n") == 1

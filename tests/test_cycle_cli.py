@@ -3,8 +3,6 @@ commands, the clearance check of `plan`/`check`, drive conventions and the CSV u
 
 import csv
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import deltaph
@@ -67,10 +65,6 @@ place = [0.100, 0.05, -0.800]
 """
 
 
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "deltaph", *map(str, args)], capture_output=True, text=True, timeout=300)
-
-
 def write(tmp_path, text, name="c.toml"):
     p = tmp_path / name
     p.write_text(text, encoding="utf-8")
@@ -115,25 +109,25 @@ def test_bad_tables_name_the_key(tmp_path, snippet, match):
         load_config(write(tmp_path, BASE.format(zc=-0.76) + snippet))
 
 
-def test_plan_exits_3_on_a_collision(tmp_path):
+def test_plan_exits_3_on_a_collision(tmp_path, cli):
     # clearance_z = -0.79 puts the part's bottom 25 mm below the wall's top
     cfg = write(tmp_path, BASE.format(zc=-0.79) + CELL)
-    r = run("plan", cfg)
+    r = cli("plan", cfg)
     assert r.returncode == 3, r.stderr
     err = r.stderr
     assert err.count("\n") == 1 and "collision" in err and "partition 0" in err and "at t = " in err and "penetrates" in err
-    r = run("check", cfg)
+    r = cli("check", cfg)
     assert r.returncode == 3 and "partition 0" in r.stdout
     ok = write(tmp_path, BASE.format(zc=-0.76) + CELL, "ok.toml")
-    r = run("plan", ok)
+    r = cli("plan", ok)
     assert r.returncode == 0, r.stderr
     assert "clears every partition" in r.stdout
 
 
-def test_cli_cycle(tmp_path):
+def test_cli_cycle(tmp_path, cli):
     cfg = write(tmp_path, BASE.format(zc=-0.76) + CELL + CYCLE.format(returning="true"))
     csv_path, json_path = tmp_path / "cy.csv", tmp_path / "cy.json"
-    r = run("cycle", cfg, "--csv", csv_path, "--json", json_path, "--joint-names", "a,b,c")
+    r = cli("cycle", cfg, "--csv", csv_path, "--json", json_path, "--joint-names", "a,b,c")
     assert r.returncode == 0, r.stderr
     assert "picks/min" in r.stdout and "return 2" in r.stdout and "dwell at place 2" in r.stdout
     res = deltaph.plan_cycle(
@@ -147,12 +141,12 @@ def test_cli_cycle(tmp_path):
     assert lines[0].startswith("# units: t [s], x [m]") and "theta1 [rad]" in lines[0] and lines[1].startswith("t,x,y,z")
     assert len(lines) - 2 == res.trajectory.tick_count(1000.0)
     assert json.loads(json_path.read_text())["joint_trajectory"]["joint_names"] == ["a", "b", "c"]
-    r = run("cycle", write(tmp_path, BASE.format(zc=-0.76), "nocycle.toml"))
+    r = cli("cycle", write(tmp_path, BASE.format(zc=-0.76), "nocycle.toml"))
     assert r.returncode == 2 and "[cycle]" in r.stderr
 
 
-def test_cli_compare(tmp_path):
-    r = run("compare", "--plot", tmp_path / "figs")
+def test_cli_compare(tmp_path, cli):
+    r = cli("compare", "--plot", tmp_path / "figs")
     assert r.returncode == 0, r.stderr
     out = r.stdout
     assert "ref. [4], Fig. 14" in out and "Fig. 15" in out and "Fig. 16" in out

@@ -23,7 +23,7 @@ from deltaph.cli import build_parser
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC_FILES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("**/*.md"))]
-CONSTANTS = {"__version__", "MAX_P1", "SINGULARITY_TOL"}
+CONSTANTS = {"__version__"}
 # Entry points whose docstring must carry an example (the classes a user builds and the functions).
 NEEDS_EXAMPLE = {
     "Box",
@@ -35,6 +35,8 @@ NEEDS_EXAMPLE = {
     "PickPlace",
     "Trajectory",
     "compare_section_4_3",
+    "cycle_of",
+    "plan_batch",
     "joint_travel",
     "load_config",
     "margins",
@@ -49,6 +51,29 @@ NEEDS_EXAMPLE = {
 }
 
 
+def _public(name: str) -> object:
+    """A public name: of ``deltaph`` (``__all__``), of ``deltaph.types``, or of ``deltaph.paper``."""
+    for module in (deltaph, deltaph.types, deltaph.paper):
+        if name in module.__all__:
+            return getattr(module, name)
+    raise AssertionError(f"{name} is not public")
+
+
+#: Every public name: ``deltaph.__all__``, the result types and the paper's comparison.
+PUBLIC = sorted(set(deltaph.__all__) | set(deltaph.types.__all__) | {"compare_section_4_3"})
+
+
+def test_the_surface_is_readable():
+    """At most 40 names in ``deltaph.__all__``, every one of them there; the result types in
+    ``deltaph.types``; the studies, the paper and the simulator as attributes of ``deltaph``."""
+    assert len(deltaph.__all__) <= 40 and len(set(deltaph.__all__)) == len(deltaph.__all__)
+    assert all(hasattr(deltaph, n) for n in deltaph.__all__)
+    assert not set(deltaph.__all__) & set(deltaph.types.__all__)
+    assert {"Trajectory", "Margin", "TimeOptimalResult", "CycleResult", "BatchResult", "OptimizeResult"} <= set(deltaph.types.__all__)
+    for name in ("study", "paper", "plots", "dynamics", "cycle", "io", "types"):
+        assert getattr(deltaph, name).__name__ == f"deltaph.{name}"
+
+
 def _public_members(cls: type) -> list[str]:
     return [
         n for n, v in vars(cls).items() if not n.startswith("_") and (callable(v) or isinstance(v, property) or inspect.isdatadescriptor(v))
@@ -61,10 +86,10 @@ def _native_classes() -> list[type]:
 
 def test_every_public_name_has_a_docstring():
     missing = []
-    for name in deltaph.__all__:
+    for name in PUBLIC:
         if name in CONSTANTS:
             continue
-        obj = getattr(deltaph, name)
+        obj = _public(name)
         if not (inspect.getdoc(obj) or "").strip():
             missing.append(name)
         if inspect.isclass(obj) and not issubclass(obj, BaseException):
@@ -105,7 +130,7 @@ def test_every_name_of_the_stub_has_a_runtime_docstring():
 
 @pytest.mark.parametrize("name", sorted(NEEDS_EXAMPLE))
 def test_entry_points_document_parameters_raises_and_an_example(name):
-    doc = inspect.getdoc(getattr(deltaph, name)) or ""
+    doc = inspect.getdoc(_public(name)) or ""
     assert "Example" in doc and ">>>" in doc, f"{name}: no example"
     assert "Raises" in doc, f"{name}: does not say what it raises"
 
@@ -122,8 +147,8 @@ def test_help_shows_the_docstring():
 
 def _docstring_examples() -> list[tuple[str, object]]:
     seen: dict[int, tuple[str, object]] = {}
-    for name in sorted(set(deltaph.__all__) - CONSTANTS):
-        obj = getattr(deltaph, name)
+    for name in sorted(set(PUBLIC) - CONSTANTS):
+        obj = _public(name)
         seen.setdefault(id(obj), (name, obj))
     return list(seen.values())
 
@@ -190,8 +215,8 @@ def test_every_subcommand_and_option_has_help():
 
 
 @pytest.mark.parametrize("command", sorted(_subparsers(build_parser())))
-def test_command_help_describes_every_option(command):
-    r = subprocess.run([sys.executable, "-m", "deltaph", command, "--help"], capture_output=True, text=True, timeout=60)
+def test_command_help_describes_every_option(command, cli):
+    r = cli(command, "--help")
     assert r.returncode == 0
     p = _subparsers(build_parser())[command]
     squeezed = "".join(r.stdout.split())  # argparse re-wraps the help text
@@ -202,9 +227,9 @@ def test_command_help_describes_every_option(command):
         assert "".join((a.help or "").split()) in squeezed, f"{command}: help of {a.option_strings or a.dest} not shown"
 
 
-def test_init_writes_a_template_that_loads_and_checks(tmp_path):
+def test_init_writes_a_template_that_loads_and_checks(tmp_path, cli):
     path = tmp_path / "cell.toml"
-    r = subprocess.run([sys.executable, "-m", "deltaph", "init", str(path)], capture_output=True, text=True, timeout=120)
+    r = cli("init", path)
     assert r.returncode == 0, r.stderr
     text = path.read_text()
     assert text.count("#") > 20  # commented
@@ -212,9 +237,9 @@ def test_init_writes_a_template_that_loads_and_checks(tmp_path):
         assert table in text
     cfg = deltaph.load_config(path)
     assert cfg.task.case in (1, 2)
-    r = subprocess.run([sys.executable, "-m", "deltaph", "check", str(path)], capture_output=True, text=True, timeout=120)
+    r = cli("check", path)
     assert r.returncode == 0, r.stdout + r.stderr
-    again = subprocess.run([sys.executable, "-m", "deltaph", "init", str(path)], capture_output=True, text=True, timeout=60)
+    again = cli("init", path)
     assert again.returncode == 2 and "--force" in again.stderr
 
 

@@ -1,8 +1,6 @@
 """Limits are a guarantee, no input crashes the process, errors name the argument and fix."""
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import deltaph
@@ -200,10 +198,6 @@ def test_joint_trajectory_into_a_buffer_equals_the_fresh_one(case1, robot):
 # --- 3. The CLI never exports what breaks the limits, never prints a traceback ------------------
 
 
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "deltaph", *map(str, args)], capture_output=True, text=True, timeout=300)
-
-
 def one_line_error(r, code=2):
     assert r.returncode == code, (r.returncode, r.stderr)
     assert "Traceback" not in r.stderr and r.stderr.count("\n") == 1, r.stderr
@@ -212,12 +206,12 @@ def one_line_error(r, code=2):
 GOOD = (ROOT / "examples" / "case2.toml").read_text()
 
 
-def test_check_exits_3_when_a_limit_is_broken(tmp_path):
+def test_check_exits_3_when_a_limit_is_broken(tmp_path, cli):
     p = tmp_path / "c.toml"
     p.write_text(GOOD.replace('p1 = "auto"', "p1 = 0.9"))
-    r = run("check", p)
+    r = cli("check", p)
     assert r.returncode == 3 and "BROKEN" in r.stdout and "limit margins" in r.stdout
-    r = run("check", ROOT / "examples" / "case1_eq2_mounting.toml")
+    r = cli("check", ROOT / "examples" / "case1_eq2_mounting.toml")
     assert r.returncode == 3 and "limit margins" in r.stdout and "infeasible" in r.stdout
 
 
@@ -230,28 +224,28 @@ def test_check_exits_3_when_a_limit_is_broken(tmp_path):
         (("version = 2\n" + GOOD).encode(), "version = 2 is not supported"),
     ],
 )
-def test_bad_configs_are_one_line(tmp_path, text, words):
+def test_bad_configs_are_one_line(tmp_path, text, words, cli):
     p = tmp_path / "c.toml"
     p.write_bytes(text)
-    r = run("plan", p)
+    r = cli("plan", p)
     one_line_error(r)
     assert words in r.stderr and str(p) in r.stderr
 
 
 @pytest.mark.parametrize("spec", ["nan:1:0.5", "0:inf:1", "0:1e9:1e-9"])
-def test_bad_sweeps_are_one_line(spec):
-    one_line_error(run("sweep", ROOT / "examples" / "case2.toml", "--p1", spec))
+def test_bad_sweeps_are_one_line(spec, cli):
+    one_line_error(cli("sweep", ROOT / "examples" / "case2.toml", "--p1", spec))
 
 
-def test_outputs_into_a_new_folder_are_written(tmp_path):
+def test_outputs_into_a_new_folder_are_written(tmp_path, cli):
     out = tmp_path / "new" / "deeper" / "c.csv"
-    r = run("plan", ROOT / "examples" / "case2.toml", "--csv", out)
+    r = cli("plan", ROOT / "examples" / "case2.toml", "--csv", out)
     assert r.returncode == 0, r.stderr
     assert out.exists()
 
 
-def test_sweep_rows_name_each_broken_quantity_once():
-    r = run("sweep", ROOT / "examples" / "case2.toml", "--p1", "1.5:1.5:1")
+def test_sweep_rows_name_each_broken_quantity_once(cli):
+    r = cli("sweep", ROOT / "examples" / "case2.toml", "--p1", "1.5:1.5:1")
     row = r.stdout.strip().splitlines()[-1]
     names = row.split("BREAKS ")[1].split(", ")
     assert len(names) == len(set(names))

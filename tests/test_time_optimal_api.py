@@ -1,7 +1,5 @@
 """The time-optimal planner through the public API: plan_time_optimal, its Trajectory, config and CLI."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import deltaph
@@ -70,16 +68,14 @@ def test_jerk_limited_acceleration_is_continuous(cell, plans):
     assert np.abs(np.diff(a, axis=0)).max() < 1.0
 
 
-def test_cli_plans_time_optimal_from_the_config(tmp_path):
+def test_cli_plans_time_optimal_from_the_config(tmp_path, cli):
     text = (ROOT / "examples" / "case2.toml").read_text()
     text = text.replace('method = "bracket"', 'method = "time-optimal"').replace(
         "acceleration = 70.0", "acceleration = 70.0\njerk = 8000.0"
     )
     cfg = tmp_path / "c.toml"
     cfg.write_text(text + "\n[tcp_limits]\nacceleration = 50.0\n")
-    r = subprocess.run(
-        [sys.executable, "-m", "deltaph", "plan", str(cfg), "--csv", str(tmp_path / "o.csv")], capture_output=True, text=True, timeout=300
-    )
+    r = cli("plan", cfg, "--csv", tmp_path / "o.csv")
     assert r.returncode == 0, r.stderr
     assert "time-optimal" in r.stdout and (tmp_path / "o.csv").exists()
 

@@ -108,12 +108,22 @@ __all__ = [
 _LAZY = frozenset({"cli", "dynamics", "paper", "plots", "sim", "study"})
 
 
+#: The native result types (``deltaph.types``): pyo3 gives every native class the module name
+#: "deltaph", so their reprs, pickles and the docs' inspection look them up here, by that name.
+_NATIVE_TYPES = frozenset(n for n in types.__all__ if getattr(getattr(types, n), "__module__", None) == "deltaph")
+
+
 def __getattr__(name: str) -> Any:
-    """``deltaph.study``, ``deltaph.paper``, ``deltaph.sim``, ... imported on first access."""
+    """``deltaph.study``, ``deltaph.paper``, ``deltaph.sim``, ... imported on first access; the
+    native result types found where their ``__module__`` says (import them from ``deltaph.types``)."""
     if name in _LAZY:
         return importlib.import_module(f"deltaph.{name}")
+    if name in _NATIVE_TYPES:
+        return getattr(types, name)
     raise AttributeError(f"module 'deltaph' has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | _LAZY)
+    """The module's names and the native result types; the lazy submodules only once imported, so
+    that listing ``deltaph`` (a completer, the docs' inspection) does not import mujoco."""
+    return sorted(set(globals()) | _NATIVE_TYPES)
