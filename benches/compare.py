@@ -253,12 +253,15 @@ def optimisation(quick: bool) -> list[dict]:
                 res.evaluations,
             )
         # For reference: trust-constr with scipy's own defaults, unscaled barrier.
-        plain = dict(initial_barrier_parameter=0.1, initial_barrier_tolerance=0.1, xtol=1e-8, gtol=1e-8, maxiter=1000)
-        res = deltaph.optimize_p1(task, robot, limits, method="interior-point", options=plain)
+        plain = deltaph.OptimizeOptions(
+            method="interior-point",
+            solver_options=dict(initial_barrier_parameter=0.1, initial_barrier_tolerance=0.1, xtol=1e-8, gtol=1e-8, maxiter=1000),
+        )
+        res = deltaph.optimize_p1(task, robot, limits, options=plain)
         row["interior-point, scipy defaults"] = (
             res.p1,
             res.duration,
-            once(lambda t=task, r=robot, lim=limits, o=plain: deltaph.optimize_p1(t, r, lim, method="interior-point", options=o), 1),
+            once(lambda t=task, r=robot, lim=limits, o=plain: deltaph.optimize_p1(t, r, lim, options=o), 1),
             res.evaluations,
         )
         try:

@@ -194,6 +194,7 @@ def test_two_sample_clearance_matches_fine_subdivision(c, h, p0, p1):
     assert pieces == pytest.approx(exact, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_plots_write_pngs(tmp_path):
     pytest.importorskip("matplotlib")
     from deltaph import plots

@@ -35,6 +35,7 @@ def test_demo_writes_its_folder(demo):
     assert str(folder.resolve()) in out
 
 
+@pytest.mark.slow
 def test_plan_with_outputs(tmp_path, cli):
     csv_path, json_path, png = tmp_path / "c.csv", tmp_path / "c.json", tmp_path / "c.png"
     r = cli("plan", EXAMPLES / "case1.toml", "--csv", csv_path, "--json", json_path, "--plot", png, "--rate", 2000)
@@ -158,6 +159,7 @@ def test_load_config_round_trip():
     assert cfg.robot.arm_angles[0] == 0.0 and cfg.optimize.p1 == "auto" and cfg.optimize.method == "bracket"
 
 
+@pytest.mark.slow
 def test_plot_without_matplotlib_names_the_extra(tmp_path):
     blocker = tmp_path / "block"
     (blocker / "matplotlib").mkdir(parents=True)
@@ -171,6 +173,7 @@ def test_plot_without_matplotlib_names_the_extra(tmp_path):
 
 
 @pytest.mark.parametrize("script", sorted(p.name for p in EXAMPLES.glob("0*.py")))
+@pytest.mark.slow
 def test_numbered_examples_run(script, tmp_path):
     r = subprocess.run([sys.executable, str(EXAMPLES / script), str(tmp_path)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert r.returncode == 0, r.stderr

@@ -32,6 +32,7 @@ def limits_without_jerk(limits):
 
 
 @pytest.mark.parametrize("cell", deltaph.paper.NAMES)
+@pytest.mark.slow
 def test_cycle_times_equal_the_planners_called_directly(demo, cell):
     stdout, _ = demo
     cfg = deltaph.paper.cell(cell)
@@ -57,6 +58,7 @@ def test_cycle_times_equal_the_planners_called_directly(demo, cell):
     assert free_row[3] > 5 * JERK
 
 
+@pytest.mark.slow
 def test_planner_figures_are_written(demo):
     pytest.importorskip("matplotlib")
     stdout, out = demo

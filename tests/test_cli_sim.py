@@ -77,6 +77,7 @@ def direct():
     return opt.trajectory, kp, kd, ff, pd
 
 
+@pytest.mark.slow
 def test_json_equals_track_called_directly(cli_run, direct):
     (_, out), (traj, kp, kd, ff, pd) = cli_run, direct
     s = json.loads((out / "s.json").read_text())
@@ -96,6 +97,7 @@ def test_json_equals_track_called_directly(cli_run, direct):
     assert ag["peak_error"] == pytest.approx(ff.agreement.peak_error, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_printed_table_matches_track(cli_run, direct):
     (r, _), (traj, kp, _, ff, pd) = cli_run, direct
     out = r.stdout
@@ -117,6 +119,7 @@ def test_printed_table_matches_track(cli_run, direct):
     assert tcp_max[2] >= 5.0
 
 
+@pytest.mark.slow
 def test_plots_are_written(cli_run):
     pytest.importorskip("matplotlib")
     r, out = cli_run

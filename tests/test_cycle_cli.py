@@ -145,6 +145,7 @@ def test_cli_cycle(tmp_path, cli):
     assert r.returncode == 2 and "[cycle]" in r.stderr
 
 
+@pytest.mark.slow
 def test_cli_compare(tmp_path, cli):
     r = cli("compare", "--plot", tmp_path / "figs")
     assert r.returncode == 0, r.stderr
@@ -215,6 +216,7 @@ def test_cycle_3d_plot_renders(robot, tmp_path):
     assert plots.plot_cell_3d(r.trajectory, robot, cfg_cell, tmp_path / "cycle3d.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_joint_plot_labels_phases_and_marks_broken_limits(robot, case1, tmp_path):
     pytest.importorskip("matplotlib")
     from deltaph import plots

@@ -35,8 +35,6 @@ NEEDS_EXAMPLE = {
     "PickPlace",
     "Trajectory",
     "compare_section_4_3",
-    "cycle_of",
-    "plan_batch",
     "joint_travel",
     "load_config",
     "margins",
@@ -184,7 +182,13 @@ def test_there_are_python_blocks_to_run():
     assert any(n.startswith("README.md") for n in names) and any(n.startswith("docs") for n in names)
 
 
-@pytest.mark.parametrize("where,code", _blocks(), ids=[n for n, _ in _blocks()])
+#: Blocks that run a study or the optimiser over many moves (seconds each).
+SLOW_BLOCK = re.compile(r"cycle_time_map|design_sweep|payload_table|standard_cycle")
+
+
+@pytest.mark.parametrize(
+    "where,code", [pytest.param(n, c, id=n, marks=[pytest.mark.slow] if SLOW_BLOCK.search(c) else []) for n, c in _blocks()]
+)
 def test_markdown_python_block_runs(where, code, tmp_path, monkeypatch):
     """Each ```python block runs on its own, in a fresh folder (blocks that write files write there)."""
     monkeypatch.chdir(tmp_path)

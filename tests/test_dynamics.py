@@ -124,6 +124,20 @@ def test_parameters_and_payload(robot, dyn):
     assert eval(repr(dyn), {"DeltaDynamics": deltaph.DeltaDynamics}).forearm_split == dyn.forearm_split
 
 
+def test_the_parameters_are_named_once():
+    """``deltaph.dynamics.PARAMETERS`` is the constructor's order (its pickle's), and ``replace``
+    changes only what it names."""
+    dyn = deltaph.paper.assumed_dynamics(0.1)
+    assert dyn.__reduce__()[1] == tuple(deltaph.dynamics.parameters(dyn).values())
+    assert deltaph.DeltaDynamics(*dyn.__reduce__()[1]).forearm_split == dyn.forearm_split
+    half = deltaph.dynamics.replace(dyn, forearm_split=0.5)
+    assert half.forearm_split == 0.5 and {**deltaph.dynamics.parameters(half), "forearm_split": dyn.forearm_split} == (
+        deltaph.dynamics.parameters(dyn)
+    )
+    with pytest.raises(TypeError, match="forearm_splt"):
+        deltaph.dynamics.replace(dyn, forearm_splt=0.5)
+
+
 @pytest.mark.parametrize("name", [n for n in deltaph.dynamics.PARAMETERS if n != "forearm_split"])
 @pytest.mark.parametrize("bad", [-0.1, math.nan, math.inf])
 def test_bad_parameters_are_named(name, bad):

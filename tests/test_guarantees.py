@@ -156,6 +156,7 @@ def test_unit_mistakes_are_refused_with_a_hint(make, hint):
         make()
 
 
+@pytest.mark.slow
 def test_position_limits_outside_the_pick_pose_say_so(robot):
     cfg = paper.cell("case2")
     limits = deltaph.JointLimits(position=(1.0, 2.0), velocity=3.0, acceleration=70.0)

@@ -159,6 +159,7 @@ def test_singularity_is_raised_near_the_boundary(robot):
 @given(
     st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10, 10), st.text(max_size=2), st.none()), max_size=5)
 )
+@pytest.mark.slow
 def test_garbage_never_panics(values):
     robot = deltaph.DeltaRobot.paper()
     for call in (robot.inverse, robot.forward, robot.jacobian):

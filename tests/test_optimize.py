@@ -54,6 +54,7 @@ def test_both_methods_agree_on_a_feasible_case1_mounting(cells):
     assert br.binding.phase in ("2 B-C", "5 E-F")
 
 
+@pytest.mark.slow
 def test_paper_case1_is_infeasible_and_says_why(cells):
     robot, task, limits = cells["case1"]
     for method in ("bracket", "interior-point"):
@@ -160,8 +161,49 @@ def test_batch_usage_grid_matches_single_plans(case2, robot):
 def test_interior_point_options_reach_scipy(cells):
     robot, task, limits = cells["case2"]
     tuned = deltaph.optimize_p1(task, robot, limits, method="interior-point")
-    short = deltaph.optimize_p1(task, robot, limits, method="interior-point", options={"maxiter": 2})
+    short = deltaph.optimize_p1(task, robot, limits, options=deltaph.OptimizeOptions(solver_options={"maxiter": 2}))
     assert short.details["nit"] <= 2 < tuned.details["nit"]
+    as_dict = deltaph.optimize_p1(task, robot, limits, method="interior-point", options={"maxiter": 2})  # the older spelling
+    assert as_dict.details["nit"] == short.details["nit"]
+
+
+def test_options_are_the_arguments(cells):
+    """``options=OptimizeOptions(...)`` gives what the same arguments one by one give."""
+    robot, task, limits = cells["case2"]
+    one_by_one = deltaph.optimize_p1(task, robot, limits, bounds=(0.1, 1.5), method="bracket", rate_hz=500.0)
+    options = deltaph.OptimizeOptions(bounds=(0.1, 1.5), method="bracket", rate_hz=500.0)
+    res = deltaph.optimize_p1(task, robot, limits, options=options)
+    assert res.p1 == one_by_one.p1 and res.method == "bracket"
+
+
+def test_options_refuse_what_optimize_p1_refuses(cells):
+    """Options valid for the TOML but not for ``optimize_p1`` are refused with a typed error
+    naming the value; so are options given twice, and options of the wrong type."""
+    robot, task, limits = cells["case2"]
+    with pytest.raises(deltaph.InvalidInputError, match="'time-optimal'"):
+        deltaph.optimize_p1(task, robot, limits, options=deltaph.OptimizeOptions(method="time-optimal"))
+    with pytest.raises(deltaph.InvalidInputError, match="'time-optimal'"):
+        deltaph.optimize_p1(task, robot, limits, method="time-optimal")
+    with pytest.raises(deltaph.InvalidInputError, match="bounds, method"):
+        deltaph.optimize_p1(task, robot, limits, bounds=(0.1, 1.0), method="bracket", options=deltaph.OptimizeOptions())
+    with pytest.raises(TypeError, match="OptimizeOptions"):
+        deltaph.optimize_p1(task, robot, limits, options=("bracket",))
+    with pytest.raises(deltaph.InvalidInputError, match="'newton'"):
+        deltaph.OptimizeOptions(method="newton")
+
+
+def test_one_home_for_the_p1_bounds():
+    """The (0.05, 2.0) default of every Python caller is ``deltaph.optimize.P1_BOUNDS``, the Rust
+    bindings' own default."""
+    import inspect
+
+    from deltaph import _core
+    from deltaph.optimize import P1_BOUNDS
+
+    assert P1_BOUNDS == _core.DEFAULT_P1_BOUNDS == (0.05, 2.0)
+    assert deltaph.OptimizeOptions().bounds == P1_BOUNDS
+    for f in (deltaph.study.cycle_time_map, deltaph.study.design_sweep):
+        assert inspect.signature(f).parameters["bounds"].default == P1_BOUNDS
 
 
 def test_joint_limits_replace_changes_only_what_it_names():

@@ -106,6 +106,7 @@ def test_feedforward_beats_pd_alone_and_torques_agree(case2_traj):
     assert np.sqrt(np.mean((ff.tau_applied[:-1] - ff.tau_sim[:-1]) ** 2)) < 0.05 * ff.agreement.peak_torque
 
 
+@pytest.mark.slow
 def test_plot_tracking(tmp_path, case2_traj):
     pytest.importorskip("matplotlib")
     robot, traj = case2_traj
