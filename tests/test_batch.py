@@ -90,6 +90,7 @@ def test_plan_only_batch_skips_the_robot():
     assert np.isnan(res.used).all() and (res.quantity == -1).all()
 
 
+@pytest.mark.slow
 def test_optimize_batch_equals_optimize_p1_bracket():
     picks, places, accel = _mix(14, 3)
     res = _core.plan_batch(ROBOT, picks, places, -0.75, 0.02, accel, 30.0, method="optimize", limits=LIMITS, bounds=(0.05, 2.0))
@@ -184,6 +185,7 @@ def test_cycle_time_map_is_every_pick_against_every_place():
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")
+@pytest.mark.slow
 def test_dask_equals_local():
     distributed = pytest.importorskip("dask.distributed")
     picks, places = _grid(-0.80, 5, 0.3), _grid(-0.78, 4, 0.2)
@@ -241,13 +243,12 @@ def test_design_sweep_finds_the_best_robot():
     assert "picks/min" in sw.to_text()
 
 
-def test_cli_map(tmp_path):
-    from deltaph.cli import main
-
+def test_cli_map(tmp_path, cli):
     cfg = deltaph.paper.path("case1")
     grids = ["--picks=-0.3:-0.1:3,-0.1:0.1:2,-0.78", "--places=0.1:0.3:2,0,-0.775"]  # "=": the values start with "-"
-    code = main(["map", str(cfg), *grids, "--out", str(tmp_path / "m.npz"), "--plot", str(tmp_path / "m.png")])
-    assert code == 0
+    r = cli("map", cfg, *grids, "--out", tmp_path / "m.npz", "--plot", tmp_path / "m.png")
+    assert r.returncode == 0, r.stderr
+    assert "moves (paper)" in r.stdout
     z = np.load(tmp_path / "m.npz")
     assert z["duration"].shape == (6, 2) and (tmp_path / "m.png").exists()
 

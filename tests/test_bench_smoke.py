@@ -81,6 +81,7 @@ def test_parallel_batches_equal_serial_ones():
     assert np.array_equal(theta[-5:], robot.inverse(P[-5:]))
 
 
+@pytest.mark.slow
 def test_compare_quick(tmp_path):
     pytest.importorskip("ruckig")
     pytest.importorskip("toppra")
@@ -94,6 +95,7 @@ def test_compare_quick(tmp_path):
         assert needle in text
 
 
+@pytest.mark.slow
 def test_dynamics_study_runs_and_the_time_optimal_planner_keeps_up():
     """benches/dynamics_study.py runs; in every payload row the time-optimal move is at most the
     paper's, and with mujoco the feed-forward beats PD alone by 5x."""

@@ -1,7 +1,5 @@
 """Torque limits in the margins, the extremes, the optimiser, the export and the CLI."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import deltaph
@@ -102,18 +100,12 @@ def test_csv_has_torque_columns_with_dynamics(tmp_path, autonox):
     assert data.shape == (n, 22)
 
 
-def test_cli_payload_and_torque_check():
-    r = subprocess.run(
-        [sys.executable, "-m", "deltaph", "payload", str(ROOT / "examples" / "autonox_rl5.toml"), "--max", "3", "--steps", "2"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+@pytest.mark.slow
+def test_cli_payload_and_torque_check(cli):
+    r = cli("payload", ROOT / "examples" / "autonox_rl5.toml", "--max", "3", "--steps", "2")
     assert r.returncode == 0, r.stderr
     assert "picks/min" in r.stdout and r.stdout.count("torque") >= 3
-    r = subprocess.run(
-        [sys.executable, "-m", "deltaph", "check", str(ROOT / "examples" / "autonox_rl5.toml")], capture_output=True, text=True, timeout=300
-    )
+    r = cli("check", ROOT / "examples" / "autonox_rl5.toml")
     assert "torque" in r.stdout, r.stderr
 
 
@@ -135,6 +127,7 @@ def test_time_optimal_with_jerk_and_torque_holds_both(autonox):
     assert res.duration >= free.duration * (1 - 1e-9)
 
 
+@pytest.mark.slow
 def test_plot_has_a_torque_panel_with_dynamics(tmp_path, autonox):
     pytest.importorskip("matplotlib")
     from deltaph.plots import plot_trajectory
