@@ -70,6 +70,19 @@ def test_the_surface_is_readable():
     assert {"Trajectory", "Margin", "TimeOptimalResult", "CycleResult", "BatchResult", "OptimizeResult"} <= set(deltaph.types.__all__)
     for name in ("study", "paper", "plots", "dynamics", "cycle", "io", "types"):
         assert getattr(deltaph, name).__name__ == f"deltaph.{name}"
+    soon = ("Conveyor", "Part", "plan_intercept", "plan_intercept_sequence", "MissedPartError")
+    assert [n for n in deltaph.__all__ if n in soon] == [n for n in soon if hasattr(core, n)]
+
+
+def test_import_deltaph_imports_no_optional_dependency():
+    """``import deltaph`` leaves mujoco, matplotlib and dask alone; ``deltaph.sim`` imports mujoco
+    when first used."""
+    code = (
+        "import sys, deltaph; heavy = [m for m in ('mujoco', 'matplotlib', 'dask') if m in sys.modules]; "
+        "assert not heavy, heavy; deltaph.study; assert 'dask' not in sys.modules"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
 
 
 def _public_members(cls: type) -> list[str]:
