@@ -35,7 +35,7 @@ import deltaph  # noqa: E402
 from deltaph import paper  # noqa: E402
 from numpy_baseline import NumpyPlan, joint_motion  # noqa: E402
 
-# The paper's cells, from their one source (deltaph/cells/*.toml).
+# The paper's cells, from their one source (deltaph/paper/cells/*.toml).
 _CELLS = paper.cells()
 CASE1 = _CELLS["case1"].task.to_dict()
 CASE2 = _CELLS["case2"].task.to_dict()
@@ -253,12 +253,15 @@ def optimisation(quick: bool) -> list[dict]:
                 res.evaluations,
             )
         # For reference: trust-constr with scipy's own defaults, unscaled barrier.
-        plain = dict(initial_barrier_parameter=0.1, initial_barrier_tolerance=0.1, xtol=1e-8, gtol=1e-8, maxiter=1000)
-        res = deltaph.optimize_p1(task, robot, limits, method="interior-point", options=plain)
+        plain = deltaph.OptimizeOptions(
+            method="interior-point",
+            solver_options=dict(initial_barrier_parameter=0.1, initial_barrier_tolerance=0.1, xtol=1e-8, gtol=1e-8, maxiter=1000),
+        )
+        res = deltaph.optimize_p1(task, robot, limits, options=plain)
         row["interior-point, scipy defaults"] = (
             res.p1,
             res.duration,
-            once(lambda t=task, r=robot, lim=limits, o=plain: deltaph.optimize_p1(t, r, lim, method="interior-point", options=o), 1),
+            once(lambda t=task, r=robot, lim=limits, o=plain: deltaph.optimize_p1(t, r, lim, options=o), 1),
             res.evaluations,
         )
         try:

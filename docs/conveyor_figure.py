@@ -15,9 +15,7 @@ robot = deltaph.DeltaRobot.paper()
 limits = deltaph.JointLimits(position=1.5, velocity=8.0, acceleration=300.0, jerk=8000.0)
 belt = deltaph.Conveyor(direction=(1.0, 0.0, 0.0), speed=0.3)
 part = deltaph.Part(position=(-0.30, 0.0, -0.80), time=0.0, conveyor=belt)
-job = deltaph.plan_intercept(
-    robot, part, place=(0.15, 0.0, -0.78), limits=limits, clearance_z=-0.75, transition=0.02, grip=0.05
-)
+job = deltaph.plan_intercept(robot, part, place=(0.15, 0.0, -0.78), limits=limits, clearance_z=-0.75, transition=0.02, grip=0.05)
 t = np.linspace(0.0, job.trajectory.duration, 2000)
 p, v, _ = job.trajectory.sample(t)
 tc = t + job.start_time

@@ -6,7 +6,7 @@ import math
 import deltaph
 import numpy as np
 import pytest
-from deltaph.compare import PAPER_PARTITION, PhCornerMotion, SuperpositionMotion, compare_section_4_3
+from deltaph.paper.section_4_3 import PAPER_PARTITION, PhCornerMotion, SuperpositionMotion, compare_section_4_3
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -194,6 +194,7 @@ def test_two_sample_clearance_matches_fine_subdivision(c, h, p0, p1):
     assert pieces == pytest.approx(exact, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_plots_write_pngs(tmp_path):
     pytest.importorskip("matplotlib")
     from deltaph import plots

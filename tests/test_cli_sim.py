@@ -10,6 +10,8 @@ import sys
 from pathlib import Path
 
 import deltaph
+import deltaph.dynamics
+import deltaph.paper
 import pytest
 
 pytest.importorskip("mujoco")
@@ -18,12 +20,13 @@ from deltaph import sim  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 # The invented masses of examples/07_physics_check.py and tests/test_sim.py on the paper's robot.
-PARAMS = dict(arm_inertia=0.025, arm_mass=0.5, arm_com=0.14, elbow_mass=0.05, forearm_mass=0.2, platform_mass=0.3, payload=0.1)
+# The paper robot's assumed masses (deltaph.paper.assumed_dynamics) by parameter name, payload 0.1 kg.
+PARAMS = {
+    k: v
+    for k, v in deltaph.dynamics.parameters(deltaph.paper.assumed_dynamics(0.1)).items()
+    if k in (*deltaph.dynamics.REQUIRED, "payload")
+}
 DYNAMICS = "\n[dynamics]\n" + "".join(f"{k} = {v}\n" for k, v in PARAMS.items())
-
-
-def run(*args, env=None):
-    return subprocess.run([sys.executable, "-m", "deltaph", *map(str, args)], capture_output=True, text=True, env=env, timeout=300)
 
 
 @pytest.fixture(scope="module")
@@ -31,6 +34,12 @@ def config(tmp_path_factory):
     path = tmp_path_factory.mktemp("sim") / "case2_dyn.toml"
     path.write_text((EXAMPLES / "case2.toml").read_text() + DYNAMICS)
     return path
+
+
+def run_subprocess(*args, env=None):
+    """``python -m deltaph ARGS`` in a fresh interpreter: for what only a new process shows (an
+    optional dependency hidden by ``PYTHONPATH``)."""
+    return subprocess.run([sys.executable, "-m", "deltaph", *map(str, args)], capture_output=True, text=True, env=env, timeout=300)
 
 
 def critically_damped(bandwidth_hz):
@@ -48,9 +57,9 @@ def table_row(stdout, label):
 
 
 @pytest.fixture(scope="module")
-def cli_run(config, tmp_path_factory):
+def cli_run(config, tmp_path_factory, cli):
     out = tmp_path_factory.mktemp("sim_out")
-    r = run("sim", config, "--json", out / "s.json", "--plot", out / "track.png")
+    r = cli("sim", config, "--json", out / "s.json", "--plot", out / "track.png")
     assert r.returncode == 0, r.stderr
     return r, out
 
@@ -68,6 +77,7 @@ def direct():
     return opt.trajectory, kp, kd, ff, pd
 
 
+@pytest.mark.slow
 def test_json_equals_track_called_directly(cli_run, direct):
     (_, out), (traj, kp, kd, ff, pd) = cli_run, direct
     s = json.loads((out / "s.json").read_text())
@@ -87,6 +97,7 @@ def test_json_equals_track_called_directly(cli_run, direct):
     assert ag["peak_error"] == pytest.approx(ff.agreement.peak_error, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_printed_table_matches_track(cli_run, direct):
     (r, _), (traj, kp, _, ff, pd) = cli_run, direct
     out = r.stdout
@@ -108,6 +119,7 @@ def test_printed_table_matches_track(cli_run, direct):
     assert tcp_max[2] >= 5.0
 
 
+@pytest.mark.slow
 def test_plots_are_written(cli_run):
     pytest.importorskip("matplotlib")
     r, out = cli_run
@@ -116,8 +128,8 @@ def test_plots_are_written(cli_run):
         assert f"wrote {out / name}" in r.stdout
 
 
-def test_gains_rate_and_p1_flags(config, tmp_path):
-    r = run("sim", config, "--kp", 50, "--kd", 2, "--rate", 500, "--p1", 0.5, "--json", tmp_path / "s.json")
+def test_gains_rate_and_p1_flags(config, tmp_path, cli):
+    r = cli("sim", config, "--kp", 50, "--kd", 2, "--rate", 500, "--p1", 0.5, "--json", tmp_path / "s.json")
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "s.json").read_text())
     assert s["kp"] == [50.0] * 3 and s["kd"] == [2.0] * 3 and s["rate_hz"] == 500.0 and s["p1"] == 0.5
@@ -126,17 +138,17 @@ def test_gains_rate_and_p1_flags(config, tmp_path):
     direct = sim.track(traj, deltaph.DeltaRobot.paper(), deltaph.DeltaDynamics(**PARAMS), 50.0, 2.0, 500.0)
     assert s["feedforward"]["tcp_error_max"] == pytest.approx(direct.tcp_error_max, rel=1e-9)
     assert "(10 Hz loop)" not in r.stdout
-    r = run("sim", config, "--bandwidth", 20, "--json", tmp_path / "b.json")
+    r = cli("sim", config, "--bandwidth", 20, "--json", tmp_path / "b.json")
     assert r.returncode == 0, r.stderr
     kp, kd = critically_damped(20.0)
     s = json.loads((tmp_path / "b.json").read_text())
     assert s["kp"] == pytest.approx([kp] * 3, rel=1e-12) and s["kd"] == pytest.approx([kd] * 3, rel=1e-12)
 
 
-def test_time_optimal_config(config, tmp_path):
+def test_time_optimal_config(config, tmp_path, cli):
     path = tmp_path / "to.toml"
     path.write_text(config.read_text().replace('method = "bracket"', 'method = "time-optimal"'))
-    r = run("sim", path, "--json", tmp_path / "s.json")
+    r = cli("sim", path, "--json", tmp_path / "s.json")
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "s.json").read_text())
     cfg = deltaph.paper.cell("case2")
@@ -144,12 +156,12 @@ def test_time_optimal_config(config, tmp_path):
     assert s["duration"] == pytest.approx(deltaph.plan_time_optimal(cfg.task, cfg.robot, cfg.limits).duration, rel=1e-9)
 
 
-def test_time_optimal_under_torque_limits(tmp_path):
+def test_time_optimal_under_torque_limits(tmp_path, cli):
     """The Autonox example with method = "time-optimal": the plan binds on its 360 N·m torque
     limit and the simulator needs no more than the model says (within the 5 % agreement)."""
     path = tmp_path / "ax.toml"
     path.write_text((EXAMPLES / "autonox_rl5.toml").read_text() + '\n[optimize]\nmethod = "time-optimal"\n')
-    r = run("sim", path, "--json", tmp_path / "s.json")
+    r = cli("sim", path, "--json", tmp_path / "s.json")
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "s.json").read_text())
     cfg = deltaph.paper.cell("autonox_rl5")
@@ -159,8 +171,8 @@ def test_time_optimal_under_torque_limits(tmp_path):
     assert s["torque_agreement"]["peak_error"] < 0.05 and s["tcp_error_ratio"] >= 5.0
 
 
-def test_missing_dynamics_exits_2():
-    r = run("sim", EXAMPLES / "case2.toml")
+def test_missing_dynamics_exits_2(cli):
+    r = cli("sim", EXAMPLES / "case2.toml")
     assert r.returncode == 2 and "[dynamics]" in r.stderr and r.stderr.count("\n") == 1 and r.stdout == ""
 
 
@@ -174,8 +186,8 @@ def test_missing_dynamics_exits_2():
         (["--p1", "fast"], "--p1"),
     ],
 )
-def test_bad_flags_exit_2(config, args, expect):
-    r = run("sim", config, *args)
+def test_bad_flags_exit_2(config, args, expect, cli):
+    r = cli("sim", config, *args)
     assert r.returncode == 2 and expect in r.stderr and r.stderr.count("\n") == 1
 
 
@@ -183,5 +195,5 @@ def test_without_mujoco_names_the_install(config, tmp_path):
     blocker = tmp_path / "block"
     (blocker / "mujoco").mkdir(parents=True)
     (blocker / "mujoco" / "__init__.py").write_text("raise ImportError('blocked for the test')\n")
-    r = run("sim", config, env=dict(os.environ, PYTHONPATH=str(blocker)))
+    r = run_subprocess("sim", config, env=dict(os.environ, PYTHONPATH=str(blocker)))
     assert r.returncode == 2 and "pip install mujoco" in r.stderr and "[sim]" in r.stderr and r.stderr.count("\n") == 1

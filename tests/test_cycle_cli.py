@@ -3,15 +3,12 @@ commands, the clearance check of `plan`/`check`, drive conventions and the CSV u
 
 import csv
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import deltaph
 import numpy as np
 import pytest
-from deltaph.config import load_config
-from deltaph.drive import DriveConvention
+from deltaph.io import DriveConvention, load_config
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -68,10 +65,6 @@ place = [0.100, 0.05, -0.800]
 """
 
 
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "deltaph", *map(str, args)], capture_output=True, text=True, timeout=300)
-
-
 def write(tmp_path, text, name="c.toml"):
     p = tmp_path / name
     p.write_text(text, encoding="utf-8")
@@ -116,25 +109,25 @@ def test_bad_tables_name_the_key(tmp_path, snippet, match):
         load_config(write(tmp_path, BASE.format(zc=-0.76) + snippet))
 
 
-def test_plan_exits_3_on_a_collision(tmp_path):
+def test_plan_exits_3_on_a_collision(tmp_path, cli):
     # clearance_z = -0.79 puts the part's bottom 25 mm below the wall's top
     cfg = write(tmp_path, BASE.format(zc=-0.79) + CELL)
-    r = run("plan", cfg)
+    r = cli("plan", cfg)
     assert r.returncode == 3, r.stderr
     err = r.stderr
     assert err.count("\n") == 1 and "collision" in err and "partition 0" in err and "at t = " in err and "penetrates" in err
-    r = run("check", cfg)
+    r = cli("check", cfg)
     assert r.returncode == 3 and "partition 0" in r.stdout
     ok = write(tmp_path, BASE.format(zc=-0.76) + CELL, "ok.toml")
-    r = run("plan", ok)
+    r = cli("plan", ok)
     assert r.returncode == 0, r.stderr
     assert "clears every partition" in r.stdout
 
 
-def test_cli_cycle(tmp_path):
+def test_cli_cycle(tmp_path, cli):
     cfg = write(tmp_path, BASE.format(zc=-0.76) + CELL + CYCLE.format(returning="true"))
     csv_path, json_path = tmp_path / "cy.csv", tmp_path / "cy.json"
-    r = run("cycle", cfg, "--csv", csv_path, "--json", json_path, "--joint-names", "a,b,c")
+    r = cli("cycle", cfg, "--csv", csv_path, "--json", json_path, "--joint-names", "a,b,c")
     assert r.returncode == 0, r.stderr
     assert "picks/min" in r.stdout and "return 2" in r.stdout and "dwell at place 2" in r.stdout
     res = deltaph.plan_cycle(
@@ -148,12 +141,13 @@ def test_cli_cycle(tmp_path):
     assert lines[0].startswith("# units: t [s], x [m]") and "theta1 [rad]" in lines[0] and lines[1].startswith("t,x,y,z")
     assert len(lines) - 2 == res.trajectory.tick_count(1000.0)
     assert json.loads(json_path.read_text())["joint_trajectory"]["joint_names"] == ["a", "b", "c"]
-    r = run("cycle", write(tmp_path, BASE.format(zc=-0.76), "nocycle.toml"))
+    r = cli("cycle", write(tmp_path, BASE.format(zc=-0.76), "nocycle.toml"))
     assert r.returncode == 2 and "[cycle]" in r.stderr
 
 
-def test_cli_compare(tmp_path):
-    r = run("compare", "--plot", tmp_path / "figs")
+@pytest.mark.slow
+def test_cli_compare(tmp_path, cli):
+    r = cli("compare", "--plot", tmp_path / "figs")
     assert r.returncode == 0, r.stderr
     out = r.stdout
     assert "ref. [4], Fig. 14" in out and "Fig. 15" in out and "Fig. 16" in out
@@ -176,7 +170,7 @@ def test_drive_convention_round_trip():
 
 
 def test_drive_applies_at_the_edge_only(robot, case1, tmp_path):
-    from deltaph.export import to_joint_trajectory_msg, write_csv
+    from deltaph.io.export import to_joint_trajectory_msg, write_csv
 
     traj = deltaph.plan(case1, 0.5)
     d = DriveConvention(offset=(0.0, 0.5, 0.0), direction=(-1, 1, -1), joint_names=("x1", "x2", "x3"))
@@ -204,7 +198,7 @@ def test_drive_applies_at_the_edge_only(robot, case1, tmp_path):
 
 
 def test_csv_units_line_keeps_parsers_working(robot, case1, tmp_path):
-    from deltaph.export import CSV_COLUMNS, write_csv
+    from deltaph.io.export import CSV_COLUMNS, write_csv
 
     n = write_csv(tmp_path / "u.csv", deltaph.plan(case1, 0.5), robot, 500.0)
     data = np.loadtxt(tmp_path / "u.csv", delimiter=",", skiprows=2)
@@ -222,6 +216,7 @@ def test_cycle_3d_plot_renders(robot, tmp_path):
     assert plots.plot_cell_3d(r.trajectory, robot, cfg_cell, tmp_path / "cycle3d.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_joint_plot_labels_phases_and_marks_broken_limits(robot, case1, tmp_path):
     pytest.importorskip("matplotlib")
     from deltaph import plots

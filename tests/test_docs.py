@@ -23,7 +23,7 @@ from deltaph.cli import build_parser
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC_FILES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("**/*.md"))]
-CONSTANTS = {"__version__", "MAX_P1", "SINGULARITY_TOL"}
+CONSTANTS = {"__version__"}
 # Entry points whose docstring must carry an example (the classes a user builds and the functions).
 NEEDS_EXAMPLE = {
     "Box",
@@ -49,6 +49,42 @@ NEEDS_EXAMPLE = {
 }
 
 
+def _public(name: str) -> object:
+    """A public name: of ``deltaph`` (``__all__``), of ``deltaph.types``, or of ``deltaph.paper``."""
+    for module in (deltaph, deltaph.types, deltaph.paper):
+        if name in module.__all__:
+            return getattr(module, name)
+    raise AssertionError(f"{name} is not public")
+
+
+#: Every public name: ``deltaph.__all__``, the result types and the paper's comparison.
+PUBLIC = sorted(set(deltaph.__all__) | set(deltaph.types.__all__) | {"compare_section_4_3"})
+
+
+def test_the_surface_is_readable():
+    """At most 40 names in ``deltaph.__all__``, every one of them there; the result types in
+    ``deltaph.types``; the studies, the paper and the simulator as attributes of ``deltaph``."""
+    assert len(deltaph.__all__) <= 40 and len(set(deltaph.__all__)) == len(deltaph.__all__)
+    assert all(hasattr(deltaph, n) for n in deltaph.__all__)
+    assert not set(deltaph.__all__) & set(deltaph.types.__all__)
+    assert {"Trajectory", "Margin", "TimeOptimalResult", "CycleResult", "BatchResult", "OptimizeResult"} <= set(deltaph.types.__all__)
+    for name in ("study", "paper", "plots", "dynamics", "cycle", "io", "types"):
+        assert getattr(deltaph, name).__name__ == f"deltaph.{name}"
+    soon = ("Conveyor", "Part", "plan_intercept", "plan_intercept_sequence", "MissedPartError")
+    assert [n for n in deltaph.__all__ if n in soon] == [n for n in soon if hasattr(core, n)]
+
+
+def test_import_deltaph_imports_no_optional_dependency():
+    """``import deltaph`` leaves mujoco, matplotlib and dask alone; ``deltaph.sim`` imports mujoco
+    when first used."""
+    code = (
+        "import sys, deltaph; heavy = [m for m in ('mujoco', 'matplotlib', 'dask') if m in sys.modules]; "
+        "assert not heavy, heavy; deltaph.study; assert 'dask' not in sys.modules"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+
+
 def _public_members(cls: type) -> list[str]:
     return [
         n for n, v in vars(cls).items() if not n.startswith("_") and (callable(v) or isinstance(v, property) or inspect.isdatadescriptor(v))
@@ -61,10 +97,10 @@ def _native_classes() -> list[type]:
 
 def test_every_public_name_has_a_docstring():
     missing = []
-    for name in deltaph.__all__:
+    for name in PUBLIC:
         if name in CONSTANTS:
             continue
-        obj = getattr(deltaph, name)
+        obj = _public(name)
         if not (inspect.getdoc(obj) or "").strip():
             missing.append(name)
         if inspect.isclass(obj) and not issubclass(obj, BaseException):
@@ -105,7 +141,7 @@ def test_every_name_of_the_stub_has_a_runtime_docstring():
 
 @pytest.mark.parametrize("name", sorted(NEEDS_EXAMPLE))
 def test_entry_points_document_parameters_raises_and_an_example(name):
-    doc = inspect.getdoc(getattr(deltaph, name)) or ""
+    doc = inspect.getdoc(_public(name)) or ""
     assert "Example" in doc and ">>>" in doc, f"{name}: no example"
     assert "Raises" in doc, f"{name}: does not say what it raises"
 
@@ -122,8 +158,8 @@ def test_help_shows_the_docstring():
 
 def _docstring_examples() -> list[tuple[str, object]]:
     seen: dict[int, tuple[str, object]] = {}
-    for name in sorted(set(deltaph.__all__) - CONSTANTS):
-        obj = getattr(deltaph, name)
+    for name in sorted(set(PUBLIC) - CONSTANTS):
+        obj = _public(name)
         seen.setdefault(id(obj), (name, obj))
     return list(seen.values())
 
@@ -159,7 +195,13 @@ def test_there_are_python_blocks_to_run():
     assert any(n.startswith("README.md") for n in names) and any(n.startswith("docs") for n in names)
 
 
-@pytest.mark.parametrize("where,code", _blocks(), ids=[n for n, _ in _blocks()])
+#: Blocks that run a study or the optimiser over many moves (seconds each).
+SLOW_BLOCK = re.compile(r"cycle_time_map|design_sweep|payload_table|standard_cycle")
+
+
+@pytest.mark.parametrize(
+    "where,code", [pytest.param(n, c, id=n, marks=[pytest.mark.slow] if SLOW_BLOCK.search(c) else []) for n, c in _blocks()]
+)
 def test_markdown_python_block_runs(where, code, tmp_path, monkeypatch):
     """Each ```python block runs on its own, in a fresh folder (blocks that write files write there)."""
     monkeypatch.chdir(tmp_path)
@@ -190,8 +232,8 @@ def test_every_subcommand_and_option_has_help():
 
 
 @pytest.mark.parametrize("command", sorted(_subparsers(build_parser())))
-def test_command_help_describes_every_option(command):
-    r = subprocess.run([sys.executable, "-m", "deltaph", command, "--help"], capture_output=True, text=True, timeout=60)
+def test_command_help_describes_every_option(command, cli):
+    r = cli(command, "--help")
     assert r.returncode == 0
     p = _subparsers(build_parser())[command]
     squeezed = "".join(r.stdout.split())  # argparse re-wraps the help text
@@ -202,9 +244,9 @@ def test_command_help_describes_every_option(command):
         assert "".join((a.help or "").split()) in squeezed, f"{command}: help of {a.option_strings or a.dest} not shown"
 
 
-def test_init_writes_a_template_that_loads_and_checks(tmp_path):
+def test_init_writes_a_template_that_loads_and_checks(tmp_path, cli):
     path = tmp_path / "cell.toml"
-    r = subprocess.run([sys.executable, "-m", "deltaph", "init", str(path)], capture_output=True, text=True, timeout=120)
+    r = cli("init", path)
     assert r.returncode == 0, r.stderr
     text = path.read_text()
     assert text.count("#") > 20  # commented
@@ -212,9 +254,9 @@ def test_init_writes_a_template_that_loads_and_checks(tmp_path):
         assert table in text
     cfg = deltaph.load_config(path)
     assert cfg.task.case in (1, 2)
-    r = subprocess.run([sys.executable, "-m", "deltaph", "check", str(path)], capture_output=True, text=True, timeout=120)
+    r = cli("check", path)
     assert r.returncode == 0, r.stdout + r.stderr
-    again = subprocess.run([sys.executable, "-m", "deltaph", "init", str(path)], capture_output=True, text=True, timeout=60)
+    again = cli("init", path)
     assert again.returncode == 2 and "--force" in again.stderr
 
 

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from deltaph._core import DeltaRobot, Trajectory
+from deltaph.analysis import joint_jerk_samples, path_speed
 
 MISSING = 'plotting needs matplotlib, which is not installed: pip install matplotlib (or pip install ".[plot]" in a deltaph checkout)'
 
@@ -159,7 +160,7 @@ def _box_in_plane(box: Any, origin: Any, d: Any) -> tuple[float, float, float, f
 
 
 def plot_section_4_3(result: Any, path: str | Path, samples: int = 1500, zoom: float = 0.008) -> Path:
-    """Figs. 14-16 of the seed paper from a :func:`deltaph.compare.compare_section_4_3` result:
+    """Figs. 14-16 of the seed paper from a :func:`deltaph.paper.compare_section_4_3` result:
     one row per method (the two baselines of ref. [4], then the door path), the entire path in its
     vertical plane on the left and a close-up of the partition on the right (``zoom`` m either side
     of it), equal axis scales, in mm. Partitions are red; the closest approach is marked with a
@@ -231,7 +232,7 @@ def plot_cell_3d(traj: Any, robot: DeltaRobot, cell: Any, path: str | Path, inst
     partitions as boxes, the carried part's box at the pick and place, and the robot — base,
     upper and lower arms, platform — drawn at ``instants`` evenly spaced times. ``traj`` is any
     motion with ``duration`` and ``sample(times)`` (a ``Trajectory`` or a baseline of
-    :mod:`deltaph.compare`). Returns the path written."""
+    :mod:`deltaph.paper.section_4_3`). Returns the path written."""
     plt = _pyplot()
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # type: ignore[import-untyped]
 
@@ -373,28 +374,6 @@ def plot_cycle_time_map(result: Any, robot: DeltaRobot | None, path: str | Path,
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def path_speed(traj: Trajectory, samples: int = 2001) -> tuple[Any, Any]:
-    """The path speed ṡ = |ṗ| (m/s) against the arc length s (m) at ``samples`` equally spaced times
-    of ``traj``; s is the trapezoidal integral of ṡ from the start (it ends at ``traj.path_length``
-    to the integration error). Works for every planner: the path is the same geometric curve, so ṡ
-    is the TCP speed."""
-    t = np.linspace(0.0, traj.duration, max(int(samples), 2))
-    _, v, _ = traj.sample(t)
-    sd = np.linalg.norm(v, axis=1)
-    s = np.concatenate([[0.0], np.cumsum(0.5 * (sd[1:] + sd[:-1]) * np.diff(t))])
-    return s, sd
-
-
-def joint_jerk_samples(traj: Trajectory, robot: DeltaRobot, rate_hz: float = 1000.0) -> tuple[Any, Any]:
-    """The joint jerk a drive at ``rate_hz`` sees: (Δθ̈/Δt) between neighbouring ticks, (N − 1, 3)
-    in rad/s³, at the tick midpoints (N − 1,). Inside smooth pieces this is the jerk to O(Δt²); a
-    step in θ̈ (the bang-bang switches of a planner without a jerk limit) shows as a spike of
-    height step·rate_hz, not as the infinity it is."""
-    js = traj.joint_trajectory(robot, rate_hz)
-    t, alpha = np.asarray(js.t), np.asarray(js.alpha)
-    return 0.5 * (t[1:] + t[:-1]), np.diff(alpha, axis=0) / np.diff(t)[:, None]
 
 
 def plot_planners(

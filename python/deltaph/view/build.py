@@ -197,7 +197,7 @@ def scene_of_trajectory(
 
 def _plan_cycle(cfg: Any, rate: float) -> Trajectory:
     """The ``[cycle]`` of ``cfg`` planned with the arguments ``deltaph cycle`` passes."""
-    from deltaph.cli import EXIT_INFEASIBLE, CliError
+    from deltaph.cli.common import EXIT_INFEASIBLE, CliError
     from deltaph.cycle import plan_cycle
 
     t, spec = cfg.task, cfg.cycle
@@ -237,8 +237,8 @@ def scene_of_config(
     binding limit from its ``[limits]`` (and ``[dynamics]``, ``[tcp_limits]``) at ``rate_hz``
     (default ``optimize.rate_hz``). The title names the config file.
     """
-    from deltaph.cli import EXIT_INVALID, CliError, config_margins, planned
-    from deltaph.config import load_config
+    from deltaph.cli.common import EXIT_INVALID, CliError, planned
+    from deltaph.io.config import load_config
 
     cfg = load_config(path)
     rate = float(rate_hz) if rate_hz is not None else cfg.optimize.rate_hz
@@ -249,7 +249,7 @@ def scene_of_config(
         traj = _plan_cycle(cfg, rate)
     else:
         traj, _ = planned(cfg, p1)
-    ms = config_margins(cfg, traj, rate)
+    ms = cfg.margins(traj, rate)
     what = f"cycle of {len(cfg.cycle.moves)} pick(s)" if use_cycle and cfg.cycle else f"{traj.kind} move"
     scene = scene_of_trajectory(
         traj,

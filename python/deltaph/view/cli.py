@@ -50,7 +50,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def run(args: argparse.Namespace) -> int:
     """Runs ``deltaph view``: plans, builds the scene, writes the page; returns the exit code."""
-    from deltaph.cli import EXIT_INVALID, EXIT_OK, CliError, Outputs
+    from deltaph.cli.common import EXIT_INVALID, EXIT_OK, CliError
+    from deltaph.cli.outputs import Outputs
     from deltaph.view.build import scene_of_config, write_html
 
     if args.rate is not None and not (math.isfinite(args.rate) and 0 < args.rate <= 1e6):

@@ -21,8 +21,10 @@ import numpy as np
 
 from deltaph._core import DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, InvalidTaskError, JointLimits, PickPlace, plan_batch
 from deltaph._resources import allocating, check_memory
+from deltaph.analysis import picks_per_minute
 from deltaph.cycle import standard_cycle
-from deltaph.optimize import InfeasibleError, OptimizeOptions, _optimize, plan_time_optimal
+from deltaph.optimize import P1_BOUNDS, InfeasibleError, OptimizeOptions, optimize_p1, plan_time_optimal
+from deltaph.study.planners import PlannerRow, planner_row, planner_rows
 
 __all__ = [
     "CycleTimeMap",
@@ -32,19 +34,17 @@ __all__ = [
     "PayloadEntry",
     "PayloadRow",
     "PayloadTable",
+    "PlannerRow",
     "cycle_time_map",
     "design_sweep",
     "payload_table",
     "picks_per_minute",
     "plan_partition",
+    "planner_row",
+    "planner_rows",
     "run_moves",
     "standard_cycle",
 ]
-
-
-def picks_per_minute(move_duration: float) -> float:
-    """Picks per minute of a there-and-back cycle of two moves of ``move_duration`` s, no dwell."""
-    return 60.0 / (2.0 * move_duration)
 
 
 PAYLOAD_PLANNERS = ("paper", "time-optimal")
@@ -58,7 +58,7 @@ def _payloads(payloads: Any) -> list[float]:
         raise TypeError(f"payloads must be a sequence of numbers (kg), got {type(payloads).__name__}")
     if hasattr(payloads, "__len__") and len(payloads) > MAX_PAYLOADS:
         raise InvalidInputError(f"payloads: {len(payloads)} values; a payload table takes at most {MAX_PAYLOADS}: use fewer steps")
-    out = []
+    out: list[float] = []
     for i, m in enumerate(payloads):
         if isinstance(m, (bool, np.bool_)) or not isinstance(m, (int, float, np.integer, np.floating)):
             raise TypeError(f"payloads[{i}] must be a number (kg), got {type(m).__name__} {m!r}")
@@ -125,7 +125,7 @@ def payload_table(
     robot: DeltaRobot,
     dynamics: DeltaDynamics,
     limits: JointLimits,
-    payloads: Sequence[float],
+    payloads: Sequence[float] | np.ndarray,
     options: OptimizeOptions | None = None,
     planners: Sequence[str] = PAYLOAD_PLANNERS,
 ) -> PayloadTable:
@@ -171,7 +171,7 @@ def payload_table(
         for planner in planners:
             try:
                 if planner == "paper":
-                    res = _optimize(task, robot, limits, opt, dyn)
+                    res = optimize_p1(task, robot, limits, options=opt, dynamics=dyn)
                     entries.append(
                         PayloadEntry(planner, res.duration, picks_per_minute(res.duration), res.p1, res.binding.describe(), True)
                     )
@@ -425,7 +425,7 @@ def cycle_time_map(
     vertical_accel: float = 15.0,
     horizontal_accel: float = 30.0,
     p1: float = 0.5,
-    bounds: tuple[float, float] = (0.05, 2.0),
+    bounds: tuple[float, float] = P1_BOUNDS,
     rate_hz: float = 1000.0,
     check_reachable: bool = True,
 ) -> CycleTimeMap:
@@ -527,7 +527,7 @@ def _fraction(mask: np.ndarray) -> float:
 
 def _seq(x: float | Sequence[float], what: str) -> list[float]:
     """A number or a sequence of numbers named ``what`` as a list (bools and strings refused)."""
-    items = list(np.ravel(x)) if isinstance(x, (list, tuple, np.ndarray)) else [x]
+    items: list[Any] = list(np.ravel(x)) if isinstance(x, (list, tuple, np.ndarray)) else [x]
     for i, v in enumerate(items):
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
             raise TypeError(f"{what}[{i}] must be a number (m), got {type(v).__name__} {v!r}")
@@ -552,7 +552,7 @@ def design_sweep(
     horizontal_accel: float = 30.0,
     method: str = "paper",
     p1: float = 0.5,
-    bounds: tuple[float, float] = (0.05, 2.0),
+    bounds: tuple[float, float] = P1_BOUNDS,
     dynamics: DeltaDynamics | None = None,
     rate_hz: float = 1000.0,
     required_fraction: float = 1.0,
@@ -595,7 +595,8 @@ def design_sweep(
     }
     rows = []
     for dim in itertools.product(*dims):
-        robot = DeltaRobot(*dim, arm_angles=arm_angles)
+        base, platform, upper, lower = dim
+        robot = DeltaRobot(base, platform, upper, lower, arm_angles=arm_angles)
         out = run_moves(robot, limits, dynamics, a, g, params, client, partition_size)
         ok = out["feasible"]
         mean = float(out["duration"][ok].mean()) if ok.any() else float("nan")
