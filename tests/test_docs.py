@@ -35,11 +35,12 @@ NEEDS_EXAMPLE = {
     "PickPlace",
     "Trajectory",
     "compare_section_4_3",
-    "joint_travel",
+    "Conveyor",
+    "Part",
+    "plan_intercept",
     "load_config",
     "margins",
     "optimize_p1",
-    "peak_joint_rates",
     "plan",
     "plan_summary",
     "sweep_p1",
@@ -70,8 +71,8 @@ def test_the_surface_is_readable():
     assert {"Trajectory", "Margin", "TimeOptimalResult", "CycleResult", "BatchResult", "OptimizeResult"} <= set(deltaph.types.__all__)
     for name in ("study", "paper", "plots", "dynamics", "cycle", "io", "types"):
         assert getattr(deltaph, name).__name__ == f"deltaph.{name}"
-    soon = ("Conveyor", "Part", "plan_intercept", "plan_intercept_sequence", "MissedPartError")
-    assert [n for n in deltaph.__all__ if n in soon] == [n for n in soon if hasattr(core, n)]
+    belts = {"Conveyor", "Part", "plan_intercept", "plan_intercept_sequence", "MissedPartError", "Station", "Line", "arrivals"}
+    assert belts <= set(deltaph.__all__)
 
 
 def test_import_deltaph_imports_no_optional_dependency():

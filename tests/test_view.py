@@ -15,7 +15,7 @@ from pathlib import Path
 import deltaph
 import numpy as np
 import pytest
-from deltaph.config import load_config
+from deltaph.io.config import load_config
 from deltaph.view import BeltItem, PartTrack, Scene, scene_of_config, scene_of_trajectory, write_html
 from deltaph.view.scene import COLORS, FRAME_DENSITY, MAX_FRAMES, frame_count
 

@@ -114,9 +114,11 @@ class Station:
         return Part(position=self.local(part.position), time=part.time, conveyor=part.conveyor)
 
     def local_place(self) -> Part | Point:
+        """The place in the robot's base frame (a point, or a moving ``Part``)."""
         return self.local_part(self.place) if isinstance(self.place, Part) else self.local(self.place)
 
     def local_start(self) -> Point:
+        """Where the robot waits at time 0, in its base frame (default: over its place)."""
         if self.start is not None:
             return self.local(self.start)
         place = self.local_place()

@@ -103,7 +103,7 @@ def scene_of_trajectory(
     """The scene of one robot running ``trajectory`` (a move or a cycle, platform-centre positions
     in the robot's base frame, m), its base placed at ``origin`` (m) in the scene. Any timed
     motion with ``duration`` (s) and ``sample(times) -> (p, v, a)`` works too (a baseline of
-    :mod:`deltaph.compare`): it then has no phases, pick and place are its ends, and the binding
+    :mod:`deltaph.paper.section_4_3`): it then has no phases, pick and place are its ends, and the binding
     limit needs ``margins``.
 
     Drawn: the robot at ``frame_count(duration)`` frames (joint angles by ``robot.inverse``), the
@@ -270,7 +270,7 @@ COMPARE_SPACING = 1.2
 
 
 def scene_of_comparison(result: Any, robot: DeltaRobot | None = None, spacing: float = COMPARE_SPACING) -> Scene:
-    """One scene of ``deltaph compare``'s Section 4.3 (a ``deltaph.compare.ComparisonResult``):
+    """One scene of ``deltaph compare``'s Section 4.3 (a ``deltaph.paper.ComparisonResult``):
     the three methods side by side as three stations of a line (origins ``spacing`` m apart along
     x), each robot running its method in its own copy of the cell, all on one clock, and where a
     method's part first comes closest to a partition (its collision when it collides) marked."""
