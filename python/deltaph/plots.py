@@ -413,3 +413,56 @@ def plot_planners(
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def plot_line_gantt(result: Any, path: str | Path, title: str = "") -> Path:
+    """A Gantt chart of a line simulation (``Line.simulate``'s result): per station its jobs
+    (approach to the pick, carry to the place, release), the parts missed as marks at the time they
+    were seen, and each station's picks per minute."""
+    plt = _pyplot()
+    n = len(result.stations)
+    fig, ax = plt.subplots(figsize=(11, 1.2 + 0.6 * (n + 1)))
+    colors = {"approach": "tab:blue", "carry": "tab:orange", "release": "tab:green"}
+    for k, st in enumerate(result.stations):
+        for j in st.jobs:
+            for name, a, b in (
+                ("approach", j.depart_time, j.pick_time),
+                ("carry", j.pick_time, j.place_time),
+                ("release", j.place_time, j.end_time),
+            ):
+                if b > a:
+                    ax.barh(k, b - a, left=a, height=0.6, color=colors[name], label=name)
+    missed = [r.part.time for r in result.parts if r.picked_by is None]
+    if missed:
+        ax.plot(missed, [n] * len(missed), "rx", label="missed (seen at)")
+    ax.set_yticks(range(n + 1), [f"station {k}\n{s.picks_per_minute:.0f}/min" for k, s in enumerate(result.stations)] + ["missed"])
+    ax.set_ylim(n + 0.6, -0.6)
+    ax.set_xlim(0, result.duration)
+    ax.set_xlabel("time (s)")
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles, strict=True))
+    ax.legend(unique.values(), unique.keys(), loc="upper center", bbox_to_anchor=(0.5, -0.25 if n < 3 else -0.12), ncol=4, fontsize=8)
+    head = f"{title}: " if title else ""
+    ax.set_title(f"{head}{len(result.parts)} parts, {result.picks_per_minute:.1f} picks/min, {result.missed} missed")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_line_sweep(sweep: Any, path: str | Path, title: str = "") -> Path:
+    """Misses (% of parts) against belt speed, one line per arrival rate (``study.line_sweep``)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for j, r in enumerate(sweep.rate_per_min):
+        ax.plot(sweep.belt_speed, 100 * sweep.miss_rate[:, j], "o-", label=f"{r:g} parts/min")
+    ax.axhline(0.5, color="grey", lw=0.8, ls=":", label="0.5 %")
+    ax.set_xlabel("belt speed (m/s)")
+    ax.set_ylabel("parts missed (%)")
+    ax.set_title(title or "misses against belt speed")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

@@ -437,19 +437,35 @@ pub fn plan_intercept(req: &InterceptRequest, robot: &DeltaRobot, limits: &Limit
             }
         }
     };
-    let (mut wait, mut approach_move) = approach_at(wait)?;
-    for _ in 0..8 {
-        let arrival = req.start_time + wait + approach_move.duration();
-        if arrival >= earliest - 1e-9 {
-            break;
+    // The same for the transfer: a pick at the window's edge whose move to the place no timing
+    // can make is tried a step later.
+    let (wait, approach_move, pick_time, transfer_move) = loop {
+        let (mut w, mut approach_move) = approach_at(wait)?;
+        for _ in 0..8 {
+            let arrival = req.start_time + w + approach_move.duration();
+            if arrival >= earliest - 1e-9 {
+                break;
+            }
+            (w, approach_move) = approach_at(w + earliest - arrival)?;
         }
-        (wait, approach_move) = approach_at(wait + earliest - arrival)?;
-    }
-    let pick_time = req.start_time + wait + approach_move.duration();
-    if pick_time + req.grip > t_out {
-        return Err(missed(pick_time));
-    }
-    let transfer_move = transfer(req, robot, limits, pick_time)?;
+        let pick_time = req.start_time + w + approach_move.duration();
+        if pick_time + req.grip > t_out {
+            return Err(missed(pick_time));
+        }
+        match transfer(req, robot, limits, pick_time) {
+            Ok(t) => break (w, approach_move, pick_time, t),
+            Err(Error::Unreachable(m) | Error::Singular(m) | Error::InvalidTask(m)) if !part.is_fixed() => {
+                wait = w + step;
+                if req.start_time + wait + req.grip > t_out {
+                    return Err(Error::Missed(format!(
+                        "the part leaves the pick window at t = {t_out:.4} s before the robot can pick it and carry it to the \
+                         place: no move from a pick inside the window reaches the place ({m})"
+                    )));
+                }
+            }
+            Err(e) => return Err(e),
+        }
+    };
     let planned = Planned { approach: approach_move, transfer: transfer_move };
     // The motion on the job's time base (0 = start_time): wait, approach, grip, transfer, release.
     let mut cycle = Cycle::starting_at(req.start, wait, req.start_velocity, AnyMotion::Carried(Box::new(planned.approach)))?;

@@ -14,6 +14,8 @@ from deltaph.cli.compare import cmd_compare
 from deltaph.cli.cycle import cmd_cycle
 from deltaph.cli.demo import DEMO_JERK, cmd_demo
 from deltaph.cli.init import cmd_init
+from deltaph.cli.intercept import cmd_intercept
+from deltaph.cli.line import cmd_line
 from deltaph.cli.map import MAX_MAP_MOVES, cmd_map
 from deltaph.cli.payload import MAX_PAYLOAD_STEPS, cmd_payload
 from deltaph.cli.plan import cmd_plan
@@ -28,6 +30,19 @@ def _sub(sub: argparse._SubParsersAction, name: str, help: str, description: str
     return sub.add_parser(
         name, help=help, description=textwrap.fill(description, 100), epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter
     )
+
+
+def _floats(text: str) -> list[float]:
+    """A comma-separated list of finite numbers (an argparse type)."""
+    import math
+
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected numbers separated by commas, got {text!r}") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected finite numbers separated by commas, got {text!r}")
+    return values
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -161,6 +176,38 @@ def build_parser() -> argparse.ArgumentParser:
     cy.add_argument("--plot", type=Path, default=None, metavar="OUT.png", help="plot the cycle (needs matplotlib)")
     cy.add_argument("--joint-names", default=None, metavar="A,B,C", help="joint names in the ROS JointTrajectory (default [drive])")
     cy.set_defaults(func=cmd_cycle)
+    ic = _sub(
+        sub,
+        "intercept",
+        "plan the picks of the [conveyor] parts on their moving belt, each carried to the [task] place",
+        "Picks every part of [conveyor] (its [[conveyor.parts]] or detections CSV) in order with plan_intercept: the tool "
+        "meets each part on the belt, follows it for the grip and carries it to the [task] place; parts that leave the "
+        "reachable pick window first are reported as missed. Prints the picks and picks per minute, checks [limits] on the "
+        "whole run (exit 3 when broken, nothing written) and writes the requested files.",
+    )
+    ic.add_argument("config", metavar="CONFIG", help=CONFIG_HELP + "; needs [conveyor] with parts and [limits]")
+    ic.add_argument("--rate", type=float, default=None, metavar="HZ", help="controller rate in Hz (default optimize.rate_hz, 1000)")
+    ic.add_argument("--csv", type=Path, default=None, metavar="OUT.csv", help="write the joint setpoints of the whole run")
+    ic.add_argument("--json", type=Path, default=None, metavar="OUT.json", help="write the summary and a ROS JointTrajectory")
+    ic.add_argument("--plot", type=Path, default=None, metavar="OUT.png", help="plot the run (needs matplotlib)")
+    ic.add_argument("--joint-names", default=None, metavar="A,B,C", help="joint names in the ROS JointTrajectory (default [drive])")
+    ic.set_defaults(func=cmd_intercept)
+    ln = _sub(
+        sub,
+        "line",
+        "simulate a [line] of stations on the [conveyor] belt: picks/min, utilisation and misses per station",
+        "Simulates the stations of [line] (the config's robot, [limits] and [task] door at each origin) picking the parts of "
+        "[arrivals] (Poisson arrivals; else the [conveyor] parts) by the [line] strategy, and prints per station its picks "
+        "per minute, utilisation and worst limit use, and every miss with its reason. --speeds and --rates sweep belt speed "
+        "and arrival rate instead (the misses per point; --plot draws them).",
+    )
+    ln.add_argument("config", metavar="CONFIG", help=CONFIG_HELP + "; needs [conveyor], [line] and [limits]")
+    ln.add_argument("--gantt", type=Path, default=None, metavar="OUT.png", help="write a Gantt chart of the stations (needs matplotlib)")
+    ln.add_argument("--view", type=Path, default=None, metavar="OUT.html", help="write the animated 3-D view of the line")
+    ln.add_argument("--speeds", type=_floats, default=None, metavar="V,V,...", help="sweep these belt speeds (m/s)")
+    ln.add_argument("--rates", type=_floats, default=None, metavar="R,R,...", help="sweep these arrival rates (parts a minute)")
+    ln.add_argument("--plot", type=Path, default=None, metavar="OUT.png", help="with a sweep: plot the misses against belt speed")
+    ln.set_defaults(func=cmd_line)
     cm = _sub(
         sub,
         "compare",

@@ -56,6 +56,29 @@ Example (the paper's Case 1 cell; see ``examples/*.toml``)::
     pick = [-0.1, 0.0, -0.8]
     place = [0.1, 0.0, -0.8]
 
+    [conveyor]                   # optional; `deltaph intercept`: parts on a moving belt
+    direction = [1.0, 0.0, 0.0]  # horizontal, normalised
+    speed = 0.3                  # m/s
+    grip = 0.05                  # s the tool follows the part (and release: the place)
+    method = "time-optimal"      # or "paper" (with [optimize] p1 and [task] accelerations)
+    detections = "parts.csv"     # a camera's CSV (time, x, y, z), relative to this file; or
+    [[conveyor.parts]]           # one table per part: where and when it was seen
+    position = [-0.3, 0.02, -0.8]
+    time = 0.0
+
+    [line]                       # optional; `deltaph line`: stations along the [conveyor] belt
+    strategy = "first-come"      # or "nearest", "share" (with shares = [...] per station)
+    duration = 60.0              # s simulated
+    [[line.stations]]            # the config's robot, limits and door at origin (line coordinates)
+    origin = [0.0, 0.0, 0.0]
+    place = [0.15, -0.12, -0.78] # line coordinates (default: [task] place + origin)
+
+    [arrivals]                   # optional; random parts for `deltaph line` (else the belt's parts)
+    rate_per_min = 150.0
+    start = [-0.6, 0.0, -0.8]    # where the camera sees them (line coordinates)
+    lateral = [-0.08, 0.08]      # m across the belt
+    seed = 5
+
 A top-level ``version = 1`` is accepted (the schema version); nothing else outside the tables.
 """
 
@@ -67,7 +90,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from deltaph._core import Box, Cell, DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, JointLimits, PickPlace, Trajectory
+from deltaph._core import (
+    Box,
+    Cell,
+    Conveyor,
+    DeltaDynamics,
+    DeltaphError,
+    DeltaRobot,
+    InvalidInputError,
+    JointLimits,
+    Part,
+    PickPlace,
+    Trajectory,
+)
 from deltaph.dynamics import OPTIONAL as DYNAMICS_OPTIONAL
 from deltaph.dynamics import REQUIRED as DYNAMICS_REQUIRED
 from deltaph.io.drive import DriveConvention
@@ -100,6 +135,9 @@ class Config:
     drive: DriveConvention | None = None
     cycle: CycleSpec | None = None
     tcp: CartesianLimits | None = None
+    conveyor: ConveyorSpec | None = None
+    line: LineSpec | None = None
+    arrivals: ArrivalsSpec | None = None
 
     def margins(self, traj: Trajectory, rate_hz: float | None = None) -> list[Margin]:
         """Every margin of this config's limits (joint, torque with ``dynamics``, TCP) on ``traj`` at
@@ -121,6 +159,47 @@ class CycleSpec:
     method: str = "paper"
 
 
+@dataclass(frozen=True)
+class ConveyorSpec:
+    """The ``[conveyor]`` table: the belt, its parts (from ``[[conveyor.parts]]`` or the
+    ``detections`` CSV), the grip and release times and the planner of each move."""
+
+    belt: Conveyor
+    parts: list[Part]
+    grip: float = 0.05
+    release: float = 0.0
+    method: str = "time-optimal"
+
+
+@dataclass(frozen=True)
+class StationSpec:
+    """One ``[[line.stations]]`` table (line coordinates, m)."""
+
+    origin: tuple[float, ...]
+    place: tuple[float, ...] | None = None
+
+
+@dataclass(frozen=True)
+class LineSpec:
+    """The ``[line]`` table: the stations, how they share the parts, the simulated time."""
+
+    stations: list[StationSpec]
+    strategy: str = "first-come"
+    shares: tuple[float, ...] | None = None
+    duration: float | None = None
+
+
+@dataclass(frozen=True)
+class ArrivalsSpec:
+    """The ``[arrivals]`` table: Poisson arrivals (``deltaph.arrivals``)."""
+
+    rate_per_min: float
+    start: tuple[float, ...]
+    lateral: tuple[float, ...] = (0.0, 0.0)
+    duration: float | None = None
+    seed: int | None = None
+
+
 _REQUIRED = {
     "robot": ("base_radius", "platform_radius", "upper_arm", "lower_arm"),
     "task": ("pick", "place", "clearance_z", "transition", "vertical_accel", "horizontal_accel"),
@@ -131,6 +210,9 @@ _REQUIRED = {
     "drive": (),
     "cycle": ("moves",),
     "tcp_limits": (),
+    "conveyor": ("direction", "speed"),
+    "line": ("stations",),
+    "arrivals": ("rate_per_min", "start"),
 }
 _OPTIONAL = {
     "robot": ("arm_angles",),
@@ -142,6 +224,9 @@ _OPTIONAL = {
     "drive": ("offset", "direction", "joint_names"),
     "cycle": ("dwell", "returning", "method"),
     "tcp_limits": ("speed", "acceleration", "jerk"),
+    "conveyor": ("grip", "release", "method", "parts", "detections"),
+    "line": ("strategy", "shares", "duration"),
+    "arrivals": ("lateral", "duration", "seed"),
 }
 
 
@@ -212,7 +297,7 @@ def _tables(path: Path, raw: dict[str, Any]) -> dict[str, dict[str, Any]]:
             what = f"table [{table}]" if isinstance(raw[table], dict) else f"top-level key {_show(table)}"
             raise ConfigError(
                 f"{path}: unknown {what}; expected version and the tables [robot], [task], [limits], [optimize], [dynamics], "
-                "[cell], [drive] and [cycle]"
+                "[cell], [drive], [cycle], [tcp_limits], [conveyor], [line] and [arrivals]"
             )
     tables: dict[str, dict[str, Any]] = {}
     for table in _REQUIRED:
@@ -351,6 +436,77 @@ def _cycle(path: Path, c: dict[str, Any]) -> CycleSpec:
     return CycleSpec(pairs, dwell, returning, method)
 
 
+def _conveyor(path: Path, c: dict[str, Any]) -> ConveyorSpec:
+    from deltaph.line import read_detections
+
+    try:
+        belt = Conveyor(direction=_vector(path, "conveyor.direction", c["direction"], 3), speed=_number(path, "conveyor.speed", c["speed"]))
+    except DeltaphError as e:
+        raise ConfigError(f"{path}: [conveyor]: {e}") from None
+    if "parts" in c and "detections" in c:
+        raise ConfigError(f"{path}: [conveyor] takes parts ([[conveyor.parts]]) or detections (a CSV), not both")
+    parts: list[Part] = []
+    if "detections" in c:
+        if not isinstance(c["detections"], str):
+            raise ConfigError(f"{path}: conveyor.detections must be a file name (a CSV of time, x, y, z), got {_show(c['detections'])}")
+        csv_path = (path.parent / c["detections"]).resolve()
+        try:
+            parts = read_detections(csv_path, belt)
+        except OSError as e:
+            raise ConfigError(f"{path}: conveyor.detections: cannot read {csv_path} ({e.strerror or e})") from None
+        except DeltaphError as e:
+            raise ConfigError(f"{path}: conveyor.detections: {e}") from None
+    for i, p in enumerate(c.get("parts", [])):
+        if not isinstance(p, dict) or not set(p) <= {"position", "time"} or "position" not in p:
+            raise ConfigError(f"{path}: conveyor.parts[{i}] must have position = [x, y, z] (m) and time (s), got {_show(p)}")
+        try:
+            pos = _vector(path, f"conveyor.parts[{i}].position", p["position"], 3)
+            parts.append(Part(position=pos, time=_number(path, f"conveyor.parts[{i}].time", p.get("time", 0.0)), conveyor=belt))
+        except DeltaphError as e:
+            raise ConfigError(f"{path}: conveyor.parts[{i}]: {e}") from None
+    method = c.get("method", "time-optimal")
+    if method not in ("paper", "time-optimal"):
+        raise ConfigError(f'{path}: conveyor.method must be "time-optimal" or "paper", got {_show(method)}')
+    grip = _number(path, "conveyor.grip", c["grip"]) if "grip" in c else 0.05
+    release = _number(path, "conveyor.release", c["release"]) if "release" in c else 0.0
+    return ConveyorSpec(belt, parts, grip, release, method)
+
+
+def _line(path: Path, c: dict[str, Any]) -> LineSpec:
+    from deltaph.line import STRATEGIES
+
+    stations = c["stations"]
+    if not isinstance(stations, list) or not stations:
+        raise ConfigError(f"{path}: line.stations must be one or more [[line.stations]] tables with origin (and place)")
+    specs = []
+    for i, st in enumerate(stations):
+        if not isinstance(st, dict) or "origin" not in st or not set(st) <= {"origin", "place"}:
+            raise ConfigError(
+                f"{path}: line.stations[{i}] must have origin = [x, y, z] and optionally place = [x, y, z] (m), got {_show(st)}"
+            )
+        place = _vector(path, f"line.stations[{i}].place", st["place"], 3) if "place" in st else None
+        specs.append(StationSpec(_vector(path, f"line.stations[{i}].origin", st["origin"], 3), place))
+    strategy = c.get("strategy", "first-come")
+    if strategy not in STRATEGIES:
+        raise ConfigError(f"{path}: line.strategy must be one of {', '.join(STRATEGIES)}, got {_show(strategy)}")
+    shares = _vector(path, "line.shares", c["shares"], len(specs)) if "shares" in c else None
+    duration = _number(path, "line.duration", c["duration"]) if "duration" in c else None
+    return LineSpec(specs, strategy, shares, duration)
+
+
+def _arrivals(path: Path, a: dict[str, Any]) -> ArrivalsSpec:
+    seed = a.get("seed")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise ConfigError(f"{path}: arrivals.seed must be an integer >= 0, got {_show(seed)}")
+    return ArrivalsSpec(
+        rate_per_min=_number(path, "arrivals.rate_per_min", a["rate_per_min"]),
+        start=_vector(path, "arrivals.start", a["start"], 3),
+        lateral=_vector(path, "arrivals.lateral", a["lateral"], 2) if "lateral" in a else (0.0, 0.0),
+        duration=_number(path, "arrivals.duration", a["duration"]) if "duration" in a else None,
+        seed=seed,
+    )
+
+
 def load_config(path: str | Path) -> Config:
     """Reads and validates a cell configuration; every problem is a ``ConfigError`` naming the
     file, the key and the expected form.
@@ -409,4 +565,9 @@ def _load(path: Path) -> Config:
             tcp = CartesianLimits(**{k: _number(path, f"tcp_limits.{k}", v) for k, v in tables["tcp_limits"].items()})
         except DeltaphError as e:
             raise ConfigError(f"{path}: [tcp_limits]: {e}") from None
-    return Config(robot, task, limits, opt, path, dynamics, cell, drive, cycle, tcp)
+    conveyor = _conveyor(path, tables["conveyor"]) if "conveyor" in tables else None
+    line = _line(path, tables["line"]) if "line" in tables else None
+    arrivals = _arrivals(path, tables["arrivals"]) if "arrivals" in tables else None
+    if (line is not None or arrivals is not None) and conveyor is None:
+        raise ConfigError(f"{path}: [line] and [arrivals] need a [conveyor] table (the infeed belt: direction, speed)")
+    return Config(robot, task, limits, opt, path, dynamics, cell, drive, cycle, tcp, conveyor, line, arrivals)

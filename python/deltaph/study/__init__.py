@@ -30,6 +30,7 @@ __all__ = [
     "CycleTimeMap",
     "DesignRow",
     "DesignSweep",
+    "LineSweep",
     "PAYLOAD_PLANNERS",
     "PayloadEntry",
     "PayloadRow",
@@ -37,6 +38,7 @@ __all__ = [
     "PlannerRow",
     "cycle_time_map",
     "design_sweep",
+    "line_sweep",
     "payload_table",
     "picks_per_minute",
     "plan_partition",
@@ -605,3 +607,74 @@ def design_sweep(
         reach = ~np.isin(codes, [names.index("unreachable"), names.index("singular"), names.index("invalid_task")])
         rows.append(DesignRow(robot, _fraction(ok), mean, picks_per_minute(mean) if ok.any() else float("nan"), _fraction(reach)))
     return DesignSweep(rows, required_fraction)
+
+
+@dataclass(frozen=True)
+class LineSweep:
+    """A line simulated over a grid of belt speeds (m/s) and arrival rates (parts a minute), the
+    same arrivals' seed at every point: ``missed``, ``parts`` and ``picks_per_minute`` are arrays
+    of shape (len(belt_speed), len(rate_per_min))."""
+
+    belt_speed: np.ndarray
+    rate_per_min: np.ndarray
+    missed: np.ndarray
+    parts: np.ndarray
+    picks_per_minute: np.ndarray
+
+    @property
+    def miss_rate(self) -> np.ndarray:
+        """Missed over all parts at each point (0 where there were none)."""
+        return np.divide(self.missed, self.parts, out=np.zeros_like(self.missed, dtype=float), where=self.parts > 0)
+
+
+def _line_point(line: Any, speed: float, rate: float, duration: float, start: Any, lateral: Any, seed: int) -> tuple[int, int, float]:
+    """One point of :func:`line_sweep`: (missed, parts, picks per minute)."""
+    from deltaph._core import Conveyor
+    from deltaph.line import arrivals
+
+    belt = Conveyor(direction=line.infeed.direction, speed=speed)
+    moved = line.with_infeed(belt)
+    parts = arrivals(rate_per_min=rate, start=start, duration=duration, conveyor=belt, lateral=lateral, seed=seed)
+    res = moved.simulate(parts, duration=duration)
+    return res.missed, len(res.parts), res.picks_per_minute
+
+
+def line_sweep(
+    line: Any,
+    *,
+    belt_speed: Sequence[float],
+    rate_per_min: Sequence[float],
+    duration: float,
+    start: Sequence[float],
+    lateral: tuple[float, float] = (0.0, 0.0),
+    seed: int = 0,
+    client: Any = None,
+) -> LineSweep:
+    """Simulates ``line`` (a ``deltaph.Line``) at every belt speed and arrival rate: Poisson
+    arrivals (``deltaph.arrivals`` from ``start`` with ``lateral`` spread and ``seed``) over
+    ``duration`` s. With ``client`` (a ``dask.distributed.Client``) each point is one task on a
+    worker; the results are the same as without.
+
+    Raises:
+        InvalidInputError: an empty grid, a speed the belt refuses, a rate that is not positive.
+        TypeError: a line whose objects cannot be sent to Dask workers (a ``Cell`` does not pickle).
+    """
+    speeds = np.asarray(belt_speed, dtype=float).ravel()
+    rates = np.asarray(rate_per_min, dtype=float).ravel()
+    if speeds.size == 0 or rates.size == 0:
+        raise InvalidInputError("belt_speed and rate_per_min must each have at least one value")
+    points = [(float(v), float(r)) for v in speeds for r in rates]
+    args = (duration, tuple(start), tuple(lateral), int(seed))
+    if client is None:
+        out = [_line_point(line, v, r, *args) for v, r in points]
+    else:
+        futures = [client.submit(_line_point, line, v, r, *args, pure=False) for v, r in points]
+        out = client.gather(futures)
+    shape = (speeds.size, rates.size)
+    return LineSweep(
+        belt_speed=speeds,
+        rate_per_min=rates,
+        missed=np.array([o[0] for o in out], dtype=int).reshape(shape),
+        parts=np.array([o[1] for o in out], dtype=int).reshape(shape),
+        picks_per_minute=np.array([o[2] for o in out], dtype=float).reshape(shape),
+    )

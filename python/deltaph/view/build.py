@@ -14,7 +14,18 @@ from typing import Any
 
 import numpy as np
 
-from deltaph._core import CartesianLimits, Cell, CollisionError, DeltaDynamics, DeltaRobot, JointLimits, Margin, Trajectory, cycle_steps
+from deltaph._core import (
+    CartesianLimits,
+    Cell,
+    CollisionError,
+    DeltaDynamics,
+    DeltaRobot,
+    InvalidInputError,
+    JointLimits,
+    Margin,
+    Trajectory,
+    cycle_steps,
+)
 from deltaph.view.scene import (
     COLORS,
     MAX_FRAMES,
@@ -311,3 +322,69 @@ def write_html(scene: Scene, path: str | Path) -> Path:
     """Writes ``scene`` as one self-contained HTML page (every script and style inline, nothing
     fetched: it opens from a file, offline) and returns the path."""
     return scene.to_html(path)
+
+
+def scene_of_line(line: Any, result: Any, title: str | None = None, max_frames: int = MAX_FRAMES) -> Scene:
+    """The scene of a line simulation (``Line.simulate``'s ``result`` of ``line``): every station
+    that picked something at its origin running its motion, the infeed belt, and every part on it
+    until it is picked (or, missed, until the belt's end)."""
+    belt = line.infeed
+    d = np.asarray(belt.direction)
+    scenes = []
+    for k, (st, sr) in enumerate(zip(line.stations, result.stations, strict=True)):
+        if sr.trajectory is None:
+            continue
+        scenes.append(
+            scene_of_trajectory(
+                sr.trajectory,
+                st.robot,
+                st.cell,
+                limits=st.limits,
+                dynamics=st.dynamics,
+                tcp=st.tcp,
+                origin=st.origin,
+                name=f"station {k}",
+                max_frames=max_frames,
+            )
+        )
+    if not scenes:
+        raise InvalidInputError("no station picked anything: nothing moves to show")
+    along = [float(np.dot(np.asarray(s.origin), d)) for s in line.stations]
+    seen = [float(np.dot(np.asarray(r.part.position), d)) for r in result.parts] or [min(along)]
+    start_s, end_s = min(seen) - 0.1, max(along) + 0.5
+    z = result.parts[0].part.position[2] if result.parts else -0.8
+    first = np.asarray(result.parts[0].part.position if result.parts else line.stations[0].origin)
+    across = first - d * float(np.dot(first, d))
+    start = across + d * start_s
+    belts = [
+        BeltItem(
+            start=(float(start[0]), float(start[1]), float(z)),
+            direction=tuple(d),
+            length=end_s - start_s,
+            width=0.25,
+            speed=belt.speed,
+            label="infeed",
+        )
+    ]
+    parts = []
+    for r in result.parts:
+        p = r.part
+        end = (
+            r.pick_time
+            if r.pick_time is not None
+            else p.time + max(0.0, end_s - float(np.dot(np.asarray(p.position), d))) / max(belt.speed, 1e-9)
+        )
+        end = min(end, result.duration)
+        if end > p.time:
+            parts.append(PartTrack(times=[p.time, end], positions=[p.at(p.time), p.at(end)], label="missed" if r.picked_by is None else ""))
+    scene = Scene.combine(
+        scenes, title=title or f"line of {len(line.stations)} station(s): {result.picks_per_minute:.1f} picks/min, {result.missed} missed"
+    )
+    scene.belts.extend(belts)
+    scene.parts.extend(parts)
+    return scene
+
+
+def write_line_html(line: Any, result: Any, path: str | Path, title: str | None = None) -> Path:
+    """``scene_of_line`` written as one self-contained page."""
+    return write_html(scene_of_line(line, result, title=title), path)

@@ -20,8 +20,10 @@
 //! every acceleration the circle allows is allowed), and the TOPP profile is TOPP-RA's with each
 //! stage's limits at its own node only ([`reachability_collocated`], which relaxes the limits
 //! between the nodes). That discretisation errs by O(1/N) either way, so the TOPP time is taken on
-//! uniform grids of [`BOUND_NODES`] and twice as many nodes, and the finer one's value is lowered
-//! by their difference (its first-order error estimate, Richardson): on the paper's cells and the
+//! a grid of [`BOUND_NODES`] uniform stages plus [`CORNER_NODES`] in every corner (a 0.1 mm corner
+//! is otherwise a couple of stages, where the error estimate fails: a verified plan 0.18 % under
+//! the bound on a 0.46 mm corner) and on the grid with every stage halved, and the finer one's
+//! value is lowered by their difference (its first-order error estimate, Richardson): on the paper's cells and the
 //! 25/305/25 mm move that lands 1e-4 to 5e-4 below the converged (80 000-node) TOPP time, and the
 //! property tests hold it against every verified plan of both planners over random tasks.
 //! (The planner's own grid keeps the limits at both ends of every stage: 0.4 % slower on Case 1,
@@ -90,16 +92,43 @@ pub fn reach_time(d: f64, v: f64, a: f64, j: f64) -> f64 {
 /// The lower bound of the module docs for `door` on `robot` under `limits` (the jerk limit ignored
 /// when there is none; the position limits play no part).
 pub fn lower_bound(door: &DoorPath, robot: &DeltaRobot, limits: &Limits) -> Result<f64> {
-    let coarse = on_grid(door, robot, limits, BOUND_NODES)?;
-    let (fine_topp, fine) = on_grid(door, robot, limits, 2 * BOUND_NODES)?;
+    let coarse_s = bound_grid(door);
+    // The finer grid halves every stage of the coarser one (the same shape, so that the
+    // difference of the two estimates the first-order error).
+    let mut fine_s = Vec::with_capacity(2 * coarse_s.len());
+    for w in coarse_s.windows(2) {
+        fine_s.extend_from_slice(&[w[0], 0.5 * (w[0] + w[1])]);
+    }
+    fine_s.push(door.length());
+    let coarse = on_grid(door, robot, limits, &coarse_s)?;
+    let (fine_topp, fine) = on_grid(door, robot, limits, &fine_s)?;
     let error = (coarse.0 - fine_topp).abs();
     Ok(fine - error)
 }
 
-/// `(TOPP time, bound)` on a uniform grid of `nodes` nodes.
-fn on_grid(door: &DoorPath, robot: &DeltaRobot, limits: &Limits, nodes: usize) -> Result<(f64, f64)> {
-    let s: Vec<f64> = (0..=nodes).map(|k| door.length() * k as f64 / nodes as f64).collect();
-    let s = &s[..];
+/// Nodes given to each curved segment (a corner) of the bound's coarser grid, on top of the
+/// uniform ones: a corner of 0.1 mm is a few uniform stages long, too few for the first-order
+/// error estimate to hold there.
+pub const CORNER_NODES: usize = 64;
+
+/// The bound's coarser grid: [`BOUND_NODES`] uniform stages plus [`CORNER_NODES`] in every corner.
+fn bound_grid(door: &DoorPath) -> Vec<f64> {
+    let len = door.length();
+    let mut s: Vec<f64> = (0..=BOUND_NODES).map(|k| len * k as f64 / BOUND_NODES as f64).collect();
+    let joints = door.joints();
+    for seg in 0..door.segment_count() {
+        if door.is_curved(seg) {
+            let (a, b) = (joints[seg], joints[seg + 1]);
+            s.extend((1..CORNER_NODES).map(|k| a + (b - a) * k as f64 / CORNER_NODES as f64));
+        }
+    }
+    s.sort_by(f64::total_cmp);
+    s.dedup_by(|x, y| (*x - *y).abs() <= 1e-12 * len.max(1.0));
+    s
+}
+
+/// `(TOPP time, bound)` on the grid `s` (from 0 to the path's length).
+fn on_grid(door: &DoorPath, robot: &DeltaRobot, limits: &Limits, s: &[f64]) -> Result<(f64, f64)> {
     let mut free = *limits;
     let _ = free.joint.set(Quantity::Position, None);
     let nodes = super::grid::nodes(door, robot, s, &free)?;
