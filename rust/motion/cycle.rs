@@ -106,9 +106,39 @@ pub struct Cycle<M> {
     end_velocity: Vector3<f64>,
 }
 
-fn check_dwell(duration: f64) -> Result<()> {
+pub(crate) fn check_dwell(duration: f64) -> Result<()> {
     if !(duration.is_finite() && duration >= 0.0) {
         return Err(Error::InvalidInput(format!("dwell must be a finite number of seconds >= 0, got {duration}")));
+    }
+    Ok(())
+}
+
+/// Checks that move number `number` (from 1, for the message) can follow a motion that ends at
+/// `end_point` moving at `end_velocity`: it starts there (within [`JOIN_TOL`]) with that velocity
+/// and lasts a positive finite time. The one join rule of a cycle and of a stream that is extended.
+pub(crate) fn check_join<M: Motion>(m: &M, end_point: Vector3<f64>, end_velocity: Vector3<f64>, number: usize) -> Result<()> {
+    let start = m.at_time(0.0)?.p;
+    let gap = (start - end_point).norm();
+    if !(gap <= JOIN_TOL) {
+        let (s, e) = (start, end_point);
+        return Err(Error::InvalidInput(format!(
+            "move {number} starts at ({}, {}, {}) m but the cycle ends at ({}, {}, {}) m ({gap:e} m apart): plan it from the \
+             previous move's place point (a return move place → pick goes in between)",
+            s.x, s.y, s.z, e.x, e.y, e.z
+        )));
+    }
+    let jump = (m.start_state().v - end_velocity).norm();
+    if !(jump <= JOIN_TOL * (1.0 + end_velocity.norm())) {
+        return Err(Error::InvalidInput(format!(
+            "move {number} starts at {:?} m/s but the cycle ends moving at {:?} m/s: a move must start with the velocity the \
+             cycle ends with (at rest, or following the belt it is on)",
+            m.start_state().v.as_slice(),
+            end_velocity.as_slice()
+        )));
+    }
+    let d = m.duration();
+    if !(d.is_finite() && d > 0.0) {
+        return Err(Error::InvalidInput(format!("move {number} has duration {d} s; a move must last a finite time > 0")));
     }
     Ok(())
 }
@@ -193,36 +223,8 @@ impl<M: Motion> Cycle<M> {
     /// Appends a move; it must start where the cycle ends (within [`JOIN_TOL`]) and have a
     /// positive finite duration.
     pub fn push_move(&mut self, m: M) -> Result<()> {
-        let start = m.at_time(0.0)?.p;
-        let gap = (start - self.end_point).norm();
-        if !(gap <= JOIN_TOL) {
-            let (s, e) = (start, self.end_point);
-            return Err(Error::InvalidInput(format!(
-                "move {} starts at ({}, {}, {}) m but the cycle ends at ({}, {}, {}) m ({gap:e} m apart): plan it from the \
-                 previous move's place point (a return move place → pick goes in between)",
-                self.moves + 1,
-                s.x,
-                s.y,
-                s.z,
-                e.x,
-                e.y,
-                e.z
-            )));
-        }
-        let jump = (m.start_state().v - self.end_velocity).norm();
-        if !(jump <= JOIN_TOL * (1.0 + self.end_velocity.norm())) {
-            return Err(Error::InvalidInput(format!(
-                "move {} starts at {:?} m/s but the cycle ends moving at {:?} m/s: a move must start with the velocity the \
-                 cycle ends with (at rest, or following the belt it is on)",
-                self.moves + 1,
-                m.start_state().v.as_slice(),
-                self.end_velocity.as_slice()
-            )));
-        }
+        check_join(&m, self.end_point, self.end_velocity, self.moves + 1)?;
         let d = m.duration();
-        if !(d.is_finite() && d > 0.0) {
-            return Err(Error::InvalidInput(format!("move {} has duration {d} s; a move must last a finite time > 0", self.moves + 1)));
-        }
         let end = m.end_state();
         self.moves += 1;
         let e = self.entries.len();
@@ -244,32 +246,9 @@ impl<M: Motion> Cycle<M> {
     pub fn append(&mut self, dwell: f64, at: DwellAt, m: M) -> Result<()> {
         check_dwell(dwell)?;
         // Both checks pass before anything changes, so a refused move leaves the cycle as it was.
-        let m = self.push_move_checked(m, if dwell > 0.0 { Vector3::zeros() } else { self.end_velocity })?;
+        check_join(&m, self.end_point, if dwell > 0.0 { Vector3::zeros() } else { self.end_velocity }, self.moves + 1)?;
         self.push_dwell(dwell, at)?;
         self.push_move(m)
-    }
-
-    /// Checks that `m` could be appended (starts at the end point, positive duration) without
-    /// changing the cycle, and hands it back.
-    fn push_move_checked(&self, m: M, velocity: Vector3<f64>) -> Result<M> {
-        let mut probe = Cycle {
-            entries: Vec::new(),
-            pieces: Vec::new(),
-            duration: 0.0,
-            path_length: 0.0,
-            first_move: 0,
-            moves: self.moves,
-            dwells: 0,
-            start_point: self.end_point,
-            end_point: self.end_point,
-            start_velocity: velocity,
-            end_velocity: velocity,
-        };
-        probe.push_move(m)?;
-        match probe.entries.pop().map(|e| e.step) {
-            Some(Step::Move(m)) => Ok(m),
-            _ => Err(Error::InvalidInput("internal: the probed move was lost".to_string())),
-        }
     }
 
     /// The steps in time order.

@@ -15,6 +15,7 @@ use nalgebra::Vector3;
 
 pub mod cycle;
 pub mod frame;
+pub mod queue;
 
 /// Cartesian platform state (m, m/s, m/s²).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,6 +1,8 @@
 //! `JointStream`: joint setpoints tick by tick for a servo loop.
 
-use crate::motion::{Cursor, Motion};
+use crate::motion::cycle::DwellAt;
+use crate::motion::queue::MotionQueue;
+use crate::motion::Motion;
 use crate::planners::AnyMotion;
 use crate::py::convert::vec3;
 use crate::py::error::{err, invalid};
@@ -11,15 +13,15 @@ use pyo3::prelude::*;
 /// Joint states every `dt` (s, at least 1e-6: 1 MHz) for a servo loop, at most 1e9 ticks. Iterating yields `(t, θ, θ̇, θ̈)` with each of θ, θ̇, θ̈ a
 /// tuple of three floats (cheap: no numpy array per tick); `next_into(buf)` writes
 /// [t, θ1, θ2, θ3, θ̇1, θ̇2, θ̇3, θ̈1, θ̈2, θ̈3] into a caller's float64 buffer of 10 and allocates
-/// nothing.
+/// nothing. `extend` appends a move while the stream runs; the stream lets go of each move once it
+/// has streamed past it, so that what it holds stays bounded however long the line runs.
 #[pyclass(name = "JointStream", module = "deltaph")]
 pub struct PyJointStream {
-    motion: AnyMotion,
+    queue: MotionQueue<AnyMotion>,
     robot: DeltaRobot,
     dt: f64,
     tick: usize,
     count: usize,
-    cursor: Cursor,
 }
 
 type Three = (f64, f64, f64);
@@ -31,7 +33,8 @@ fn three(v: &nalgebra::Vector3<f64>) -> Three {
 impl PyJointStream {
     pub(crate) fn new(motion: AnyMotion, robot: DeltaRobot, dt: f64) -> PyResult<Self> {
         let count = crate::motion::tick_count_dt(motion.duration(), dt).map_err(err)?;
-        Ok(PyJointStream { motion, robot, dt, tick: 0, count, cursor: Cursor::default() })
+        let moves = if let AnyMotion::Cycle(c) = &motion { c.move_count() } else { 1 };
+        Ok(PyJointStream { queue: MotionQueue::new(motion, moves), robot, dt, tick: 0, count })
     }
 
     fn step(&mut self) -> Option<crate::Result<(f64, JointState)>> {
@@ -40,7 +43,7 @@ impl PyJointStream {
         }
         let t = self.tick as f64 * self.dt;
         self.tick += 1;
-        Some(self.motion.joint_at(&self.robot, t, &mut self.cursor).map(|s| (t, s)))
+        Some(self.queue.joint_at(&self.robot, t).map(|s| (t, s)))
     }
 }
 
@@ -104,7 +107,7 @@ impl PyJointStream {
     fn extend(&mut self, r#move: &Bound<'_, PyAny>, dwell: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let r#move = crate::py::motion::trajectory_arg(r#move, "move")?;
         let dwell = crate::py::convert::real_or(dwell, "dwell", 0.0)?;
-        let end = self.motion.duration();
+        let end = self.queue.duration();
         if self.tick > 0 {
             let sent = (self.tick - 1) as f64 * self.dt;
             if sent > end + dwell + 1e-12 * end.max(1.0) {
@@ -115,26 +118,35 @@ impl PyJointStream {
                 )));
             }
         }
-        let mut c = match &self.motion {
-            AnyMotion::Cycle(c) => c.clone(),
-            m => crate::motion::cycle::Cycle::new(m.clone(), 0.0).map_err(err)?,
-        };
-        let at = if c.move_count() % 2 == 1 { crate::motion::cycle::DwellAt::Place } else { crate::motion::cycle::DwellAt::Pick };
-        c.append(dwell, at, r#move).map_err(err)?;
-        let count = crate::motion::tick_count_dt(c.duration(), self.dt).map_err(err)?;
-        self.motion = AnyMotion::Cycle(c);
+        let at = if self.queue.move_count() % 2 == 1 { DwellAt::Place } else { DwellAt::Pick };
+        let mut probe_end = self.queue.duration();
+        if dwell > 0.0 {
+            probe_end += dwell;
+        }
+        // The tick count of the longer stream (the sum the queue will make), checked before
+        // anything changes.
+        let count = crate::motion::tick_count_dt(probe_end + r#move.duration(), self.dt).map_err(err)?;
+        self.queue.append(dwell, at, r#move).map_err(err)?;
         self.count = count;
         Ok(())
     }
     /// The motion's duration so far (s); grows with `extend`.
     #[getter]
     fn duration(&self) -> f64 {
-        self.motion.duration()
+        self.queue.duration()
     }
-    /// Back to the first tick.
-    fn reset(&mut self) {
+    /// Moves and dwells the stream holds now: the one being streamed and those appended after it
+    /// (the ones streamed past are let go).
+    #[getter]
+    fn held(&self) -> usize {
+        self.queue.held()
+    }
+    /// Back to the first tick. Refused (InvalidInputError) once the stream has let go of a move it
+    /// streamed past (after `extend`): make a new stream from the motion then.
+    fn reset(&mut self) -> PyResult<()> {
+        self.queue.rewind().map_err(err)?;
         self.tick = 0;
-        self.cursor = Cursor::default();
+        Ok(())
     }
     /// The period (s).
     #[getter]

@@ -1,0 +1,82 @@
+"""What a user meets on the way from a config to a running line: a stream that is extended for as
+long as the line runs, unit slips refused with the likely fix, errors that name the point or the
+partition at fault, and usage fractions that say what they are a fraction of."""
+
+import deltaph
+import numpy as np
+import pytest
+
+A = (-0.1, 0.0, -0.8)
+B = (0.1, 0.0, -0.8)
+FAR = (0.9, 0.0, -0.8)  # out of reach of the paper's robot (arm 2)
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return deltaph.DeltaRobot.paper()
+
+
+def move(pick, place, clearance_z=-0.77):
+    return deltaph.plan(
+        deltaph.PickPlace(pick=pick, place=place, clearance_z=clearance_z, transition=0.02, vertical_accel=15, horizontal_accel=30)
+    )
+
+
+LIMITS = dict(velocity=4.0, acceleration=70.0)
+
+
+# --- A. extending a stream costs the move appended, not the moves streamed ----------------------
+
+
+def stream_extended(robot, moves, dwell, dt):
+    """Streams `moves` by extending a stream of the first one shortly before each end."""
+    s = moves[0].stream(robot, dt)
+    rows = []
+    for m in moves[1:]:
+        while s.remaining > 2:
+            rows.append(next(s))
+        s.extend(m, dwell=dwell)
+    rows.extend(s)
+    return s, rows
+
+
+def test_an_extended_stream_streams_the_cycle_bit_for_bit(robot):
+    ab, ba = move(A, B), move(B, A)
+    moves = [ab, ba] * 3  # ends on a return move: the cycle has no dwell after it
+    whole = deltaph.cycle_of(moves, 0.05, lead_dwell=0.0)
+    expected = list(whole.stream(robot, 0.001))
+    _, rows = stream_extended(robot, moves, 0.05, 0.001)
+    assert len(rows) == len(expected) == whole.tick_count(1000.0)
+    assert rows == expected  # every float identical
+    # And the ticks lie on one time base: tick k at k·dt exactly.
+    assert [r[0] for r in rows] == [k * 0.001 for k in range(len(rows))]
+
+
+def test_a_stream_extended_10000_times_holds_only_the_moves_ahead(robot):
+    # The stream lets go of every move it streamed past: what it holds stays bounded (and so the
+    # cost of an extend, which copies nothing held), however long the line runs.
+    ab, ba = move(A, B), move(B, A)
+    s = ab.stream(robot, 0.05)
+    buf = np.zeros(10)
+    held = []
+    for k in range(10_000):
+        while s.remaining > 2:
+            assert s.next_into(buf)
+        s.extend(ba if k % 2 == 0 else ab, dwell=0.05)
+        held.append(s.held)
+    assert max(held) <= 4, max(held)
+    assert held[-1] == held[10]
+    while s.next_into(buf):
+        pass
+    assert buf[0] == pytest.approx(s.duration, abs=0.05)
+    with pytest.raises(deltaph.InvalidInputError, match="cannot go back to the start"):
+        s.reset()
+
+
+def test_a_stream_that_never_let_go_still_resets(robot):
+    ab, ba = move(A, B), move(B, A)
+    s = ab.stream(robot, 0.001)
+    first = [next(s) for _ in range(10)]
+    s.extend(ba, dwell=0.05)  # still in the first move: nothing let go
+    s.reset()
+    assert [next(s) for _ in range(10)] == first
