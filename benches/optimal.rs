@@ -28,7 +28,7 @@ fn case2() -> (PickPlace, DeltaRobot) {
 
 /// Symmetric joint limits without a position limit that binds (10 rad), as the paper's cases.
 fn lim(v: f64, a: f64, jerk: Option<f64>) -> Limits {
-    let mut j = JointLimits::symmetric(10.0, v, a).unwrap();
+    let mut j = JointLimits::symmetric(std::f64::consts::TAU, v, a).unwrap();
     if let Some(x) = jerk {
         j = j.with_jerk(x).unwrap();
     }

@@ -2,6 +2,8 @@
 long as the line runs, unit slips refused with the likely fix, errors that name the point or the
 partition at fault, and usage fractions that say what they are a fraction of."""
 
+import math
+
 import deltaph
 import numpy as np
 import pytest
@@ -80,3 +82,37 @@ def test_a_stream_that_never_let_go_still_resets(robot):
     s.extend(ba, dwell=0.05)  # still in the first move: nothing let go
     s.reset()
     assert [next(s) for _ in range(10)] == first
+
+
+# --- B. unit slips -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("position", [(-30, 85), 400.0, (-0.5, 7.0)])
+def test_a_position_limit_in_degrees_is_refused_with_the_radians(position):
+    with pytest.raises(deltaph.InvalidInputError, match="looks like degrees") as e:
+        deltaph.JointLimits(position=position, **LIMITS)
+    if position == (-30, 85):
+        assert "(-0.5236, 1.484) rad" in str(e.value) and "joint 1" in str(e.value)
+
+
+def test_a_position_limit_in_radians_is_accepted():
+    assert deltaph.JointLimits(position=(-0.5, 1.4), **LIMITS).position[0] == (-0.5, 1.4)
+    deltaph.JointLimits(position=2 * math.pi, **LIMITS)
+
+
+def test_a_partition_in_millimetres_is_refused_with_the_metres():
+    with pytest.raises(deltaph.InvalidInputError, match=r"box min y = -200 m .*did you mean millimetres \(-0\.2 m\)"):
+        deltaph.Box(min=(-5, -200, -850), max=(5, 200, -780))
+    with pytest.raises(deltaph.InvalidInputError, match="tool_offset .*millimetres"):
+        deltaph.Cell([], tool_offset=(0, 0, -50))
+    deltaph.Box(min=(-0.005, -0.2, -0.85), max=(0.005, 0.2, -0.78))
+
+
+@pytest.mark.parametrize("dt", [1, 0.5, 4.0])
+def test_a_stream_period_in_milliseconds_is_refused(robot, dt):
+    with pytest.raises(deltaph.InvalidInputError, match=r"did you mean milliseconds \(dt = "):
+        move(A, B).stream(robot, dt=dt)
+
+
+def test_a_slow_but_plausible_stream_period_is_accepted(robot):
+    assert len(move(A, B).stream(robot, dt=0.25)) >= 2

@@ -28,6 +28,11 @@ pub mod extremes;
 /// the exact extremes, which are themselves within 1e-6 relative of the true extremes.
 pub const LIMIT_TOL: f64 = 1e-6;
 
+/// Largest joint-angle limit accepted (rad): a full turn, 2π. A revolute Delta arm swings well
+/// under half a turn, so a limit beyond it is almost always degrees given where radians are
+/// expected.
+pub const MAX_JOINT_ANGLE: f64 = std::f64::consts::TAU;
+
 /// A limited quantity: five per joint, three of the TCP (norms of its velocity, acceleration and
 /// jerk vectors).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -242,6 +247,17 @@ impl JointLimits {
             Some(rs) => {
                 for (j, r) in rs.iter().enumerate() {
                     Range::new(&format!("{} limit of joint {}", quantity.name(), j + 1), r.lo, r.hi)?;
+                    if quantity == Quantity::Position && !(r.lo.abs() <= MAX_JOINT_ANGLE && r.hi.abs() <= MAX_JOINT_ANGLE) {
+                        return Err(Error::InvalidInput(format!(
+                            "position limit of joint {}: ({}, {}) rad reaches beyond ±2π rad (a full turn of the arm): joint \
+                             angles are in radians; this looks like degrees — did you mean ({}, {}) rad?",
+                            j + 1,
+                            r.lo,
+                            r.hi,
+                            sig(r.lo.to_radians(), 4),
+                            sig(r.hi.to_radians(), 4)
+                        )));
+                    }
                     if quantity != Quantity::Position && quantity != Quantity::Torque && !(r.lo < 0.0 && r.hi > 0.0) {
                         return Err(Error::InvalidInput(format!(
                             "{} limit of joint {}: need lo < 0 < hi (the joint must be able to stop), got ({}, {})",

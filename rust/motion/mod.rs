@@ -62,6 +62,11 @@ pub const MIN_SAMPLES_PER_PIECE: usize = 64;
 /// Shortest stream period accepted (s), the period of [`MAX_RATE_HZ`].
 pub const MIN_DT: f64 = 1.0 / MAX_RATE_HZ;
 
+/// Longest stream period accepted (s): 0.5 s, a 2 Hz loop. No servo loop ticks that slowly, and a
+/// period of 0.5 or more is almost always milliseconds given where seconds are expected (`dt=1`
+/// meant for 1 ms), which would give a stream of a tick or two.
+pub const MAX_DT: f64 = 0.5;
+
 /// Most samples one pass over a motion may take (a reachability or singularity pass, a joint
 /// trajectory, a clearance check): 1e7 samples is 10 s of motion at the 1 MHz maximum rate, 2.8 h
 /// at 1 kHz, and about 2-3 s of computing for the slowest per-sample pass, so that no single call
@@ -280,11 +285,20 @@ pub fn tick_count(duration: f64, rate_hz: f64) -> Result<usize> {
 }
 
 /// `⌈duration/dt⌉ + 1` ticks of a stream with period `dt` (s), refusing a period that is not a
-/// finite number ≥ [`MIN_DT`] or more than [`MAX_STREAM_TICKS`] ticks.
+/// finite number from [`MIN_DT`] up to (not including) [`MAX_DT`], or more than
+/// [`MAX_STREAM_TICKS`] ticks. A period of [`MAX_DT`] or more is refused with the millisecond hint.
 pub fn tick_count_dt(duration: f64, dt: f64) -> Result<usize> {
     if !(dt.is_finite() && dt >= MIN_DT) {
         return Err(Error::InvalidInput(format!(
             "dt must be a finite number >= {MIN_DT:e} s (a controller period, at most {MAX_RATE_HZ:e} Hz), got {dt}"
+        )));
+    }
+    if !(dt < MAX_DT) {
+        return Err(Error::InvalidInput(format!(
+            "dt = {dt} s is not a servo period (a stream ticks faster than every {MAX_DT} s, {} Hz): dt is in seconds; did \
+             you mean milliseconds (dt = {} s)?",
+            1.0 / MAX_DT,
+            dt / 1000.0
         )));
     }
     count(duration / dt, || format!("dt = {dt} s"), duration, MAX_STREAM_TICKS, "a stream")
@@ -332,5 +346,12 @@ mod tests {
         // A stream is not one pass: a long one is fine up to MAX_STREAM_TICKS.
         assert!(tick_count_dt(3600.0, 0.001).is_ok());
         assert!(tick_count_dt(1e7, 0.001).unwrap_err().message().contains("a stream takes at most 1e9"));
+        // A period in milliseconds given as seconds is refused with the hint.
+        assert!(tick_count_dt(0.5, 0.25).is_ok());
+        for ms in [0.5, 1.0, 4.0, 1e300] {
+            let e = tick_count_dt(0.5, ms).unwrap_err();
+            assert!(matches!(e, Error::InvalidInput(_)) && e.message().contains("did you mean milliseconds"), "{e}");
+        }
+        assert!(tick_count_dt(0.5, 1.0).unwrap_err().message().contains("dt = 0.001 s"));
     }
 }

@@ -18,7 +18,7 @@
 //! that point's signed distance — a convex function of the segment parameter (the signed distance to
 //! a convex set is convex), minimised here exactly in closed form ([`segment_signed_distance`]).
 
-use crate::error::{finite, Error, Result};
+use crate::error::{finite, length, Error, Result};
 use crate::limits::extremes::{extremes_of, Channels};
 use crate::limits::Quantity;
 use crate::motion::{CartesianState, Cursor, Motion};
@@ -38,12 +38,15 @@ pub struct Aabb {
 }
 
 impl Aabb {
-    /// The box `[min, max]`; refuses non-finite corners and `min > max` on any axis.
+    /// The box `[min, max]`; refuses non-finite corners, a coordinate beyond
+    /// [`MAX_LENGTH`](crate::error::MAX_LENGTH) (10 m: millimetres given for metres) and `min > max`
+    /// on any axis.
     pub fn new(min: Vector3<f64>, max: Vector3<f64>) -> Result<Self> {
         const AXES: [&str; 3] = ["x", "y", "z"];
         for k in 0..3 {
-            finite(&format!("box min {}", AXES[k]), min[k])?;
-            finite(&format!("box max {}", AXES[k]), max[k])?;
+            // A coordinate beyond MAX_LENGTH is almost always millimetres: the hint says so.
+            length(&format!("box min {}", AXES[k]), finite(&format!("box min {}", AXES[k]), min[k])?)?;
+            length(&format!("box max {}", AXES[k]), finite(&format!("box max {}", AXES[k]), max[k])?)?;
             if !(min[k] <= max[k]) {
                 return Err(Error::InvalidInput(format!(
                     "box min {a} = {} is above max {a} = {}: a box needs min <= max on every axis; swap them",
@@ -56,7 +59,7 @@ impl Aabb {
         Ok(Aabb { min, max })
     }
 
-    /// The degenerate box at one point (always valid for a finite point).
+    /// The degenerate box at one point (valid for a finite point within 10 m).
     pub fn point(p: Vector3<f64>) -> Result<Self> {
         Self::new(p, p)
     }
@@ -321,9 +324,9 @@ impl Cell {
     /// `margin` ≥ 0 the clearance every check asks for (m).
     pub fn new(partitions: Vec<Aabb>, part: Option<Aabb>, tool_offset: Vector3<f64>, margin: f64) -> Result<Self> {
         for k in 0..3 {
-            finite("tool_offset", tool_offset[k])?;
+            length("tool_offset", finite("tool_offset", tool_offset[k])?)?;
         }
-        finite("margin", margin)?;
+        length("margin", finite("margin", margin)?)?;
         if margin < 0.0 {
             return Err(Error::InvalidInput(format!("margin must be >= 0 m, got {margin}")));
         }

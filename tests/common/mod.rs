@@ -7,10 +7,10 @@ use deltaph::task::door::{DoorCursor, DoorPath};
 use deltaph::{Cursor, DeltaDynamics, DeltaRobot, JointLimits, Limits, Motion, PickPlace, Quantity, Range};
 use nalgebra::Vector3;
 
-/// Joint limits: velocity `v`, acceleration `a` (symmetric), optional jerk, position ±10 rad (no
+/// Joint limits: velocity `v`, acceleration `a` (symmetric), optional jerk, position ±2π rad (no
 /// position limit in effect).
 pub fn limits(v: f64, a: f64, jerk: Option<f64>) -> Limits {
-    let mut j = JointLimits::symmetric(10.0, v, a).unwrap();
+    let mut j = JointLimits::symmetric(std::f64::consts::TAU, v, a).unwrap();
     if let Some(jk) = jerk {
         j = j.with_jerk(jk).unwrap();
     }
