@@ -229,14 +229,14 @@ proptest! {
 }
 
 /// A position limit the path itself breaks is an `InvalidTask` naming the limit, the joint and the
-/// place; malformed limits are `InvalidInput`.
+/// place (here the pick point itself, which the message names); malformed limits are `InvalidInput`.
 #[test]
 fn infeasible_and_malformed_limits_are_errors() {
     let robot = DeltaRobot::paper();
     let task = PickPlace::new(Vector3::new(-0.14, 0.0, -0.78), Vector3::new(0.14, 0.0, -0.775), -0.75, 0.02, 15.0, 30.0).unwrap();
     let lim = with_range(limits(4.0, 70.0, None), Quantity::Position, [Range { lo: -0.1, hi: 0.1 }; 3]);
     match plan_time_optimal(&task, &robot, &lim, &options(60)) {
-        Err(Error::InvalidTask(m)) => assert!(m.contains("position") && m.contains("joint") && m.contains("segment A-B"), "{m}"),
+        Err(Error::InvalidTask(m)) => assert!(m.contains("position limit") && m.contains("joint") && m.contains("the pick point"), "{m}"),
         other => panic!("expected InvalidTask, got {other:?}"),
     }
     assert!(matches!(plan_time_optimal(&task, &robot, &limits(4.0, 70.0, None), &options(3)), Err(Error::InvalidInput(_))));

@@ -229,7 +229,7 @@ def test_invalid_tasks(robot):
     with pytest.raises(deltaph.InvalidTaskError, match="raise horizontal_accel to at least"):
         deltaph.plan(short, 0.5)
     far = deltaph.PickPlace(**(good | dict(place=(0.9, 0.0, -0.8))))
-    with pytest.raises(deltaph.UnreachableError, match=r"at t = .* s \(phase .*\).*point \("):
+    with pytest.raises(deltaph.UnreachableError, match=r"the place point is out of reach.*point \(0\.9, 0, -0\.8\).*at t = .* s"):
         deltaph.plan(far, 0.5, robot=robot)
     deltaph.plan(far, 0.5)  # without a robot it is only geometry
 

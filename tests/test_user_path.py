@@ -116,3 +116,58 @@ def test_a_stream_period_in_milliseconds_is_refused(robot, dt):
 
 def test_a_slow_but_plausible_stream_period_is_accepted(robot):
     assert len(move(A, B).stream(robot, dt=0.25)) >= 2
+
+
+# --- C. errors that name what is at fault --------------------------------------------------------
+
+
+def test_a_place_point_out_of_reach_is_named(robot):
+    far = move(A, FAR)
+    with pytest.raises(
+        deltaph.UnreachableError, match=r"the place point is out of reach.*\(0\.9, 0, -0\.8\).*arm \d \(φ = [0-9.]+ rad\) cannot reach it"
+    ):
+        far.check_reachable(robot)
+    with pytest.raises(deltaph.UnreachableError, match="the place point is out of reach"):
+        deltaph.margins(far, robot, deltaph.JointLimits(position=1.5, **LIMITS))
+    with pytest.raises(deltaph.UnreachableError, match="the place point is out of reach"):
+        deltaph.plan_time_optimal(far.task, robot, deltaph.JointLimits(position=(-0.5, 1.5), **LIMITS))
+
+
+def test_a_pick_point_out_of_reach_is_named(robot):
+    with pytest.raises(deltaph.UnreachableError, match=r"the pick point is out of reach.*\(0\.9, 0, -0\.8\)"):
+        move(FAR, A).check_reachable(robot)
+    with pytest.raises(deltaph.UnreachableError, match="the pick point is out of reach"):
+        deltaph.plan_time_optimal(move(FAR, A).task, robot, deltaph.JointLimits(position=1.5, **LIMITS))
+
+
+def test_a_place_point_beyond_a_position_limit_is_named(robot):
+    task = move(A, B).task
+    theta = robot.inverse(B)
+    lo = float(max(theta)) - 0.05  # the place point needs more than this on one joint
+    with pytest.raises(deltaph.InvalidTaskError, match=r"the (pick|place) point .* needs joint \d at θ = .* outside its position limit"):
+        deltaph.plan_time_optimal(task, robot, deltaph.JointLimits(position=(-0.5, lo), **LIMITS))
+
+
+def test_a_collision_reports_the_height_below_the_top_and_the_config_keys(robot):
+    # A thin wall whose top is 21 mm above the path's top leg (clearance_z + transition = -0.76):
+    # the part (none here: the TCP) overlaps the 10 mm wall by at most 5 mm sideways, which is not
+    # what a person measures.
+    wall = deltaph.Box(min=(-0.005, -0.2, -0.85), max=(0.005, 0.2, -0.739))
+    cell = deltaph.Cell([wall], margin=0.001)
+    traj = move(A, B, clearance_z=-0.8 + 0.02)  # clearance_z = -0.78
+    with pytest.raises(deltaph.CollisionError) as e:
+        cell.check(traj)
+    msg = str(e.value)
+    assert "penetrates partition 0" in msg, msg
+    # The path crosses the wall on its top leg, at clearance_z + transition = -0.76 m or below.
+    below = -0.739 - traj.sample(np.array([traj.duration / 2]))[0][0, 2]
+    assert below == pytest.approx(0.021, abs=1e-9)
+    assert "the shortest way out of it is 0.005 m (5.0 mm)" in msg, msg
+    assert f"passes {deltaph_sig(below)} m" in msg and "below the partition's top" in msg, msg
+    assert "clearance_z in [task] to at least" in msg and "max z in [cell]" in msg, msg
+    assert "cell.task" not in msg
+
+
+def deltaph_sig(x):
+    """`x` to 4 significant digits, as the core's messages print lengths."""
+    return f"{x:.4g}"

@@ -246,11 +246,23 @@ fn invalid_tasks_name_the_reason() {
 
 #[test]
 fn unreachable_paths_name_the_time_and_point() {
-    // Far outside the reach of the paper's robot.
-    let t = PickPlace::new(Vector3::new(0.0, 0.0, -0.8), Vector3::new(0.9, 0.0, -0.8), -0.75, 0.02, 15.0, 30.0).unwrap();
+    // Both ends reachable, the top of the path not: the time, the phase and the point.
+    let t = PickPlace::new(Vector3::new(0.4, 0.0, -0.95), Vector3::new(-0.4, 0.0, -0.95), -0.4, 0.02, 15.0, 30.0).unwrap();
     let tr = Trajectory::plan(&t, 0.5, 0.5).unwrap();
     match tr.check_reachable(&DeltaRobot::paper(), 1000.0) {
         Err(Error::Unreachable(m)) => assert!(m.starts_with("at t = ") && m.contains("phase") && m.contains("point ("), "{m}"),
+        other => panic!("{other:?}"),
+    }
+    // A place point out of reach: the place point, not the first path point beyond the workspace.
+    let t = PickPlace::new(Vector3::new(0.0, 0.0, -0.8), Vector3::new(0.9, 0.0, -0.8), -0.75, 0.02, 15.0, 30.0).unwrap();
+    let tr = Trajectory::plan(&t, 0.5, 0.5).unwrap();
+    match tr.check_reachable(&DeltaRobot::paper(), 1000.0) {
+        Err(Error::Unreachable(m)) => {
+            assert!(
+                m.starts_with("the place point is out of reach") && m.contains("point (0.9, 0, -0.8) m") && m.contains("at t = "),
+                "{m}"
+            )
+        }
         other => panic!("{other:?}"),
     }
 }

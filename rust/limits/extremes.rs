@@ -219,7 +219,7 @@ fn channels<M: Motion + ?Sized>(
     cur: &mut Cursor,
 ) -> Result<Channels> {
     let c = motion.at_time_with(t, cur)?;
-    let s = robot.joint_motion(&c.p, &c.v, &c.a).map_err(|e| motion.at_context(e, t))?;
+    let s = robot.joint_motion(&c.p, &c.v, &c.a).map_err(|e| motion.at_context_on(robot, e, t))?;
     let mut ch = [[0.0; 3]; Quantity::COUNT];
     ch[Quantity::Position.index()] = s.theta.into();
     ch[Quantity::Velocity.index()] = s.omega.into();

@@ -327,6 +327,13 @@ impl<M: Motion> Motion for Cycle<M> {
     fn min_samples_per_piece(&self) -> usize {
         self.moves().map(|m| m.min_samples_per_piece()).min().unwrap_or(crate::motion::MIN_SAMPLES_PER_PIECE)
     }
+    fn waypoints(&self) -> Vec<(String, Vector3<f64>)> {
+        let mut out = Vec::new();
+        for (k, m) in self.moves().enumerate() {
+            out.extend(m.waypoints().into_iter().map(|(name, p)| (format!("{name} of move {}", k + 1), p)));
+        }
+        out
+    }
     #[inline]
     fn state_within(&self, t: f64, cursor: &mut Cursor) -> Result<CartesianState> {
         match self.locate(t, cursor) {

@@ -205,17 +205,41 @@ pub trait Motion {
         tick_count(self.duration(), rate_hz)
     }
 
-    /// Joint state at time `t` on `robot`; errors carry the time, the piece and the point.
+    /// Joint state at time `t` on `robot`; errors carry the time, the piece and the point
+    /// ([`at_context_on`](Motion::at_context_on)).
     #[inline]
     fn joint_at(&self, robot: &DeltaRobot, t: f64, cursor: &mut Cursor) -> Result<JointState> {
         let c = self.at_time_with(t, cursor)?;
-        robot.joint_motion(&c.p, &c.v, &c.a).map_err(|e| self.at_context(e, t))
+        robot.joint_motion(&c.p, &c.v, &c.a).map_err(|e| self.at_context_on(robot, e, t))
     }
 
     /// `e` with the time and piece put before its message.
     fn at_context(&self, e: Error, t: f64) -> Error {
         let name = self.piece_name(self.piece_index(t));
         e.context(format_args!("at t = {t:.6} s (phase {name})"))
+    }
+
+    /// The points the motion is planned between, named for messages: its pick and place points
+    /// (a cycle: every move's).
+    fn waypoints(&self) -> Vec<(String, Vector3<f64>)> {
+        vec![("pick point".to_string(), self.start_point()), ("place point".to_string(), self.end_point())]
+    }
+
+    /// `e`, an error of the joint state at `t` on `robot`, with the time and piece put before its
+    /// message ([`at_context`](Motion::at_context)); but a point out of reach (or singular, on
+    /// its way out of the workspace) when one of the motion's own [`waypoints`](Motion::waypoints)
+    /// is out of reach is reported as that point (where the path first leaves the workspace says
+    /// less than the place point outside it).
+    #[cold]
+    fn at_context_on(&self, robot: &DeltaRobot, e: Error, t: f64) -> Error {
+        if let Error::Unreachable(_) | Error::Singular(_) = e {
+            for (name, p) in self.waypoints() {
+                if let Err(Error::Unreachable(why)) = robot.reach(&name, &p) {
+                    return Error::Unreachable(format!("{why} (the path leaves the workspace on its way there, first at t = {t:.6} s)"));
+                }
+            }
+        }
+        self.at_context(e, t)
     }
 
     /// Checks that every controller tick at `rate_hz` is reachable and non-singular on `robot`.
@@ -237,7 +261,7 @@ pub trait Motion {
         for k in 0..n {
             let t = k as f64 / rate_hz;
             let p = self.at_time_with(t, &mut cur)?.p;
-            let (arm, vol) = robot.singularity_measures(&p).map_err(|e| self.at_context(e, t))?;
+            let (arm, vol) = robot.singularity_measures(&p).map_err(|e| self.at_context_on(robot, e, t))?;
             if arm < out.arm {
                 out.arm = arm;
                 out.arm_time = t;

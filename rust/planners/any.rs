@@ -104,6 +104,9 @@ impl Motion for AnyMotion {
     fn min_samples_per_piece(&self) -> usize {
         each!(self, m => m.min_samples_per_piece())
     }
+    fn waypoints(&self) -> Vec<(String, Vector3<f64>)> {
+        each!(self, m => m.waypoints())
+    }
     fn arc_length_at(&self, t: f64) -> f64 {
         each!(self, m => m.arc_length_at(t))
     }

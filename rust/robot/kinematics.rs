@@ -229,6 +229,18 @@ impl DeltaRobot {
         Ok(Vector3::new(2.0 * t[0].atan(), 2.0 * t[1].atan(), 2.0 * t[2].atan()))
     }
 
+    /// [`inverse`](Self::inverse) of a point a task names, e.g. "place point": when it is out of
+    /// reach the error says which point it is (a pick or place point out of reach is the task's
+    /// fault, not its path's) and what cannot reach it.
+    pub fn reach(&self, name: &str, p: &Vector3<f64>) -> Result<Vector3<f64>> {
+        self.inverse(p).map_err(|e| match e {
+            Error::Unreachable(why) => {
+                Error::Unreachable(format!("the {name} is out of reach of the robot: {why}; move the {name} into the workspace"))
+            }
+            other => other,
+        })
+    }
+
     /// Platform position (m) for joint angles θ (rad): the intersection of the three spheres of
     /// radius `r_e` about the elbows `e_i + r_f u_i`, taking the lower of the two mirror solutions
     /// (the platform below the elbows, the working assembly mode). It inverts

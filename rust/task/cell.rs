@@ -20,7 +20,7 @@
 
 use crate::error::{finite, length, Error, Result};
 use crate::limits::extremes::{extremes_of, Channels};
-use crate::limits::Quantity;
+use crate::limits::{sig, Quantity};
 use crate::motion::{CartesianState, Cursor, Motion};
 use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
@@ -419,8 +419,8 @@ impl Cell {
                     return Err(Error::Collision(format!(
                         "the vertical stroke at the {name} point ({}, {}, {}) — the part swept from z = {} up to clearance_z = {zc} m \
                          (platform) — {} partition {k} [min ({}, {}, {}), max ({}, {}, {})] by {} m (margin {} m): move the {name} \
-                         point so that the part's footprint is at least the margin away from the partition's footprint (now {gap} m \
-                         apart; {} m more), or lower or remove the partition",
+                         point ({name} in [task]) so that the part's footprint is at least the margin away from the partition's \
+                         footprint (now {gap} m apart; {} m more), or lower or remove the partition in [cell]",
                         p.x,
                         p.y,
                         p.z,
@@ -504,21 +504,34 @@ impl Cell {
         self.verdict(r)
     }
 
-    /// `Ok(report)` when it is clear, else the `Error::Collision` describing its worst violation.
+    /// `Ok(report)` when it is clear, else the `Error::Collision` describing its worst violation:
+    /// where, and as a person measures it, how far below the top of the partition the part passes
+    /// and how far the path must rise to clear it by the margin, with the config keys that change
+    /// that (`clearance_z` in [task], the partition's `max` in [cell]).
     pub fn verdict(&self, report: ClearanceReport) -> Result<ClearanceReport> {
         match report.violation() {
             None => Ok(report),
             Some(v) => {
                 let s = &self.partitions[v.partition];
+                let bottom = v.position.z + self.carried().min.z;
+                // How far the part's bottom is below the partition's top there (negative: above),
+                // and the rise that clears the top by the margin.
+                let below = s.max.z - bottom;
+                let rise = (below + report.margin).max(0.0);
                 let what = if v.lower_bound < 0.0 {
-                    format!("penetrates partition {} by up to {:.6} m", v.partition, -v.lower_bound)
+                    format!("penetrates partition {}", v.partition)
                 } else {
-                    format!("comes within {:.6} m of partition {} (margin {} m)", v.lower_bound, v.partition, report.margin)
+                    format!("comes within {} of partition {} (margin {})", mm(v.lower_bound), v.partition, mm(report.margin))
                 };
+                let height = if below >= 0.0 { format!("{} below", mm(below)) } else { format!("{} above", mm(-below)) };
+                // The depth of the sampled path (the bound adds the chord error, micrometres).
+                let depth = if v.distance < 0.0 { -v.distance } else { -v.lower_bound };
+                let way_out = if v.lower_bound < 0.0 { format!("the shortest way out of it is {}; ", mm(depth)) } else { String::new() };
                 Err(Error::Collision(format!(
-                    "the carried part {what} [min ({}, {}, {}), max ({}, {}, {})] at t = {:.6} s, platform at ({:.6}, {:.6}, {:.6}) m \
-                     (distance on the sampled path {:.6} m, chord error {:.3e} m): raise the clearance line (plan the move with \
-                     cell.task, which derives clearance_z from the partitions) or move the partition",
+                    "the carried part {what} [min ({}, {}, {}), max ({}, {}, {})] at t = {:.6} s, platform at ({:.6}, {:.6}, {:.6}) m: \
+                     its bottom passes {height} the partition's top ({way_out}chord error {:.3e} m); the path must rise {} there \
+                     to clear the top by the margin {}: raise clearance_z in [task] to at least {} m, or lower the partition (its \
+                     max z in [cell], now {} m) to at most {} m, or move the partition out of the way",
                     s.min.x,
                     s.min.y,
                     s.min.z,
@@ -529,8 +542,12 @@ impl Cell {
                     v.position.x,
                     v.position.y,
                     v.position.z,
-                    v.distance,
-                    report.chord_error
+                    report.chord_error,
+                    mm(rise),
+                    mm(report.margin),
+                    sig(v.position.z + rise, 6),
+                    s.max.z,
+                    sig(s.max.z - rise, 6)
                 )))
             }
         }
@@ -668,6 +685,11 @@ impl Cell {
     }
 }
 
+/// A length for a message: metres with the millimetres after, e.g. "0.021 m (21.0 mm)".
+fn mm(x: f64) -> String {
+    format!("{} m ({:.1} mm)", sig(x, 4), x * 1e3)
+}
+
 /// Fewest samples of a piece in [`Cell::clearance_of`].
 pub const MIN_CLEARANCE_SAMPLES: usize = 16;
 /// Most samples of a piece in [`Cell::clearance_of`].
@@ -768,6 +790,28 @@ mod tests {
         assert!(Aabb::new(v(0.0, 0.0, 0.0), v(0.0, 1.0, 1.0)).is_ok());
         assert!(Cell::new(vec![], None, v(0.0, 0.0, 0.0), -1.0).is_err());
         assert!(Cell::new(vec![], None, v(f64::INFINITY, 0.0, 0.0), 0.0).is_err());
+        // Millimetres given for metres: refused with the metres.
+        let e = Aabb::new(v(-5.0, -200.0, -850.0), v(5.0, 200.0, -780.0)).unwrap_err();
+        assert!(e.message().contains("box min x = -5 m") || e.message().contains("box min y = -200 m"), "{e}");
+        assert!(Aabb::new(v(-0.005, -200.0, -0.85), v(0.005, 0.2, -0.78)).unwrap_err().message().contains("millimetres (-0.2 m)"));
+        assert!(Cell::new(vec![], None, v(0.0, 0.0, -50.0), 0.0).unwrap_err().message().contains("millimetres"));
+        assert!(Aabb::new(v(-10.0, 0.0, 0.0), v(10.0, 1.0, 1.0)).is_ok());
+    }
+
+    #[test]
+    fn a_collision_says_how_far_below_the_top_the_part_passes() {
+        // A 10 mm wall whose top is 21 mm above a straight path: the part (the TCP) overlaps it by
+        // 5 mm sideways, but a person measures 21 mm down from the top, and 22 mm to rise with a
+        // 1 mm margin.
+        let wall = b([-0.005, -0.2, -0.85], [0.005, 0.2, -0.759]);
+        let cell = Cell::new(vec![wall], None, v(0.0, 0.0, 0.0), 0.001).unwrap();
+        let e = cell.check(&[v(-0.1, 0.0, -0.78), v(0.1, 0.0, -0.78)], &[0.0, 1.0]).unwrap_err();
+        let m = e.message();
+        assert!(matches!(e, Error::Collision(_)), "{m}");
+        assert!(m.contains("penetrates partition 0") && m.contains("passes 0.021 m (21.0 mm) below the partition's top"), "{m}");
+        assert!(m.contains("the shortest way out of it is 0.005 m (5.0 mm)"), "{m}");
+        assert!(m.contains("must rise 0.022 m (22.0 mm)") && m.contains("clearance_z in [task] to at least -0.758 m"), "{m}");
+        assert!(m.contains("max z in [cell], now -0.759 m) to at most -0.781 m"), "{m}");
     }
 
     #[test]

@@ -71,6 +71,29 @@ pub fn nodes(door: &DoorPath, robot: &DeltaRobot, s: &[f64], limits: &Limits) ->
     let eps = 1e-12 * door.length();
     let position = limits.joint.get(Quantity::Position);
     let dynamics = limits.dynamics.filter(|_| limits.has(Quantity::Torque));
+    // The pick and place points first: out of reach or beyond a position limit there is the
+    // task's fault, and says more than the first path point the search would meet.
+    for (name, at) in [("pick point", 0.0), ("place point", door.length())] {
+        let p = door.eval(at, &mut DoorCursor::default()).p;
+        let theta = robot.reach(name, &p)?;
+        if let Some(pos) = position {
+            for j in 0..3 {
+                if !(theta[j] >= pos[j].lo && theta[j] <= pos[j].hi) {
+                    return Err(Error::InvalidTask(format!(
+                        "the {name} ({}, {}, {}) m needs joint {} at θ = {:.6} rad, outside its position limit [{}, {}] rad: \
+                         move the {name}, or widen the position limit",
+                        p.x,
+                        p.y,
+                        p.z,
+                        j + 1,
+                        theta[j],
+                        pos[j].lo,
+                        pos[j].hi
+                    )));
+                }
+            }
+        }
+    }
     let mut out = Vec::with_capacity(s.len());
     for &si in s {
         let place = |e: Error| e.context(format_args!("at s = {si:.6} m (segment {})", door.name_at(si)));

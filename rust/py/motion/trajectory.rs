@@ -411,7 +411,7 @@ impl PyTrajectory {
             for i in 0..outs[0].nrows() {
                 let t = (start + i) as f64 / rate_hz;
                 let c = motion.at_time_with(t, &mut cur)?;
-                let s: JointState = r.joint_motion(&c.p, &c.v, &c.a).map_err(|e| motion.at_context(e, t))?;
+                let s: JointState = r.joint_motion(&c.p, &c.v, &c.a).map_err(|e| motion.at_context_on(&r, e, t))?;
                 write_row(&mut outs[0], i, &s.theta);
                 write_row(&mut outs[1], i, &s.omega);
                 write_row(&mut outs[2], i, &s.alpha);
