@@ -171,3 +171,27 @@ def test_a_collision_reports_the_height_below_the_top_and_the_config_keys(robot)
 def deltaph_sig(x):
     """`x` to 4 significant digits, as the core's messages print lengths."""
     return f"{x:.4g}"
+
+
+# --- D. usage fractions that say what they are ---------------------------------------------------
+
+
+def test_usage_is_never_negative_and_says_what_it_is_a_fraction_of(robot):
+    traj = move((-0.2, 0.0, -0.85), (0.2, 0.1, -0.8))
+    lim = deltaph.JointLimits(position=(-0.5, 1.5), **LIMITS)
+    ms = [m for m in deltaph.margins(traj, robot, lim) if m.quantity == "position"]
+    assert len(ms) == 6
+    for m in ms:
+        assert m.used >= 0.0
+        # The range holds 0: each side is the fraction of the way from 0 to that side's limit.
+        expected = max(m.value / m.limit, 0.0)
+        assert m.used == pytest.approx(expected, rel=1e-12), m.describe()
+        assert "% used: the fraction of the way from 0 rad to the limit)" in m.describe(), m.describe()
+        assert "-" not in m.describe().split("(")[-1].split("%")[0]
+    # A range without 0 is measured from its middle, each side on its own half.
+    mid = deltaph.JointLimits(position=(0.1, 1.5), **LIMITS)
+    for m in deltaph.margins(traj, robot, mid):
+        if m.quantity == "position":
+            assert m.used >= 0.0
+            assert m.used == pytest.approx(max((m.value - 0.8) / (m.limit - 0.8), 0.0), rel=1e-9, abs=1e-15)
+            assert "from the middle of the range, 0.8 rad, to the limit" in m.describe(), m.describe()

@@ -158,6 +158,7 @@ impl Extremes {
                         value: e.value,
                         limit: r.side(upper),
                         used: r.usage(e.value, upper),
+                        reference: r.reference(),
                         time: e.time,
                         s: motion.arc_length_at(e.time),
                         segment: motion.segment_at(e.time),

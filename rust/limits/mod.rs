@@ -403,6 +403,8 @@ pub struct Margin {
     pub limit: f64,
     /// [`Range::usage`]: ≤ 1 is within the limit.
     pub used: f64,
+    /// Where `used` is measured from ([`Range::reference`]): 0, or the middle of a range without 0.
+    pub reference: f64,
     /// When the extreme occurs (s from the start of the motion).
     pub time: f64,
     /// Where along the path (arc length of the move that holds `time`, m; NaN where the motion does
@@ -435,12 +437,28 @@ impl Margin {
         };
         let at = if self.s.is_finite() { format!(", s = {:.4} m on {}", self.s, self.segment) } else { String::new() };
         format!(
-            "{what} {word} {} {u} at t = {:.4} s{at} against the limit {} {u} ({:.1}% used)",
+            "{what} {word} {} {u} at t = {:.4} s{at} against the limit {} {u} ({:.1}% used: {})",
             sig(self.value, 4),
             self.time,
             sig(self.limit, 6),
-            100.0 * self.used
+            100.0 * self.used,
+            self.measured_from()
         )
+    }
+}
+
+impl Margin {
+    /// What [`used`](Margin::used) is a fraction of, in words: the way from the range's
+    /// [`reference`](Range::reference) (0, or the middle of a range without 0) to this side's
+    /// limit. A TCP norm is measured from 0.
+    pub fn measured_from(&self) -> String {
+        let u = self.quantity.unit();
+        let reference = self.reference;
+        if reference == 0.0 {
+            format!("the fraction of the way from 0 {u} to the limit")
+        } else {
+            format!("the fraction of the way from the middle of the range, {} {u}, to the limit", sig(reference, 6))
+        }
     }
 }
 
@@ -527,6 +545,49 @@ mod tests {
         assert!(Limits::joint(l).is_err(), "torque without dynamics");
         assert!(CartesianLimits::new(Some(0.0), None, None).is_err());
         assert!(CartesianLimits::new(None, Some(f64::INFINITY), None).is_err());
+    }
+
+    #[test]
+    fn a_position_limit_in_degrees_is_refused_with_the_radians() {
+        let ok = [Range { lo: -1.0, hi: 1.0 }; 3];
+        let deg = [Range { lo: -1.0, hi: 1.0 }, Range { lo: -30.0, hi: 85.0 }, Range { lo: -1.0, hi: 1.0 }];
+        let e = JointLimits::new(deg, ok, ok).unwrap_err();
+        assert!(matches!(e, Error::InvalidInput(_)), "{e}");
+        let m = e.message();
+        assert!(m.contains("joint 2") && m.contains("looks like degrees") && m.contains("(-0.5236, 1.484) rad"), "{m}");
+        assert!(JointLimits::symmetric(400.0, 4.0, 70.0).unwrap_err().message().contains("looks like degrees"));
+        assert!(JointLimits::symmetric(MAX_JOINT_ANGLE, 4.0, 70.0).is_ok());
+        // Velocity and the rest are not angles: a large rate limit is fine.
+        assert!(JointLimits::symmetric(1.0, 400.0, 7000.0).is_ok());
+    }
+
+    #[test]
+    fn a_margin_says_what_its_fraction_is_of() {
+        let m = |reference: f64, value: f64, limit: f64, used: f64| Margin {
+            quantity: Quantity::Position,
+            joint: 1,
+            upper: limit > reference,
+            value,
+            limit,
+            used,
+            reference,
+            time: 0.0,
+            s: f64::NAN,
+            segment: "",
+        };
+        let r = Range::new("p", -0.5, 1.5).unwrap();
+        let lo = m(r.reference(), -0.192, -0.5, r.usage(-0.192, false));
+        assert!((lo.used - 0.384).abs() < 1e-12);
+        assert!(lo.describe().ends_with("(38.4% used: the fraction of the way from 0 rad to the limit)"), "{}", lo.describe());
+        let hi = m(r.reference(), -0.1, 1.5, r.usage(-0.1, true));
+        assert!(hi.describe().contains("(0.0% used"), "{}", hi.describe());
+        let r = Range::new("p", 0.1, 1.5).unwrap();
+        let mid = m(r.reference(), 1.15, 1.5, r.usage(1.15, true));
+        assert!(
+            mid.describe().contains("(50.0% used: the fraction of the way from the middle of the range, 0.8 rad, to the limit)"),
+            "{}",
+            mid.describe()
+        );
     }
 
     #[test]
