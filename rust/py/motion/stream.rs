@@ -100,9 +100,11 @@ impl PyJointStream {
     }
     /// Appends `move` (a Trajectory starting where this stream's motion ends), after a dwell of
     /// `dwell` s, while the stream runs: the ticks go on on the same time base (tick k at k·dt), so
-    /// none is repeated or missed at the join. A single move becomes a cycle. Refused (nothing
-    /// changes) when a tick already sent lies beyond the current end plus `dwell` — it showed the
-    /// platform at rest where the new motion is already moving: extend before the stream ends.
+    /// none is repeated or missed at the join, and the ticks are those of the cycle of the same
+    /// moves and dwells. Costs the size of `move` however long the stream has run (nothing
+    /// streamed before is copied). Refused (nothing changes) when a tick already sent lies beyond
+    /// the current end plus `dwell` — it showed the platform at rest where the new motion is
+    /// already moving: extend before the stream ends.
     #[pyo3(signature = (r#move, dwell=None))]
     fn extend(&mut self, r#move: &Bound<'_, PyAny>, dwell: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let r#move = crate::py::motion::trajectory_arg(r#move, "move")?;
