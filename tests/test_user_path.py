@@ -164,7 +164,8 @@ def test_a_collision_reports_the_height_below_the_top_and_the_config_keys(robot)
     assert below == pytest.approx(0.021, abs=1e-9)
     assert "the shortest way out of it is 0.005 m (5.0 mm)" in msg, msg
     assert f"passes {deltaph_sig(below)} m" in msg and "below the partition's top" in msg, msg
-    assert "clearance_z in [task] to at least" in msg and "max z in [cell]" in msg, msg
+    assert "must rise 0.022 m (22.0 mm) there" in msg and "raise clearance_z in [task] by that or more" in msg, msg
+    assert "(clearance_z = -0.738 m, the partition's top plus the margin" in msg and "max z in [cell]" in msg, msg
     assert "cell.task" not in msg
 
 

@@ -530,8 +530,9 @@ impl Cell {
                 Err(Error::Collision(format!(
                     "the carried part {what} [min ({}, {}, {}), max ({}, {}, {})] at t = {:.6} s, platform at ({:.6}, {:.6}, {:.6}) m: \
                      its bottom passes {height} the partition's top ({way_out}chord error {:.3e} m); the path must rise {} there \
-                     to clear the top by the margin {}: raise clearance_z in [task] to at least {} m, or lower the partition (its \
-                     max z in [cell], now {} m) to at most {} m, or move the partition out of the way",
+                     to clear the top by the margin {}: raise clearance_z in [task] by that or more (clearance_z = {} m, the \
+                     partition's top plus the margin for the part's bottom, clears it wherever the door path crosses it), or lower \
+                     the partition (its max z in [cell], now {} m) to at most {} m, or move the partition out of the way",
                     s.min.x,
                     s.min.y,
                     s.min.z,
@@ -545,7 +546,7 @@ impl Cell {
                     report.chord_error,
                     mm(rise),
                     mm(report.margin),
-                    sig(v.position.z + rise, 6),
+                    sig(s.max.z + report.margin - self.carried().min.z, 6),
                     s.max.z,
                     sig(s.max.z - rise, 6)
                 )))
@@ -810,7 +811,8 @@ mod tests {
         assert!(matches!(e, Error::Collision(_)), "{m}");
         assert!(m.contains("penetrates partition 0") && m.contains("passes 0.021 m (21.0 mm) below the partition's top"), "{m}");
         assert!(m.contains("the shortest way out of it is 0.005 m (5.0 mm)"), "{m}");
-        assert!(m.contains("must rise 0.022 m (22.0 mm)") && m.contains("clearance_z in [task] to at least -0.758 m"), "{m}");
+        assert!(m.contains("must rise 0.022 m (22.0 mm)") && m.contains("raise clearance_z in [task] by that or more"), "{m}");
+        assert!(m.contains("(clearance_z = -0.758 m, the partition's top plus the margin"), "{m}");
         assert!(m.contains("max z in [cell], now -0.759 m) to at most -0.781 m"), "{m}");
     }
 
