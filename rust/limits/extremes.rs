@@ -158,6 +158,7 @@ impl Extremes {
                         value: e.value,
                         limit: r.side(upper),
                         used: r.usage(e.value, upper),
+                        reference: r.reference(),
                         time: e.time,
                         s: motion.arc_length_at(e.time),
                         segment: motion.segment_at(e.time),
@@ -219,7 +220,7 @@ fn channels<M: Motion + ?Sized>(
     cur: &mut Cursor,
 ) -> Result<Channels> {
     let c = motion.at_time_with(t, cur)?;
-    let s = robot.joint_motion(&c.p, &c.v, &c.a).map_err(|e| motion.at_context(e, t))?;
+    let s = robot.joint_motion(&c.p, &c.v, &c.a).map_err(|e| motion.at_context_on(robot, e, t))?;
     let mut ch = [[0.0; 3]; Quantity::COUNT];
     ch[Quantity::Position.index()] = s.theta.into();
     ch[Quantity::Velocity.index()] = s.omega.into();

@@ -15,6 +15,7 @@ use nalgebra::Vector3;
 
 pub mod cycle;
 pub mod frame;
+pub mod queue;
 
 /// Cartesian platform state (m, m/s, m/s²).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,6 +61,11 @@ pub const MIN_SAMPLES_PER_PIECE: usize = 64;
 
 /// Shortest stream period accepted (s), the period of [`MAX_RATE_HZ`].
 pub const MIN_DT: f64 = 1.0 / MAX_RATE_HZ;
+
+/// Longest stream period accepted (s): 0.5 s, a 2 Hz loop. No servo loop ticks that slowly, and a
+/// period of 0.5 or more is almost always milliseconds given where seconds are expected (`dt=1`
+/// meant for 1 ms), which would give a stream of a tick or two.
+pub const MAX_DT: f64 = 0.5;
 
 /// Most samples one pass over a motion may take (a reachability or singularity pass, a joint
 /// trajectory, a clearance check): 1e7 samples is 10 s of motion at the 1 MHz maximum rate, 2.8 h
@@ -199,17 +205,41 @@ pub trait Motion {
         tick_count(self.duration(), rate_hz)
     }
 
-    /// Joint state at time `t` on `robot`; errors carry the time, the piece and the point.
+    /// Joint state at time `t` on `robot`; errors carry the time, the piece and the point
+    /// ([`at_context_on`](Motion::at_context_on)).
     #[inline]
     fn joint_at(&self, robot: &DeltaRobot, t: f64, cursor: &mut Cursor) -> Result<JointState> {
         let c = self.at_time_with(t, cursor)?;
-        robot.joint_motion(&c.p, &c.v, &c.a).map_err(|e| self.at_context(e, t))
+        robot.joint_motion(&c.p, &c.v, &c.a).map_err(|e| self.at_context_on(robot, e, t))
     }
 
     /// `e` with the time and piece put before its message.
     fn at_context(&self, e: Error, t: f64) -> Error {
         let name = self.piece_name(self.piece_index(t));
         e.context(format_args!("at t = {t:.6} s (phase {name})"))
+    }
+
+    /// The points the motion is planned between, named for messages: its pick and place points
+    /// (a cycle: every move's).
+    fn waypoints(&self) -> Vec<(String, Vector3<f64>)> {
+        vec![("pick point".to_string(), self.start_point()), ("place point".to_string(), self.end_point())]
+    }
+
+    /// `e`, an error of the joint state at `t` on `robot`, with the time and piece put before its
+    /// message ([`at_context`](Motion::at_context)); but a point out of reach (or singular, on
+    /// its way out of the workspace) when one of the motion's own [`waypoints`](Motion::waypoints)
+    /// is out of reach is reported as that point (where the path first leaves the workspace says
+    /// less than the place point outside it).
+    #[cold]
+    fn at_context_on(&self, robot: &DeltaRobot, e: Error, t: f64) -> Error {
+        if let Error::Unreachable(_) | Error::Singular(_) = e {
+            for (name, p) in self.waypoints() {
+                if let Err(Error::Unreachable(why)) = robot.reach(&name, &p) {
+                    return Error::Unreachable(format!("{why} (the path leaves the workspace on its way there, first at t = {t:.6} s)"));
+                }
+            }
+        }
+        self.at_context(e, t)
     }
 
     /// Checks that every controller tick at `rate_hz` is reachable and non-singular on `robot`.
@@ -231,7 +261,7 @@ pub trait Motion {
         for k in 0..n {
             let t = k as f64 / rate_hz;
             let p = self.at_time_with(t, &mut cur)?.p;
-            let (arm, vol) = robot.singularity_measures(&p).map_err(|e| self.at_context(e, t))?;
+            let (arm, vol) = robot.singularity_measures(&p).map_err(|e| self.at_context_on(robot, e, t))?;
             if arm < out.arm {
                 out.arm = arm;
                 out.arm_time = t;
@@ -279,11 +309,20 @@ pub fn tick_count(duration: f64, rate_hz: f64) -> Result<usize> {
 }
 
 /// `⌈duration/dt⌉ + 1` ticks of a stream with period `dt` (s), refusing a period that is not a
-/// finite number ≥ [`MIN_DT`] or more than [`MAX_STREAM_TICKS`] ticks.
+/// finite number from [`MIN_DT`] up to (not including) [`MAX_DT`], or more than
+/// [`MAX_STREAM_TICKS`] ticks. A period of [`MAX_DT`] or more is refused with the millisecond hint.
 pub fn tick_count_dt(duration: f64, dt: f64) -> Result<usize> {
     if !(dt.is_finite() && dt >= MIN_DT) {
         return Err(Error::InvalidInput(format!(
             "dt must be a finite number >= {MIN_DT:e} s (a controller period, at most {MAX_RATE_HZ:e} Hz), got {dt}"
+        )));
+    }
+    if !(dt < MAX_DT) {
+        return Err(Error::InvalidInput(format!(
+            "dt = {dt} s is not a servo period (a stream ticks faster than every {MAX_DT} s, {} Hz): dt is in seconds; did \
+             you mean milliseconds (dt = {} s)?",
+            1.0 / MAX_DT,
+            dt / 1000.0
         )));
     }
     count(duration / dt, || format!("dt = {dt} s"), duration, MAX_STREAM_TICKS, "a stream")
@@ -331,5 +370,12 @@ mod tests {
         // A stream is not one pass: a long one is fine up to MAX_STREAM_TICKS.
         assert!(tick_count_dt(3600.0, 0.001).is_ok());
         assert!(tick_count_dt(1e7, 0.001).unwrap_err().message().contains("a stream takes at most 1e9"));
+        // A period in milliseconds given as seconds is refused with the hint.
+        assert!(tick_count_dt(0.5, 0.25).is_ok());
+        for ms in [0.5, 1.0, 4.0, 1e300] {
+            let e = tick_count_dt(0.5, ms).unwrap_err();
+            assert!(matches!(e, Error::InvalidInput(_)) && e.message().contains("did you mean milliseconds"), "{e}");
+        }
+        assert!(tick_count_dt(0.5, 1.0).unwrap_err().message().contains("dt = 0.001 s"));
     }
 }

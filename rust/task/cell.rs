@@ -18,9 +18,9 @@
 //! that point's signed distance — a convex function of the segment parameter (the signed distance to
 //! a convex set is convex), minimised here exactly in closed form ([`segment_signed_distance`]).
 
-use crate::error::{finite, Error, Result};
+use crate::error::{finite, length, Error, Result};
 use crate::limits::extremes::{extremes_of, Channels};
-use crate::limits::Quantity;
+use crate::limits::{sig, Quantity};
 use crate::motion::{CartesianState, Cursor, Motion};
 use crate::task::pick_place::PickPlace;
 use nalgebra::Vector3;
@@ -38,12 +38,15 @@ pub struct Aabb {
 }
 
 impl Aabb {
-    /// The box `[min, max]`; refuses non-finite corners and `min > max` on any axis.
+    /// The box `[min, max]`; refuses non-finite corners, a coordinate beyond
+    /// [`MAX_LENGTH`](crate::error::MAX_LENGTH) (10 m: millimetres given for metres) and `min > max`
+    /// on any axis.
     pub fn new(min: Vector3<f64>, max: Vector3<f64>) -> Result<Self> {
         const AXES: [&str; 3] = ["x", "y", "z"];
         for k in 0..3 {
-            finite(&format!("box min {}", AXES[k]), min[k])?;
-            finite(&format!("box max {}", AXES[k]), max[k])?;
+            // A coordinate beyond MAX_LENGTH is almost always millimetres: the hint says so.
+            length(&format!("box min {}", AXES[k]), finite(&format!("box min {}", AXES[k]), min[k])?)?;
+            length(&format!("box max {}", AXES[k]), finite(&format!("box max {}", AXES[k]), max[k])?)?;
             if !(min[k] <= max[k]) {
                 return Err(Error::InvalidInput(format!(
                     "box min {a} = {} is above max {a} = {}: a box needs min <= max on every axis; swap them",
@@ -56,7 +59,7 @@ impl Aabb {
         Ok(Aabb { min, max })
     }
 
-    /// The degenerate box at one point (always valid for a finite point).
+    /// The degenerate box at one point (valid for a finite point within 10 m).
     pub fn point(p: Vector3<f64>) -> Result<Self> {
         Self::new(p, p)
     }
@@ -321,9 +324,9 @@ impl Cell {
     /// `margin` ≥ 0 the clearance every check asks for (m).
     pub fn new(partitions: Vec<Aabb>, part: Option<Aabb>, tool_offset: Vector3<f64>, margin: f64) -> Result<Self> {
         for k in 0..3 {
-            finite("tool_offset", tool_offset[k])?;
+            length("tool_offset", finite("tool_offset", tool_offset[k])?)?;
         }
-        finite("margin", margin)?;
+        length("margin", finite("margin", margin)?)?;
         if margin < 0.0 {
             return Err(Error::InvalidInput(format!("margin must be >= 0 m, got {margin}")));
         }
@@ -416,8 +419,8 @@ impl Cell {
                     return Err(Error::Collision(format!(
                         "the vertical stroke at the {name} point ({}, {}, {}) — the part swept from z = {} up to clearance_z = {zc} m \
                          (platform) — {} partition {k} [min ({}, {}, {}), max ({}, {}, {})] by {} m (margin {} m): move the {name} \
-                         point so that the part's footprint is at least the margin away from the partition's footprint (now {gap} m \
-                         apart; {} m more), or lower or remove the partition",
+                         point ({name} in [task]) so that the part's footprint is at least the margin away from the partition's \
+                         footprint (now {gap} m apart; {} m more), or lower or remove the partition in [cell]",
                         p.x,
                         p.y,
                         p.z,
@@ -501,21 +504,35 @@ impl Cell {
         self.verdict(r)
     }
 
-    /// `Ok(report)` when it is clear, else the `Error::Collision` describing its worst violation.
+    /// `Ok(report)` when it is clear, else the `Error::Collision` describing its worst violation:
+    /// where, and as a person measures it, how far below the top of the partition the part passes
+    /// and how far the path must rise to clear it by the margin, with the config keys that change
+    /// that (`clearance_z` in [task], the partition's `max` in [cell]).
     pub fn verdict(&self, report: ClearanceReport) -> Result<ClearanceReport> {
         match report.violation() {
             None => Ok(report),
             Some(v) => {
                 let s = &self.partitions[v.partition];
+                let bottom = v.position.z + self.carried().min.z;
+                // How far the part's bottom is below the partition's top there (negative: above),
+                // and the rise that clears the top by the margin.
+                let below = s.max.z - bottom;
+                let rise = (below + report.margin).max(0.0);
                 let what = if v.lower_bound < 0.0 {
-                    format!("penetrates partition {} by up to {:.6} m", v.partition, -v.lower_bound)
+                    format!("penetrates partition {}", v.partition)
                 } else {
-                    format!("comes within {:.6} m of partition {} (margin {} m)", v.lower_bound, v.partition, report.margin)
+                    format!("comes within {} of partition {} (margin {})", mm(v.lower_bound), v.partition, mm(report.margin))
                 };
+                let height = if below >= 0.0 { format!("{} below", mm(below)) } else { format!("{} above", mm(-below)) };
+                // The depth of the sampled path (the bound adds the chord error, micrometres).
+                let depth = if v.distance < 0.0 { -v.distance } else { -v.lower_bound };
+                let way_out = if v.lower_bound < 0.0 { format!("the shortest way out of it is {}; ", mm(depth)) } else { String::new() };
                 Err(Error::Collision(format!(
-                    "the carried part {what} [min ({}, {}, {}), max ({}, {}, {})] at t = {:.6} s, platform at ({:.6}, {:.6}, {:.6}) m \
-                     (distance on the sampled path {:.6} m, chord error {:.3e} m): raise the clearance line (plan the move with \
-                     cell.task, which derives clearance_z from the partitions) or move the partition",
+                    "the carried part {what} [min ({}, {}, {}), max ({}, {}, {})] at t = {:.6} s, platform at ({:.6}, {:.6}, {:.6}) m: \
+                     its bottom passes {height} the partition's top ({way_out}chord error {:.3e} m); the path must rise {} there \
+                     to clear the top by the margin {}: raise clearance_z in [task] by that or more (clearance_z = {} m, the \
+                     partition's top plus the margin for the part's bottom, clears it wherever the door path crosses it), or lower \
+                     the partition (its max z in [cell], now {} m) to at most {} m, or move the partition out of the way",
                     s.min.x,
                     s.min.y,
                     s.min.z,
@@ -526,8 +543,12 @@ impl Cell {
                     v.position.x,
                     v.position.y,
                     v.position.z,
-                    v.distance,
-                    report.chord_error
+                    report.chord_error,
+                    mm(rise),
+                    mm(report.margin),
+                    sig(s.max.z + report.margin - self.carried().min.z, 6),
+                    s.max.z,
+                    sig(s.max.z - rise, 6)
                 )))
             }
         }
@@ -665,6 +686,11 @@ impl Cell {
     }
 }
 
+/// A length for a message: metres with the millimetres after, e.g. "0.021 m (21.0 mm)".
+fn mm(x: f64) -> String {
+    format!("{} m ({:.1} mm)", sig(x, 4), x * 1e3)
+}
+
 /// Fewest samples of a piece in [`Cell::clearance_of`].
 pub const MIN_CLEARANCE_SAMPLES: usize = 16;
 /// Most samples of a piece in [`Cell::clearance_of`].
@@ -765,6 +791,29 @@ mod tests {
         assert!(Aabb::new(v(0.0, 0.0, 0.0), v(0.0, 1.0, 1.0)).is_ok());
         assert!(Cell::new(vec![], None, v(0.0, 0.0, 0.0), -1.0).is_err());
         assert!(Cell::new(vec![], None, v(f64::INFINITY, 0.0, 0.0), 0.0).is_err());
+        // Millimetres given for metres: refused with the metres.
+        let e = Aabb::new(v(-5.0, -200.0, -850.0), v(5.0, 200.0, -780.0)).unwrap_err();
+        assert!(e.message().contains("box min x = -5 m") || e.message().contains("box min y = -200 m"), "{e}");
+        assert!(Aabb::new(v(-0.005, -200.0, -0.85), v(0.005, 0.2, -0.78)).unwrap_err().message().contains("millimetres (-0.2 m)"));
+        assert!(Cell::new(vec![], None, v(0.0, 0.0, -50.0), 0.0).unwrap_err().message().contains("millimetres"));
+        assert!(Aabb::new(v(-10.0, 0.0, 0.0), v(10.0, 1.0, 1.0)).is_ok());
+    }
+
+    #[test]
+    fn a_collision_says_how_far_below_the_top_the_part_passes() {
+        // A 10 mm wall whose top is 21 mm above a straight path: the part (the TCP) overlaps it by
+        // 5 mm sideways, but a person measures 21 mm down from the top, and 22 mm to rise with a
+        // 1 mm margin.
+        let wall = b([-0.005, -0.2, -0.85], [0.005, 0.2, -0.759]);
+        let cell = Cell::new(vec![wall], None, v(0.0, 0.0, 0.0), 0.001).unwrap();
+        let e = cell.check(&[v(-0.1, 0.0, -0.78), v(0.1, 0.0, -0.78)], &[0.0, 1.0]).unwrap_err();
+        let m = e.message();
+        assert!(matches!(e, Error::Collision(_)), "{m}");
+        assert!(m.contains("penetrates partition 0") && m.contains("passes 0.021 m (21.0 mm) below the partition's top"), "{m}");
+        assert!(m.contains("the shortest way out of it is 0.005 m (5.0 mm)"), "{m}");
+        assert!(m.contains("must rise 0.022 m (22.0 mm)") && m.contains("raise clearance_z in [task] by that or more"), "{m}");
+        assert!(m.contains("(clearance_z = -0.758 m, the partition's top plus the margin"), "{m}");
+        assert!(m.contains("max z in [cell], now -0.759 m) to at most -0.781 m"), "{m}");
     }
 
     #[test]
