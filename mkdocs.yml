@@ -51,6 +51,7 @@ nav:
       - Dynamics: concepts/dynamics.md
       - Cells: concepts/cells.md
       - Moving belts: concepts/conveyor.md
+      - Sizing a line: concepts/line.md
       - The cell in 3-D: concepts/view.md
       - Studies: concepts/studies.md
       - Studies on a Dask cluster: cluster.md

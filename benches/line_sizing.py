@@ -1,0 +1,76 @@
+"""Sizing a line: how many stations keep the misses under 0.5 % at a given arrival rate and belt
+speed, and what a simulated minute costs.
+
+    python benches/line_sizing.py [--duration S] [--rates R,R] [--speeds V,V] [--stations N]
+
+Stations are the paper's robot (joint limits 8 rad/s, 300 rad/s², 8000 rad/s³) every 0.6 m along
+a belt in +x, each placing at (origin + 0.15, -0.12, -0.78); parts are seen at x = -0.6 m with
+±0.08 m lateral spread at Poisson times (seed 5), strategy "first-come". Under first-come a
+station's choices do not depend on the stations downstream of it, so one simulation with N
+stations gives the misses of every line of 1..N stations: the parts that none of the first n
+picked. The table gives the fewest stations with misses under 0.5 % of the parts (">N" when N do
+not suffice) and, for that line, the misses; the cost is the wall time of the N-station simulation
+per simulated minute and per station-minute. With a short ``--duration`` few parts arrive: a line
+with no miss among 30 parts is not yet shown to miss under 0.5 %; the part count is in the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import deltaph
+
+ROBOT = deltaph.DeltaRobot.paper()
+LIMITS = deltaph.JointLimits(position=1.5, velocity=8.0, acceleration=300.0, jerk=8000.0)
+
+
+def floats(text: str) -> list[float]:
+    return [float(x) for x in text.split(",")]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=20.0, help="simulated seconds per point (default 20)")
+    ap.add_argument("--rates", type=floats, default=[100.0, 200.0, 300.0, 400.0], help="parts a minute")
+    ap.add_argument("--speeds", type=floats, default=[0.1, 0.3, 0.5], help="belt speeds (m/s)")
+    ap.add_argument("--stations", type=int, default=4, help="most stations (default 4)")
+    args = ap.parse_args()
+    n = args.stations
+    head = f"| belt (m/s) | parts/min | parts | stations for < 0.5 % | missed then | misses with 1..{n} "
+    print(head + "| wall s / simulated min | s / station-min |")
+    print("|---|---|---|---|---|---|---|---|")
+    for v in args.speeds:
+        belt = deltaph.Conveyor(direction=(1.0, 0.0, 0.0), speed=v)
+        stations = [
+            deltaph.Station(
+                robot=ROBOT,
+                origin=(0.6 * i, 0.0, 0.0),
+                limits=LIMITS,
+                place=(0.6 * i + 0.15, -0.12, -0.78),
+                clearance_z=-0.75,
+                transition=0.02,
+            )
+            for i in range(n)
+        ]
+        line = deltaph.Line(infeed=belt, stations=stations)
+        for r in args.rates:
+            parts = deltaph.arrivals(
+                rate_per_min=r, start=(-0.6, 0.0, -0.8), lateral=(-0.08, 0.08), duration=args.duration, conveyor=belt, seed=5
+            )
+            t = time.perf_counter()
+            res = line.simulate(parts, duration=args.duration)
+            wall = time.perf_counter() - t
+            misses = [sum(1 for p in res.parts if p.picked_by is None or p.picked_by >= k) for k in range(1, n + 1)]
+            total = max(1, len(res.parts))
+            need = next((k for k in range(1, n + 1) if misses[k - 1] / total < 0.005), None)
+            per_min = wall / (args.duration / 60.0)
+            print(
+                f"| {v:.1f} | {r:.0f} | {len(res.parts)} | {need if need else f'>{n}'} | "
+                f"{misses[need - 1] if need else misses[-1]} | {', '.join(map(str, misses))} | {per_min:.0f} | {per_min / n:.0f} |",
+                flush=True,
+            )
+
+
+if __name__ == "__main__":
+    main()
