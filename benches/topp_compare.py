@@ -36,7 +36,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 
 import deltaph  # noqa: E402
-from deltaph import _core  # noqa: E402
+from deltaph.analysis import path_speed  # noqa: E402
 from deltaph.study import picks_per_minute  # noqa: E402
 
 CELLS = [("Case 1 (eq. 49)", ROOT / "examples" / "case1.toml"), ("Case 2 (eq. 50)", ROOT / "examples" / "case2.toml")]
@@ -91,16 +91,10 @@ def joint_stats(theta_dd: np.ndarray, theta_d: np.ndarray, dt: float, v: float, 
 
 
 def door_waypoints(task: Any, robot: Any, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(s, θ(s), p(s)) at `count` uniform arc lengths of the door path: the points come from a
-    no-jerk plan's samples (exact arc length s and the point on the path), resampled in s."""
-    plan = _core._plan_time_optimal(task, robot, deltaph.JointLimits(position=3.0, velocity=1e3, acceleration=1e5), nodes=200)
-    ts = np.linspace(0.0, plan.duration, 20001)
-    smp = plan.sample(ts)
-    s_all, p_all = np.asarray(smp.s), np.asarray(smp.p)
-    keep = np.concatenate([[True], np.diff(s_all) > 1e-12])
-    s_all, p_all = s_all[keep], p_all[keep]
-    s = np.linspace(0.0, s_all[-1], count)
-    p = np.column_stack([np.interp(s, s_all, p_all[:, k]) for k in range(3)])
+    """(s, θ(s), p(s)) at `count` uniform arc lengths of the door path (its exact points)."""
+    door = task.path()
+    s = np.linspace(0.0, door.length, count)
+    p = door.points(s)
     return s, robot.inverse(p), p
 
 
@@ -141,11 +135,11 @@ def run_ours(task: Any, robot: Any, v: float, a: float, jerk: float | None, repe
     fallback, the margins): its duration and compute time; the joint statistics from the Rust
     plan's own samples (the same motion unless the fallback won, which the method name says)."""
     lim = deltaph.JointLimits(position=3.0, velocity=v, acceleration=a, jerk=jerk)
-    plan = _core._plan_time_optimal(task, robot, lim, nodes=nodes)
     res = deltaph.plan_time_optimal(task, robot, lim, nodes=nodes)
+    plan = res.trajectory
     wall = median_time(lambda: deltaph.plan_time_optimal(task, robot, lim, nodes=nodes), repeats)
     dt = 1e-4
-    js = plan.joint_sample(np.arange(0.0, plan.duration, dt))
+    js = plan.joint_trajectory(robot, 1.0 / dt)
     pj, uv, ua = joint_stats(np.asarray(js.alpha), np.asarray(js.omega), dt, v, a)
     name = "this, no jerk" if jerk is None else f"this, jerk {jerk:.0f}"
     if res.planner != "time-optimal":
@@ -199,8 +193,8 @@ def main(argv: list[str] | None = None) -> int:
             orow, plan = run_ours(cfg.task, cfg.robot, v, a, jerk, args.repeats, args.nodes)
             orow.cell = cell
             rows.append(orow)
-            smp = plan.sample(np.linspace(0.0, plan.duration, 4001))
-            cur.append((orow.method, np.asarray(smp.s), np.asarray(smp.sd)))
+            s_arc, sd = path_speed(plan, 4001)
+            cur.append((orow.method, s_arc, sd))
         curves[cell] = cur
 
     ref = {r.cell: r.duration for r in rows if r.method == "TOPP-RA"}

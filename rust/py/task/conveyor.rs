@@ -54,6 +54,7 @@ impl PyConveyor {
         tuple3(&self.inner.velocity())
     }
     /// Pickle support (e.g. for Dask workers): the constructor and its arguments.
+    #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> (Bound<'py, pyo3::types::PyType>, ((f64, f64, f64), f64)) {
         let c = slf.get().inner;
         (slf.get_type(), (tuple3(&c.direction()), c.speed()))
@@ -121,6 +122,7 @@ impl PyPart {
         Ok(tuple3(&self.inner.at(t)))
     }
     /// Pickle support: the constructor and its arguments.
+    #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> (Bound<'py, pyo3::types::PyType>, ((f64, f64, f64), f64, Option<PyConveyor>)) {
         let p = slf.get();
         (slf.get_type(), (tuple3(&p.inner.position), p.inner.time, p.conveyor()))
