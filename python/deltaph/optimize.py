@@ -576,8 +576,11 @@ def sweep_p1(
     p1_values: Sequence[float] | np.ndarray,
     limits: JointLimits | None = None,
     rate_hz: float = 1000.0,
+    dynamics: DeltaDynamics | None = None,
+    tcp: CartesianLimits | None = None,
 ) -> SweepResult:
-    """Plans the task at each p1 (p2 = p1) and tabulates it; marks rows that break ``limits``.
+    """Plans the task at each p1 (p2 = p1) and tabulates it; marks rows that break ``limits``
+    (the torque limit with ``dynamics``, the TCP limits with ``tcp``).
 
     Args:
         task: the ``PickPlace``.
@@ -585,12 +588,15 @@ def sweep_p1(
         p1_values: the p1 values, each in [0, MAX_P1].
         limits: ``JointLimits`` to mark violations against, or None.
         rate_hz: the controller rate (Hz) of F_joint and the extremes.
+        dynamics: a ``DeltaDynamics``, needed when ``limits.torque`` is set.
+        tcp: a ``CartesianLimits`` for the TCP, or None.
 
     Returns:
         A ``SweepResult`` (``rows``, ``to_text()``, ``as_array()``).
 
     Raises:
         InvalidTaskError: a p1 out of range or a task the paper's plan refuses.
+        InvalidInputError: ``limits.torque`` set without ``dynamics``.
 
     Examples:
         >>> import deltaph.paper
@@ -602,6 +608,8 @@ def sweep_p1(
     from deltaph.analysis import joint_travel, peak_joint_rates
 
     _check_args(task, robot, limits)
+    if limits is not None and limits.torque is not None and dynamics is None:
+        raise InvalidInputError("limits.torque is set: pass dynamics=DeltaDynamics(...) so that the torques can be computed")
     if isinstance(p1_values, (str, bytes)) or not hasattr(p1_values, "__iter__"):
         raise TypeError(f"p1_values must be a sequence of numbers, got {type(p1_values).__name__} {p1_values!r}")
     values = list(p1_values)
@@ -613,6 +621,6 @@ def sweep_p1(
         traj = plan(task, float(p))
         js = traj.joint_trajectory(robot, rate_hz)
         peak_w, peak_a = peak_joint_rates(traj, robot, rate_hz)
-        viol = [m for m in margins(traj, robot, limits, rate_hz) if m.used > 1.0] if limits is not None else []
+        viol = [m for m in margins(traj, robot, limits, rate_hz, dynamics, tcp) if m.used > 1.0] if limits is not None else []
         rows.append(SweepRow(float(p), traj.duration, joint_travel(js.theta), tuple(peak_w), tuple(peak_a), viol))  # type: ignore[arg-type]
     return SweepResult(rows, limits)

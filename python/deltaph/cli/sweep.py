@@ -36,6 +36,6 @@ def p1_range(spec: str) -> np.ndarray:
 def cmd_sweep(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
     values = p1_range(args.p1)
-    result = sweep_p1(cfg.task, cfg.robot, values, cfg.limits, cfg.optimize.rate_hz)
+    result = sweep_p1(cfg.task, cfg.robot, values, cfg.limits, cfg.optimize.rate_hz, cfg.dynamics, cfg.tcp)
     print(result.to_text())
     return EXIT_OK
