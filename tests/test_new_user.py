@@ -5,8 +5,11 @@ noticed, a silent map, a wall time that left out an import, the planner to use, 
 from __future__ import annotations
 
 import importlib.util
+import subprocess
+import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from deltaph.io.config import load_config
 
@@ -87,3 +90,72 @@ def test_sweep_reads_dynamics(cli):
     assert r.returncode == 0, r.stderr
     assert "torque" not in r.stderr
     assert len(r.stdout.strip().splitlines()) == 8  # the head and seven rows
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("plan", "examples/case1.toml", "--csv", "{tmp}/a.csv", "--json", "{tmp}/a.json", "--plot", "{tmp}/a.png"),
+        ("cycle", "examples/cycle_two_picks.toml", "--csv", "{tmp}/a.csv", "--plot", "{tmp}/a.png"),
+        ("map", "examples/case1.toml", "--picks=-0.14,0,-0.78", "--places=0.14,0,-0.775", "--out", "{tmp}/a.npz", "--plot", "{tmp}/a.png"),
+        ("compare", "--plot", "{tmp}/figs"),
+    ],
+    ids=lambda a: a[0],
+)
+def test_a_plot_without_matplotlib_fails_before_any_work(cli, tmp_path, monkeypatch, args):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # `import matplotlib` raises ImportError
+    monkeypatch.setitem(sys.modules, "matplotlib.pyplot", None)
+    r = cli(*(a.format(tmp=tmp_path) if "{tmp}" in a else str(ROOT / a) if a.startswith("examples/") else a for a in args))
+    assert r.returncode == 2, r.stderr
+    assert "pip install matplotlib" in r.stderr and r.stderr.count("\n") == 1
+    assert r.stdout == ""  # nothing planned or printed before the refusal
+    assert list(tmp_path.iterdir()) == []  # and nothing written
+
+
+def test_a_map_reports_its_progress_per_chunk(cli, monkeypatch):
+    import deltaph.cli.map
+    import deltaph.study
+    from tqdm import tqdm
+
+    monkeypatch.setattr(deltaph.study, "PROGRESS_CHUNK", 7)
+    quiet = cli("map", ROOT / "examples" / "case1.toml", "--picks=-0.15:-0.05:5,0,-0.78", "--places=0.05:0.15:5,0,-0.78")
+    assert quiet.returncode == 0 and quiet.stderr == ""  # stderr is not a terminal here
+
+    def on_a_terminal(*args, **kwargs):
+        assert kwargs["disable"] is None  # silent when stderr is not a terminal
+        return tqdm(*args, **{**kwargs, "disable": False, "mininterval": 0})
+
+    monkeypatch.setattr(deltaph.cli.map, "tqdm", on_a_terminal)
+    r = cli("map", ROOT / "examples" / "case1.toml", "--picks=-0.15:-0.05:5,0,-0.78", "--places=0.05:0.15:5,0,-0.78")
+    assert r.returncode == 0, r.stderr
+    assert "7/25" in r.stderr and "21/25" in r.stderr and "move/s" in r.stderr
+
+
+def test_a_chunked_map_is_the_map(monkeypatch):
+    import deltaph.study
+    from deltaph import paper
+
+    cfg = paper.cell("case1")
+    picks = [(-0.15 + 0.02 * i, 0.0, -0.78) for i in range(4)]
+    places = [(0.05 + 0.02 * i, 0.0, -0.78) for i in range(5)]
+    whole = deltaph.study.cycle_time_map(cfg.robot, cfg.limits, picks, places)
+    monkeypatch.setattr(deltaph.study, "PROGRESS_CHUNK", 3)
+    steps: list[int] = []
+    chunked = deltaph.study.cycle_time_map(cfg.robot, cfg.limits, picks, places, progress=steps.append)
+    assert steps == [3] * 6 + [2]
+    np.testing.assert_array_equal(whole.duration, chunked.duration)
+    np.testing.assert_array_equal(whole.reason, chunked.reason)
+
+
+def test_the_first_optimisation_reports_the_time_the_caller_waited():
+    # A fresh interpreter, so that the first call pays for whatever it imports (scipy).
+    code = (
+        "import time, deltaph, deltaph.paper\n"
+        "cfg = deltaph.paper.cell('case2')\n"
+        "t0 = time.perf_counter()\n"
+        "res = deltaph.optimize_p1(cfg.task, cfg.robot, cfg.limits)\n"
+        "print(res.wall_time, time.perf_counter() - t0)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    reported, waited = (float(v) for v in out.split())
+    assert reported >= waited - 1e-3, (reported, waited)

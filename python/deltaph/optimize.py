@@ -354,7 +354,8 @@ def optimize_p1(
     ``p1`` and ``p2`` are ignored: p1 is what is optimised, with p2 = p1.
     With ``dynamics`` (a ``DeltaDynamics``) the motor torques are limited too (``limits.torque``).
     Raises ``InfeasibleError`` when no p1 in ``bounds`` meets every limit. ``wall_time`` is the
-    solve time, without the one-off import of scipy.
+    time the call took, from its start to its return: the first ``"interior-point"`` call of a
+    process includes the one-off import of scipy (``"bracket"`` does not need scipy).
 
     Args:
         task: the ``PickPlace``.
@@ -389,6 +390,7 @@ def optimize_p1(
         >>> same.p1 == res.p1
         True
     """
+    start = time.perf_counter()  # wall_time: the time the caller waits, imports included
     if not isinstance(task, PickPlace):
         raise TypeError(f"task must be a deltaph.PickPlace, got {type(task).__name__}")
     if not isinstance(robot, DeltaRobot):
@@ -416,7 +418,7 @@ def optimize_p1(
     else:
         raise TypeError(f"options must be a deltaph.OptimizeOptions (or a dict of trust-constr options), got {type(options).__name__}")
     check_options(opt)
-    return _optimize(task, robot, limits, opt, dynamics, tcp)
+    return _optimize(task, robot, limits, opt, dynamics, tcp, start)
 
 
 def check_options(opt: OptimizeOptions) -> None:
@@ -444,11 +446,13 @@ def _optimize(
     opt: OptimizeOptions,
     dynamics: DeltaDynamics | None = None,
     tcp: CartesianLimits | None = None,
+    start: float | None = None,
 ) -> OptimizeResult:
-    import scipy.optimize  # noqa: F401  (imported before the clock starts: a cold import is ~0.6 s)
-
+    """The optimisation of ``optimize_p1``; ``start`` the ``time.perf_counter()`` its caller was
+    called at (now when None), from which ``wall_time`` is counted."""
+    if start is None:
+        start = time.perf_counter()
     lo, hi = opt.bounds
-    start = time.perf_counter()
     check_options(opt)
     if limits.torque is not None and dynamics is None:
         raise InvalidInputError("limits.torque is set: pass dynamics=DeltaDynamics(...) so that the torques can be computed")

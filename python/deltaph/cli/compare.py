@@ -7,12 +7,14 @@ import argparse
 from pathlib import Path
 
 from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, CliError
-from deltaph.cli.outputs import Outputs
+from deltaph.cli.outputs import Outputs, need_matplotlib
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
     from deltaph.paper import compare_section_4_3
 
+    if args.plot is not None:
+        need_matplotlib("--plot", args.plot)
     r = compare_section_4_3()
     print("Section 4.3: pick (-140, 0, -780) mm, place (140, 0, -780) mm, h1 = h2 = 50 mm, a 40 mm partition at x = -139.1 mm")
     print(r.table())

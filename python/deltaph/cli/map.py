@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 import numpy as np
+from tqdm import tqdm  # type: ignore[import-untyped]
 
 from deltaph.cli.common import EXIT_INVALID, EXIT_OK, CliError
 from deltaph.cli.outputs import Outputs, check_outputs
@@ -54,13 +56,6 @@ def cmd_map(args: argparse.Namespace) -> int:
     check_outputs(args.config, named)
     if args.out is not None and args.out.suffix not in (".npz", ".csv"):
         raise CliError(f"--out {args.out}: the map is written as .npz or .csv, got the suffix {args.out.suffix!r}", EXIT_INVALID)
-    if args.plot is not None:
-        try:
-            import matplotlib  # noqa: F401
-        except ImportError:
-            from deltaph.plots import MISSING
-
-            raise CliError(MISSING, EXIT_INVALID) from None
     picks, places = grid_points(args.picks, "picks"), grid_points(args.places, "places")
     if len(picks) * len(places) > MAX_MAP_MOVES:
         raise CliError(
@@ -71,21 +66,24 @@ def cmd_map(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
     t = cfg.task
     p1 = cfg.optimize.p1 if isinstance(cfg.optimize.p1, (int, float)) else 0.5
-    res = cycle_time_map(
-        cfg.robot,
-        cfg.limits,
-        picks,
-        places,
-        clearance_z=t.clearance_z,
-        transition=t.transition,
-        method=args.method,
-        dynamics=cfg.dynamics,
-        vertical_accel=t.vertical_accel,
-        horizontal_accel=t.horizontal_accel,
-        p1=p1,
-        bounds=cfg.optimize.bounds,
-        rate_hz=cfg.optimize.rate_hz,
-    )
+    # Progress on stderr, one step per chunk of moves; silent when stderr is not a terminal.
+    with tqdm(total=len(picks) * len(places), file=sys.stderr, disable=None, unit="move", desc="map", leave=False) as bar:
+        res = cycle_time_map(
+            cfg.robot,
+            cfg.limits,
+            picks,
+            places,
+            clearance_z=t.clearance_z,
+            transition=t.transition,
+            method=args.method,
+            dynamics=cfg.dynamics,
+            vertical_accel=t.vertical_accel,
+            horizontal_accel=t.horizontal_accel,
+            p1=p1,
+            bounds=cfg.optimize.bounds,
+            rate_hz=cfg.optimize.rate_hz,
+            progress=bar.update,
+        )
     print(f"{res.shape[0]} × {res.shape[1]} moves ({args.method}): {100 * res.feasible_fraction:.1f}% feasible")
     if res.feasible.any():
         print(f"picks per minute: {np.nanmin(res.picks_per_minute):.1f} - {np.nanmax(res.picks_per_minute):.1f}")

@@ -42,13 +42,31 @@ def _same(a: Path, b: Path) -> bool:
         return False
 
 
+#: The output flags whose files are figures drawn with matplotlib.
+PLOT_FLAGS = ("--plot", "--gantt")
+
+
+def need_matplotlib(flag: str, path: Path | str) -> None:
+    """Raises the one-line CliError of a missing matplotlib for the figure ``flag path``, before any
+    planning is done or any file written."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        from deltaph.plots import MISSING
+
+        raise CliError(f"{flag} {path}: {MISSING}; nothing planned or written", EXIT_INVALID) from None
+
+
 def check_outputs(config: str | Path | None, named: Sequence[tuple[str, Path | None]]) -> list[tuple[str, Path]]:
     """The output files of one command, checked before any work is done: none may be a folder, the
-    config file itself, or the same file as another output (compared by resolved path). Returns the
-    (flag, path) pairs that are given."""
+    config file itself, or the same file as another output (compared by resolved path), and a
+    figure (``--plot``, ``--gantt``) needs matplotlib installed. Returns the (flag, path) pairs that
+    are given."""
     given = [(flag, Path(path)) for flag, path in named if path is not None]
     for i, (flag, path) in enumerate(given):
         _writable(path, flag)
+        if flag.startswith(PLOT_FLAGS):
+            need_matplotlib(flag, path)
         if config is not None and _same(path, Path(config)):
             raise CliError(
                 f"{flag} {path} is the config file itself: writing it would overwrite the cell; give another file name", EXIT_INVALID

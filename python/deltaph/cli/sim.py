@@ -61,13 +61,6 @@ def cmd_sim(args: argparse.Namespace) -> int:
         + (f" ({args.bandwidth:g} Hz loop)" if args.kp is None and args.kd is None else "")
     )
     print(sim_table(s))
-    if args.plot is not None:
-        try:
-            import matplotlib  # noqa: F401
-        except ImportError:
-            from deltaph.plots import MISSING
-
-            raise CliError(MISSING, EXIT_INVALID) from None
     with Outputs(cfg.path, sim_outputs) as out:
         if args.json is not None:
             import json

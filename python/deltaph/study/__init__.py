@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -189,6 +189,9 @@ def payload_table(
 # --- studies at scale: cycle-time maps and design sweeps ------------------------------
 
 METHODS = ("paper", "optimize", "time-optimal")
+#: Moves per Rust call of a local study run that reports progress (a few thousand: a chunk is well
+#: under a second of planning, and large enough to keep every core busy).
+PROGRESS_CHUNK = 4096
 DEFAULT_PARTITION = 50_000  # moves per Dask partition: ~0.02 s of planning (paper, no robot), ~5-20 s optimising
 #: Bytes a study holds per move at once (an estimate, checked against the memory available before
 #: any array is made): the pick and place rows, the batch's results and output arrays, the reason
@@ -293,13 +296,24 @@ def run_moves(
     params: dict[str, Any],
     client: Any = None,
     partition_size: int = DEFAULT_PARTITION,
+    progress: Callable[[int], object] | None = None,
 ) -> dict[str, Any]:
     """Plans the moves locally (one Rust call on every core) or, with ``client`` (a
     ``dask.distributed.Client``), cut into partitions of ``partition_size`` moves, one Rust call
-    each on a worker, gathered in order. The results are the same either way."""
+    each on a worker, gathered in order. The results are the same either way. With ``progress``
+    (a local run) the moves are planned in chunks of ``PROGRESS_CHUNK``, and ``progress(k)`` is
+    called with the number of moves of each chunk once it is planned (e.g. a ``tqdm``'s ``update``)."""
     n = len(picks)
-    if client is None:
+    if client is None and progress is None:
         return plan_partition(robot, limits, dynamics, picks, places, params)
+    if client is None:
+        assert progress is not None
+        parts = []
+        for a in range(0, n, PROGRESS_CHUNK) if n else [0]:
+            b = a + PROGRESS_CHUNK
+            parts.append(plan_partition(robot, limits, dynamics, picks[a:b], places[a:b], {k: _slice(v, a, b) for k, v in params.items()}))
+            progress(len(picks[a:b]))
+        return _merge(parts)
     if isinstance(partition_size, bool) or not (isinstance(partition_size, int) and partition_size >= 1):
         raise InvalidInputError(f"partition_size must be an int >= 1 (moves per Dask task), got {partition_size!r}")
     cuts = list(range(0, n, partition_size)) or [0]
@@ -321,7 +335,11 @@ def run_moves(
         ],
     )
     futures = [client.submit(_run_part, *shared, part, pure=False) for part in data]
-    parts = client.gather(futures)
+    return _merge(client.gather(futures))
+
+
+def _merge(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """The results of consecutive partitions as one."""
     out: dict[str, Any] = {k: np.concatenate([p[k] for p in parts]) for k in _FIELDS}
     out["reason"] = [r for p in parts for r in p["reason"]]
     out["reason_names"] = parts[0]["reason_names"]
@@ -430,6 +448,7 @@ def cycle_time_map(
     bounds: tuple[float, float] = P1_BOUNDS,
     rate_hz: float = 1000.0,
     check_reachable: bool = True,
+    progress: Callable[[int], object] | None = None,
 ) -> CycleTimeMap:
     """The cycle time of every pick (P, 3) against every place (Q, 3) as (P, Q) arrays.
 
@@ -440,7 +459,9 @@ def cycle_time_map(
     ``limits`` (needs robot and limits). ``cell`` (a ``deltaph.Cell``) gives each
     move its own clearance height instead of ``clearance_z``. With ``client`` (a
     ``dask.distributed.Client``) the P·Q moves run in partitions of ``partition_size`` on the
-    cluster; the results are identical to the local run.
+    cluster; the results are identical to the local run. ``progress`` (local runs) is called with
+    the number of moves planned as each chunk of ``PROGRESS_CHUNK`` moves finishes, e.g.
+    ``progress=tqdm(total=P * Q).update``.
     """
     _check_method(method)
     _check_types(robot, limits, dynamics)
@@ -465,7 +486,7 @@ def cycle_time_map(
     failed: dict[int, str] = {}
     if cell is not None:
         params["clearance_z"], failed = _cell_clearance(cell, pa, pg, params)
-    out = run_moves(robot, limits, dynamics, pa, pg, params, client, partition_size)
+    out = run_moves(robot, limits, dynamics, pa, pg, params, client, partition_size, None if client is not None else progress)
     reason = np.array(out["reason"], dtype=object)
     for k, msg in failed.items():
         reason[k] = msg
