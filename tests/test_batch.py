@@ -248,7 +248,7 @@ def test_cli_map(tmp_path, cli):
     grids = ["--picks=-0.3:-0.1:3,-0.1:0.1:2,-0.78", "--places=0.1:0.3:2,0,-0.775"]  # "=": the values start with "-"
     r = cli("map", cfg, *grids, "--out", tmp_path / "m.npz", "--plot", tmp_path / "m.png")
     assert r.returncode == 0, r.stderr
-    assert "moves (paper)" in r.stdout
+    assert "moves (optimize)" in r.stdout  # case1 optimises p1 ([optimize] p1 = "auto"): so does its map
     z = np.load(tmp_path / "m.npz")
     assert z["duration"].shape == (6, 2) and (tmp_path / "m.png").exists()
 

@@ -159,3 +159,65 @@ def test_the_first_optimisation_reports_the_time_the_caller_waited():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     reported, waited = (float(v) for v in out.split())
     assert reported >= waited - 1e-3, (reported, waited)
+
+
+def _template_with(tmp_path: Path, cli, *edits: tuple[str, str]) -> Path:
+    path = tmp_path / f"cell{len(list(tmp_path.glob('cell*.toml')))}.toml"
+    assert cli("init", path).returncode == 0
+    text = path.read_text()
+    for old, new in edits:
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    path.write_text(text)
+    return path
+
+
+JERK = ("# jerk = 5000.0", "jerk = 5000.0")
+TIME_OPTIMAL = ('method = "bracket"', 'method = "time-optimal"')
+
+
+def test_a_paper_infeasibility_names_the_time_optimal_planner(cli, tmp_path):
+    path = _template_with(tmp_path, cli, JERK)
+    r = cli("plan", path)
+    assert r.returncode == 3
+    assert "the time-optimal planner plans this task in " in r.stderr and 'method = "time-optimal"' in r.stderr
+    assert "deltaph.plan_time_optimal" in r.stderr and r.stderr.count("\n") == 1
+    fixed = cli("plan", _template_with(tmp_path, cli, JERK, TIME_OPTIMAL))
+    assert fixed.returncode == 0, fixed.stderr
+
+
+def test_the_infeasible_error_carries_the_time_optimal_cycle_time():
+    import deltaph
+    from deltaph import paper
+
+    cfg = paper.cell("case1")
+    limits = cfg.limits.replace(jerk=5000.0)
+    with pytest.raises(deltaph.InfeasibleError) as e:
+        deltaph.optimize_p1(cfg.task, cfg.robot, limits, method="bracket")
+    expected = deltaph.plan_time_optimal(cfg.task, cfg.robot, limits).duration
+    assert e.value.time_optimal == pytest.approx(expected)
+    assert f"plans this task in {expected:.4g} s" in str(e.value)
+    # A joint range that no planner meets: no such hint.
+    narrow = cfg.limits.replace(position=0.05)
+    with pytest.raises(deltaph.InfeasibleError) as e:
+        deltaph.optimize_p1(cfg.task, cfg.robot, narrow, method="bracket")
+    assert e.value.time_optimal is None and "time-optimal" not in str(e.value)
+
+
+def test_the_template_and_the_schema_say_which_planner_to_use():
+    from deltaph.io.template import TEMPLATE
+
+    assert "reproduce the paper" in TEMPLATE and "production" in TEMPLATE and "jerk" in TEMPLATE
+    assert "the time-optimal planner ignores" in TEMPLATE
+    toml_doc = (ROOT / "docs" / "toml.md").read_text()
+    assert toml_doc.count("ignored by the time-optimal planner") == 2 and '`"time-optimal"`' in toml_doc
+    assert "ignores them" in (ROOT / "docs" / "concepts" / "door-path.md").read_text()
+
+
+def test_a_map_plans_as_the_config_says(cli, tmp_path):
+    grid = ("--picks=-0.14,0,-0.78", "--places=0.14,0,-0.775")
+    assert "(optimize)" in cli("map", ROOT / "examples" / "case1.toml", *grid).stdout  # p1 = "auto"
+    assert "(time-optimal)" in cli("map", _template_with(tmp_path, cli, TIME_OPTIMAL), *grid).stdout
+    fixed = _template_with(tmp_path, cli, ('p1 = "auto"  ', "p1 = 0.4      "))
+    assert "(paper)" in cli("map", fixed, *grid).stdout
+    assert "(time-optimal)" in cli("map", fixed, *grid, "--method", "time-optimal").stdout

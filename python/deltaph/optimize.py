@@ -117,7 +117,8 @@ class InfeasibleError(DeltaphError):
 
     ``margin`` is the limit broken at the least-violating p1 ``p1``; ``parameter`` names the task
     parameter that would make the task feasible and ``suggested`` its value (None when no speed
-    setting helps, e.g. a joint position limit).
+    setting helps, e.g. a joint position limit); ``time_optimal`` the cycle time (s) of
+    ``plan_time_optimal`` on the same task and limits when it plans the task, else None.
     """
 
     def __init__(
@@ -127,12 +128,14 @@ class InfeasibleError(DeltaphError):
         parameter: str | None = None,
         suggested: float | None = None,
         p1: float | None = None,
+        time_optimal: float | None = None,
     ):
         super().__init__(message)
         self.margin = margin
         self.parameter = parameter
         self.suggested = suggested
         self.p1 = p1
+        self.time_optimal = time_optimal
 
 
 @dataclass
@@ -263,8 +266,35 @@ def _pose_outside_position_range(prob: _Problem) -> str | None:
     return None
 
 
+def _time_optimal_hint(prob: _Problem) -> tuple[str, float | None]:
+    """When ``plan_time_optimal`` plans the task under the same limits: the sentence that says so
+    and how to use it, and its cycle time (s); else ("", None)."""
+    try:
+        opt = plan_time_optimal(prob.task, prob.robot, prob.limits, prob.tcp, prob.dynamics)
+    except DeltaphError:
+        return "", None
+    if any(m.used > 1.0 + 1e-9 for m in opt.margins):
+        return "", None
+    return (
+        f'; the time-optimal planner plans this task in {opt.duration:.4g} s: set method = "time-optimal" in [optimize] '
+        "(or in [cycle]) or use deltaph.plan_time_optimal",
+        opt.duration,
+    )
+
+
 def _diagnose(prob: _Problem, lo: float, hi: float) -> InfeasibleError:
-    """Builds the InfeasibleError: the limit broken at the least-violating p1 and the fix."""
+    """Builds the InfeasibleError: the limit broken at the least-violating p1, the fix, and the
+    time-optimal planner when it plans the task."""
+    err = _diagnose_paper(prob, lo, hi)
+    hint, duration = _time_optimal_hint(prob)
+    if not hint:
+        return err
+    return InfeasibleError(str(err) + hint, err.margin, err.parameter, err.suggested, err.p1, duration)
+
+
+def _diagnose_paper(prob: _Problem, lo: float, hi: float) -> InfeasibleError:
+    """The InfeasibleError of the paper's planner: the limit broken at the least-violating p1 and
+    the task change that fixes it."""
     outside = _pose_outside_position_range(prob)
     if outside is not None:
         worst = next(

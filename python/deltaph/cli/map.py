@@ -11,7 +11,7 @@ from tqdm import tqdm  # type: ignore[import-untyped]
 
 from deltaph.cli.common import EXIT_INVALID, EXIT_OK, CliError
 from deltaph.cli.outputs import Outputs, check_outputs
-from deltaph.io.config import load_config
+from deltaph.io.config import Config, load_config
 
 #: Most moves a ``deltaph map`` plans (picks × places): about 5 GB of results and several minutes
 #: of planning on a few cores.
@@ -49,6 +49,17 @@ def grid_points(spec: str, what: str) -> np.ndarray:
     return np.column_stack([x.ravel(), y.ravel(), z.ravel()])
 
 
+def map_method(cfg: Config) -> str:
+    """The map planner a config's [optimize] asks for: "time-optimal" for method "time-optimal",
+    else "optimize" (p1 optimised per move) for p1 "auto", else "paper" at its p1 (and "paper" at
+    p1 = 0.5 without [limits], which the other two need)."""
+    if cfg.limits is None:
+        return "paper"
+    if cfg.optimize.method == "time-optimal":
+        return "time-optimal"
+    return "optimize" if cfg.optimize.p1 == "auto" else "paper"
+
+
 def cmd_map(args: argparse.Namespace) -> int:
     from deltaph.study import cycle_time_map
 
@@ -65,6 +76,7 @@ def cmd_map(args: argparse.Namespace) -> int:
         )
     cfg = load_config(args.config)
     t = cfg.task
+    method = args.method if args.method is not None else map_method(cfg)
     p1 = cfg.optimize.p1 if isinstance(cfg.optimize.p1, (int, float)) else 0.5
     # Progress on stderr, one step per chunk of moves; silent when stderr is not a terminal.
     with tqdm(total=len(picks) * len(places), file=sys.stderr, disable=None, unit="move", desc="map", leave=False) as bar:
@@ -75,7 +87,7 @@ def cmd_map(args: argparse.Namespace) -> int:
             places,
             clearance_z=t.clearance_z,
             transition=t.transition,
-            method=args.method,
+            method=method,
             dynamics=cfg.dynamics,
             vertical_accel=t.vertical_accel,
             horizontal_accel=t.horizontal_accel,
@@ -84,7 +96,7 @@ def cmd_map(args: argparse.Namespace) -> int:
             rate_hz=cfg.optimize.rate_hz,
             progress=bar.update,
         )
-    print(f"{res.shape[0]} × {res.shape[1]} moves ({args.method}): {100 * res.feasible_fraction:.1f}% feasible")
+    print(f"{res.shape[0]} × {res.shape[1]} moves ({method}): {100 * res.feasible_fraction:.1f}% feasible")
     if res.feasible.any():
         print(f"picks per minute: {np.nanmin(res.picks_per_minute):.1f} - {np.nanmax(res.picks_per_minute):.1f}")
     with Outputs(cfg.path, named) as out:

@@ -243,8 +243,9 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument(
         "--method",
         choices=("paper", "optimize", "time-optimal"),
-        default="paper",
-        help="planner: the paper's plan at the config's p1 (default), p1 optimised per move, or the time-optimal planner",
+        default=None,
+        help="planner: the paper's plan at a fixed p1, p1 optimised per move (the paper planner), or the time-optimal planner; "
+        'default the config\'s [optimize]: "time-optimal" for method "time-optimal", else "optimize" for p1 "auto", else "paper" at its p1',
     )
     mp.add_argument("--out", type=Path, default=None, metavar="MAP.npz|MAP.csv", help="write the map")
     mp.add_argument("--plot", type=Path, default=None, metavar="MAP.png", help="write the heatmap (needs matplotlib)")

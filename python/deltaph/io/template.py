@@ -34,22 +34,30 @@ pick = [-0.140, 0.0, -0.780]     # A (m), below the base (z < 0)
 place = [0.140, 0.0, -0.775]     # G (m)
 clearance_z = -0.750             # the clearance line HL (m): top of the partitions, above pick and place
 transition = 0.020               # the PH corner legs (m); the path's top is at clearance_z + transition
-vertical_accel = 15.0            # peak acceleration of the vertical strokes (m/s²)
-horizontal_accel = 30.0          # peak acceleration of the top (m/s²); unused in Case 2
+# The two accelerations set the paper planner's phase laws; the time-optimal planner ignores
+# them (its speed comes from [limits] alone).
+vertical_accel = 15.0            # paper planner: peak acceleration of the vertical strokes (m/s²)
+horizontal_accel = 30.0          # paper planner: peak acceleration of the top (m/s²); unused in Case 2
 
 [limits]                         # optional (required by p1 = "auto"): joint limits
 # Each is x (meaning -x..x), [lo, hi], or a list of three of either (one per joint 1..3).
 position = 0.6                   # θ (rad)
 velocity = 4.0                   # θ̇ (rad/s)
 acceleration = 70.0              # θ̈ (rad/s²)
-# jerk = 5000.0                  # optional, (rad/s³)
+# jerk = 5000.0                  # optional (rad/s³); the paper planner's phase laws rarely meet one:
+#                                # with a jerk limit use method = "time-optimal" below
 # torque = 50.0                  # optional, motor torque at the arm (N·m); needs [dynamics]
 
-[optimize]                       # optional: how p1 (the PH corners' mid-curve speed ratio) is chosen
+[optimize]                       # optional: which planner, and how p1 (the PH corners' mid-curve speed ratio) is chosen
+# Which planner: "bracket" or "interior-point" is the paper's (Su et al.): smooth phase laws set
+# by [task] vertical_accel and horizontal_accel, p1 optimised under [limits]; use it to
+# reproduce the paper. "time-optimal" (deltaph.plan_time_optimal) is the shortest motion along the
+# same path that meets [limits], jerk and torque included: use it in production and with any jerk
+# limit.
 p1 = "auto"                      # "auto" (the shortest cycle under [limits]) or a number in [0, 1e6]
 # p2 = 0.5                       # the second corner's ratio; default p2 = p1; not with p1 = "auto"
 bounds = [0.05, 2.0]             # the p1 search range of "auto"
-method = "bracket"               # "bracket" (fast) or "interior-point" (the paper's, scipy)
+method = "bracket"               # "bracket" (the paper's p1, fast), "interior-point" (the paper's method, scipy) or "time-optimal"
 rate_hz = 1000.0                 # the controller rate (Hz) of the limit checks and the CSV, in (0, 1e6]
 
 # [dynamics]                     # optional: Codourey's lumped model, for torques (deltaph.DeltaDynamics)
