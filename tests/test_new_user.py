@@ -221,3 +221,35 @@ def test_a_map_plans_as_the_config_says(cli, tmp_path):
     fixed = _template_with(tmp_path, cli, ('p1 = "auto"  ', "p1 = 0.4      "))
     assert "(paper)" in cli("map", fixed, *grid).stdout
     assert "(time-optimal)" in cli("map", fixed, *grid, "--method", "time-optimal").stdout
+
+
+@pytest.mark.parametrize("method", ["paper", "time-optimal"])
+def test_a_cycle_names_its_phases_as_its_segment_table(cli, tmp_path, method):
+    import json
+
+    from deltaph.cycle import describe_margin, phase_names, plan_cycle, step_names
+
+    src = ROOT / "examples" / "cycle_two_picks.toml"
+    text = src.read_text()
+    assert 'method = "paper"' in text
+    path = tmp_path / "cycle.toml"
+    path.write_text(text.replace('method = "paper"', f'method = "{method}"'))
+    r = cli("cycle", path, "--json", tmp_path / "c.json")
+    assert r.returncode == 0, r.stderr
+    table = [line.split("  ")[0].strip() for line in r.stdout.splitlines()[1:] if line[:1] in ("m", "r", "d")]
+    phases = [p["name"] for p in json.loads((tmp_path / "c.json").read_text())["phases"]]
+    # Every phase is named after its segment of the table, in the table's order, and no two alike.
+    steps = list(dict.fromkeys(p.split(":")[0] for p in phases))
+    assert steps == table
+    assert len(set(phases)) == len(phases)
+    assert "return 1: " + ("1 A-B" if method == "paper" else "A-B") in phases and "dwell at place 1" in phases
+    # The same names from the Python API, and in the messages.
+    cfg = load_config(path)
+    res = plan_cycle(
+        cfg.robot, cfg.cycle.moves, cell=cfg.cell, limits=cfg.limits, transition=cfg.task.transition, dwell=cfg.cycle.dwell, method=method
+    )
+    assert [s.name for s in res.segments] == step_names(res.trajectory) == table
+    assert phase_names(res.trajectory) == phases
+    worst = max(res.trajectory.margins(cfg.robot, cfg.limits, 1000.0), key=lambda m: m.used)
+    said = describe_margin(worst, res.trajectory)
+    assert any(f"(phase {name})" in said for name in phases), said

@@ -28,6 +28,7 @@ from deltaph._core import (
     DeltaRobot,
     InvalidInputError,
     JointLimits,
+    Margin,
     PickPlace,
     Trajectory,
     cycle_of,
@@ -36,7 +37,20 @@ from deltaph._core import (
 )
 from deltaph.optimize import OptimizeOptions, optimize_p1
 
-__all__ = ["CYCLE_METHODS", "CycleResult", "CycleSegment", "CycleStep", "cycle_of", "cycle_steps", "plan_cycle", "standard_cycle"]
+__all__ = [
+    "CYCLE_METHODS",
+    "CycleResult",
+    "CycleSegment",
+    "CycleStep",
+    "cycle_of",
+    "cycle_steps",
+    "describe_margin",
+    "margin_phase",
+    "phase_names",
+    "plan_cycle",
+    "standard_cycle",
+    "step_names",
+]
 
 _Point = Sequence[float]
 
@@ -134,18 +148,76 @@ def _point(v: object, what: str) -> tuple[float, float, float]:
     return (p[0], p[1], p[2])
 
 
-def _segments(traj: Trajectory, move_names: list[str]) -> list[CycleSegment]:
-    """The named steps of a cycle from ``cycle_steps``."""
-    segments = []
-    names = iter(move_names)
+def step_names(traj: Trajectory) -> list[str]:
+    """The name of each step of a cycle (``cycle_steps``), the one naming of deltaph's tables,
+    JSON, plots and messages: the motions alternate "move k" (the k-th pick → place) and "return k"
+    (from its place to the next pick), as ``cycle_of`` joins them; the dwells are "dwell at pick k"
+    and "dwell at place k", counted per point kind. ``[]`` for a trajectory that is not a cycle."""
+    if not isinstance(traj, Trajectory) or traj.kind != "cycle":
+        return []
+    names, motions = [], 0
     count = {"pick": 0, "place": 0}
     for st in cycle_steps(traj):
         if st.motion is not None:
-            segments.append(CycleSegment("move", next(names), st.start, st.duration, st.motion.task, st.motion.p1))
+            k = motions // 2 + 1
+            names.append(f"move {k}" if motions % 2 == 0 else f"return {k}")
+            motions += 1
         else:
             at = st.at or "pick"
             count[at] += 1
-            segments.append(CycleSegment("dwell", f"dwell at {at} {count[at]}", st.start, st.duration, None, None))
+            names.append(f"dwell at {at} {count[at]}")
+    return names
+
+
+def phase_names(traj: Trajectory) -> list[str]:
+    """The name of every phase of ``traj.phases``: a single move's own names ("2 B-C"); in a
+    cycle, each motion's phases as "<step>: <phase>" ("return 1: 2 B-C") and each dwell as its step
+    ("dwell at place 1"), with the step names of :func:`step_names` (the segments of
+    ``plan_cycle``)."""
+    own = [ph.name for ph in traj.phases]
+    steps = step_names(traj)
+    if not steps:
+        return own
+    out = []
+    for name, st in zip(steps, cycle_steps(traj), strict=True):
+        if st.motion is None:
+            out.append(name)
+        else:
+            out.extend(f"{name}: {ph.name}" for ph in st.motion.phases)
+    return out if len(out) == len(own) else own
+
+
+def margin_phase(m: Margin, traj: Trajectory, names: Sequence[str] | None = None) -> str:
+    """The phase of ``m`` (a margin of ``traj``) as :func:`phase_names` names it (``names``, when
+    already computed): in a cycle the core's own phase names number the steps differently."""
+    if not isinstance(traj, Trajectory) or traj.kind != "cycle":
+        return m.phase
+    phases = traj.phases
+    names = phase_names(traj) if names is None else names
+    candidates = [i for i, ph in enumerate(phases) if ph.name == m.phase]
+    if not candidates:
+        return m.phase
+
+    def distance(i: int) -> float:
+        a = phases[i].start_time
+        return max(a - m.time, m.time - (a + phases[i].duration), 0.0)
+
+    return names[min(candidates, key=distance)]
+
+
+def describe_margin(m: Margin, traj: Trajectory) -> str:
+    """``m.describe()`` with its phase named as :func:`phase_names` names it."""
+    return m.describe().replace(f"(phase {m.phase})", f"(phase {margin_phase(m, traj)})")
+
+
+def _segments(traj: Trajectory) -> list[CycleSegment]:
+    """The named steps of a cycle from ``cycle_steps``, named by :func:`step_names`."""
+    segments = []
+    for name, st in zip(step_names(traj), cycle_steps(traj), strict=True):
+        if st.motion is not None:
+            segments.append(CycleSegment("move", name, st.start, st.duration, st.motion.task, st.motion.p1))
+        else:
+            segments.append(CycleSegment("dwell", name, st.start, st.duration, None, None))
     return segments
 
 
@@ -241,7 +313,7 @@ def plan_cycle(
     traj.check_reachable(robot, rate_hz)
     if cell is not None:
         cell.check(traj, rate_hz)
-    segments = _segments(traj, [name for name, _ in legs])
+    segments = _segments(traj)
     return CycleResult(traj, traj.duration, 60.0 * len(pairs) / traj.duration, segments, len(pairs), returning)
 
 

@@ -105,7 +105,7 @@ def plot_trajectory(
 
 
 def _phase_label(name: str) -> str:
-    """ "2 B-C" -> "B-C"; "move 1: 2 B-C" -> "B-C"; "dwell 2 at pick" -> "dwell"."""
+    """ "2 B-C" -> "B-C"; "return 1: 2 B-C" -> "B-C"; "dwell at pick 2" -> "dwell"."""
     if name.startswith("dwell") or not name:
         return "dwell"
     return name.split(":")[-1].strip().split(" ")[-1]
@@ -113,15 +113,17 @@ def _phase_label(name: str) -> str:
 
 def _label_phases(a: Any, traj: Trajectory) -> None:
     """Each phase's name (A-B, B-C, ...) at the top of axes ``a``, centred on the phase."""
+    from deltaph.cycle import phase_names
+
     phases = traj.phases
     vertical = len(phases) > 8
-    for ph in phases:
+    for ph, name in zip(phases, phase_names(traj), strict=True):
         if ph.duration <= 0.0:
             continue
         a.text(
             ph.start_time + 0.5 * ph.duration,
             0.98,
-            _phase_label(ph.name),
+            _phase_label(name),
             transform=a.get_xaxis_transform(),
             ha="center",
             va="top",

@@ -13,7 +13,7 @@ from deltaph.limits import broken
 
 
 def cmd_cycle(args: argparse.Namespace) -> int:
-    from deltaph.cycle import plan_cycle
+    from deltaph.cycle import describe_margin, plan_cycle
 
     check_outputs(args.config, [("--csv", args.csv), ("--json", args.json), ("--plot", args.plot)])
     cfg = load_config(args.config)
@@ -42,7 +42,8 @@ def cmd_cycle(args: argparse.Namespace) -> int:
     print(r.table())
     bad = broken(cfg.margins(r.trajectory, rate))
     if bad:
-        raise CliError(f"the cycle breaks {len(bad)} limit(s) of [limits], worst {bad[0].describe()}; nothing written", EXIT_INFEASIBLE)
+        worst = describe_margin(bad[0], r.trajectory)
+        raise CliError(f"the cycle breaks {len(bad)} limit(s) of [limits], worst {worst}; nothing written", EXIT_INFEASIBLE)
     drive = drive_of(cfg, args.joint_names)
     for line in outputs(
         r.trajectory, cfg.robot, rate, args.csv, args.json, args.plot, cfg.limits, None, None, cfg.dynamics, drive, cfg.tcp, cfg.path

@@ -44,12 +44,16 @@ def report(traj: Trajectory, robot: DeltaRobot, rate_hz: float) -> str:
     )
 
 
-def margin_table(ms: list[Margin]) -> str:
-    """The margins, most used first; a broken limit is marked."""
+def margin_table(ms: list[Margin], traj: Trajectory | None = None) -> str:
+    """The margins, most used first; a broken limit is marked. With ``traj`` (the trajectory of
+    the margins) the phases are named as ``deltaph.cycle.phase_names`` names them."""
+    from deltaph.cycle import describe_margin
+
     lines = ["limit margins (used fraction, most used first):"]
     for m in sorted(ms, key=lambda m: -m.used):
         flag = "  BROKEN" if not m.ok else ""
-        lines.append(f"  {100 * max(m.used, 0.0):6.1f}%  {m.describe()}{flag}")
+        text = m.describe() if traj is None else describe_margin(m, traj)
+        lines.append(f"  {100 * max(m.used, 0.0):6.1f}%  {text}{flag}")
     return "\n".join(lines)
 
 

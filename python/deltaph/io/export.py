@@ -212,7 +212,14 @@ def plan_summary(
         >>> s["case"], round(s["T_all"], 5), len(s["limits_broken"]) > 0
         (2, 0.30282, True)
     """
+    from deltaph.cycle import margin_phase, phase_names
+
     task = traj.task
+    names = phase_names(traj)
+
+    def margin_dict(m: Margin) -> dict[str, Any]:
+        return {**m.to_dict(), "phase": margin_phase(m, traj, names)}
+
     js = traj.joint_trajectory(robot, rate_hz)
     ex = traj.joint_extremes(robot, rate_hz, dynamics)
     out: dict[str, Any] = {
@@ -237,7 +244,7 @@ def plan_summary(
         "kind": traj.kind,
         "phases": [
             {
-                "name": p.name,
+                "name": name,
                 "kind": p.kind,
                 "start_time": p.start_time,
                 "duration": p.duration,
@@ -247,7 +254,7 @@ def plan_summary(
                 "start_point": list(p.start_point),
                 "end_point": list(p.end_point),
             }
-            for p in traj.phases
+            for p, name in zip(traj.phases, names, strict=True)
         ],
         "extremes": {
             name: {
@@ -261,9 +268,9 @@ def plan_summary(
     }
     if limits is not None:
         ms = margins(traj, robot, limits, rate_hz, dynamics, tcp)
-        out["margins"] = [m.to_dict() for m in ms]
-        out["binding"] = ms[0].to_dict()
-        out["limits_broken"] = [m.to_dict() for m in ms if not m.ok]
+        out["margins"] = [margin_dict(m) for m in ms]
+        out["binding"] = margin_dict(ms[0])
+        out["limits_broken"] = [margin_dict(m) for m in ms if not m.ok]
     if result is not None and hasattr(result, "bound"):  # a TimeOptimalResult
         out["optimization"] = {
             "method": "time-optimal",

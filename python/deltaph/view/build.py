@@ -26,6 +26,7 @@ from deltaph._core import (
     Trajectory,
     cycle_steps,
 )
+from deltaph.cycle import describe_margin, step_names
 from deltaph.view.scene import (
     COLORS,
     MAX_FRAMES,
@@ -61,15 +62,8 @@ def _spans(trajectory: Any, lane: str) -> list[Span]:
     if not isinstance(trajectory, Trajectory):
         return []
     if trajectory.kind == "cycle":
-        out, moves = [], 0
-        for st in cycle_steps(trajectory):
-            if st.motion is not None:
-                moves += 1
-                label = f"move {(moves + 1) // 2}" if moves % 2 else f"return {moves // 2}"
-            else:
-                label = f"dwell at {st.at or 'pick'}"
-            out.append(Span(st.start, st.start + st.duration, label, lane))
-        return out
+        steps = cycle_steps(trajectory)
+        return [Span(st.start, st.start + st.duration, name, lane) for name, st in zip(step_names(trajectory), steps, strict=True)]
     return [Span(ph.start_time, ph.start_time + ph.duration, ph.name, lane) for ph in trajectory.phases]
 
 
@@ -197,12 +191,19 @@ def scene_of_trajectory(
         at = _add(_add(np.asarray(trajectory.sample([m.time])[0], dtype=float).reshape(3), tool), o)
         joint = f" joint {m.joint}" if m.joint is not None else ""
         scene.markers.append(
-            Marker(at, f"binding: {m.quantity}{joint} {100 * m.used:.0f}%", COLORS["binding"], time=m.time, detail=m.describe(), size=6.0)
+            Marker(
+                at,
+                f"binding: {m.quantity}{joint} {100 * m.used:.0f}%",
+                COLORS["binding"],
+                time=m.time,
+                detail=describe_margin(m, trajectory),
+                size=6.0,
+            )
         )
         scene.info.append(f"binding limit: {m.quantity}{joint}, {100 * m.used:.1f}% used at t = {m.time:.4f} s (pink marker)")
         bad = [x for x in ms if not x.ok]
         if bad:
-            scene.warnings.append(f"{len(bad)} limit(s) broken, worst {bad[0].describe()}")
+            scene.warnings.append(f"{len(bad)} limit(s) broken, worst {describe_margin(bad[0], trajectory)}")
     return scene
 
 
