@@ -18,7 +18,7 @@ JERK = 8000.0
 def planner_lines(stdout, cell):
     """The three planner rows of ``cell``'s side-by-side table: label -> (T, picks/min, jerk, tick jerk)."""
     block = stdout.split(f"=== {cell}:")[1].split("\n=== ")[0]
-    head = block.index("planner ")
+    head = block.index("\nplanner ") + 1  # the table's header line (an error above may name a planner)
     rows = {}
     for line in block[head:].splitlines()[1:4]:
         m = re.match(r"(.+?)\s+(\d+\.\d{5})\s+(\d+\.\d)\s+(\d+)\s+(\d+)$", line)
