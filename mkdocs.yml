@@ -50,6 +50,7 @@ nav:
       - Limits and guarantees: concepts/limits.md
       - Dynamics: concepts/dynamics.md
       - Cells: concepts/cells.md
+      - Cycles and streaming: concepts/cycles.md
       - Moving belts: concepts/conveyor.md
       - The cell in 3-D: concepts/view.md
       - Studies: concepts/studies.md

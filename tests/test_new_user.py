@@ -253,3 +253,47 @@ def test_a_cycle_names_its_phases_as_its_segment_table(cli, tmp_path, method):
     worst = max(res.trajectory.margins(cfg.robot, cfg.limits, 1000.0), key=lambda m: m.used)
     said = describe_margin(worst, res.trajectory)
     assert any(f"(phase {name})" in said for name in phases), said
+
+
+def test_the_schema_page_documents_every_table_and_key_the_loader_takes():
+    from deltaph.io import config
+
+    doc = (ROOT / "docs" / "toml.md").read_text()
+    sections = {m.split("`")[1].strip("[]"): m for m in doc.split("\n## ")[1:] if m.startswith("`[")}
+    for table in config._REQUIRED:
+        assert table in sections, f"docs/toml.md has no section for [{table}]"
+        for key in (*config._REQUIRED[table], *config._OPTIONAL[table]):
+            assert f"| `{key}` |" in sections[table], f"docs/toml.md: [{table}] does not document {key}"
+
+
+def test_the_readme_lists_every_example_and_every_command():
+    import argparse
+
+    from deltaph.cli import build_parser
+
+    readme = (ROOT / "README.md").read_text()
+    for ex in sorted((ROOT / "examples").iterdir()):
+        if ex.suffix in (".py", ".toml"):
+            assert f"`examples/{ex.name}`" in readme, f"README.md does not list {ex.name}"
+    commands = readme.split("## Command line", 1)[1].split("\n## ", 1)[0]
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    for name in sub.choices:
+        assert f"\ndeltaph {name} " in commands, f"README.md's command line does not list `deltaph {name}`"
+    assert "several minutes" in readme
+
+
+def test_the_docs_show_cycles_and_streaming():
+    docs = "\n".join(p.read_text() for p in (ROOT / "docs").glob("**/*.md"))
+    for name in ("plan_cycle", "cycle_of", "standard_cycle", "CycleResult", "DriveConvention", "JointStream", ".extend("):
+        assert name in docs, name
+    assert "five picks" in (ROOT / "docs" / "concepts" / "cycles.md").read_text()  # its loop runs in tests/test_docs.py
+
+
+def test_printed_jargon_comes_with_a_gloss(cli, tmp_path):
+    check = cli("check", ROOT / "examples" / "case1.toml").stdout
+    assert "|det J_x| = " in check and "(the lower arms' spread)" in check and "0 is a singularity" in check
+    assert "case 1 (pick and place at least 2·transition apart" in check
+    plan = cli("plan", ROOT / "examples" / "case2.toml").stdout
+    assert "F_joint = " in plan and "the joints' total travel" in plan and "case 2 (pick and place closer" in plan
+    fast = cli("plan", _template_with(tmp_path, cli, TIME_OPTIMAL)).stdout
+    assert "SLP rounds (rounds of sequential linear programming)" in fast

@@ -67,7 +67,7 @@ class OptimizeOptions:
 
     ``p1`` is ``"auto"`` (optimise) or a fixed value; ``p2`` a fixed value or None (p2 = p1);
     ``bounds`` the p1 search range, ``0 <= lo < hi <= MAX_P1``; ``method`` ``"interior-point"`` (the
-    paper's) or ``"bracket"`` (same p1 to 1e-3, several times faster), or, for the TOML and the CLI,
+    paper's) or ``"bracket"`` (same p1 to 1e-3, fewer evaluations), or, for the TOML and the CLI,
     ``"time-optimal"`` (``plan_time_optimal`` instead of the paper's speed laws); ``rate_hz`` the controller
     rate of the limit checks; ``solver_options`` passed to scipy's trust-constr over ``IP_OPTIONS``.
 
@@ -379,7 +379,7 @@ def optimize_p1(
     ``bounds``, ``method`` and ``rate_hz`` one by one (not both): by default ``P1_BOUNDS`` (0.05, 2.0),
     ``"interior-point"`` (scipy ``minimize(method="trust-constr")``, as the paper) and 1000 Hz;
     ``method="bracket"`` finds the largest feasible p1 by root bracketing (same answer to 1e-3,
-    several times faster). ``OptimizeOptions.solver_options`` are passed to trust-constr over
+    fewer evaluations, no scipy). ``OptimizeOptions.solver_options`` are passed to trust-constr over
     deltaph's ``IP_OPTIONS`` (a plain dict as ``options`` is taken as those, as before). The options'
     ``p1`` and ``p2`` are ignored: p1 is what is optimised, with p2 = p1.
     With ``dynamics`` (a ``DeltaDynamics``) the motor torques are limited too (``limits.torque``).

@@ -8,7 +8,7 @@ import argparse
 from deltaph import _core
 from deltaph._core import plan
 from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_OK, CliError, clearance, planned
-from deltaph.cli.tables import describe_result, margin_table
+from deltaph.cli.tables import case_gloss, describe_result, margin_table
 from deltaph.io.config import load_config
 from deltaph.limits import broken
 from deltaph.optimize import InfeasibleError
@@ -18,8 +18,8 @@ def cmd_check(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
     rate = cfg.optimize.rate_hz
     print(
-        f"{cfg.path}: config valid; case {cfg.task.case}, w = {cfg.task.horizontal_distance:.6f} m, "
-        f"j1 = {cfg.task.j1:.6f} m, j2 = {cfg.task.j2:.6f} m"
+        f"{cfg.path}: config valid; case {cfg.task.case} ({case_gloss(cfg.task.case)}), w = {cfg.task.horizontal_distance:.6f} m "
+        f"(pick to place), j1 = {cfg.task.j1:.6f} m, j2 = {cfg.task.j2:.6f} m (the rises from pick and place to the clearance line)"
     )
     code = EXIT_OK
     try:
@@ -36,8 +36,9 @@ def cmd_check(args: argparse.Namespace) -> int:
     sm = traj.singularity_margin(cfg.robot, rate)
     tol = _core.SINGULARITY_TOL
     print(
-        f"singularity: min |w·ψ| = {sm.arm:.4f} at t = {sm.arm_time:.4f} s, "
-        f"min |det J_x| = {sm.volume:.4f} at t = {sm.volume_time:.4f} s (threshold {tol:g})"
+        f"singularity: min |w·ψ| = {sm.arm:.4f} at t = {sm.arm_time:.4f} s (upper and lower arm alignment), "
+        f"min |det J_x| = {sm.volume:.4f} at t = {sm.volume_time:.4f} s (the lower arms' spread); both in [0, 1], "
+        f"0 is a singularity where the platform loses control (threshold {tol:g})"
     )
     if cfg.limits is not None:
         ms = cfg.margins(traj, rate)

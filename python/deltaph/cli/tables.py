@@ -25,19 +25,29 @@ def phase_table(traj: Trajectory) -> str:
     return "\n".join(lines)
 
 
+def case_gloss(case: int) -> str:
+    """What the paper's Case 1 and Case 2 mean, in a few words."""
+    if case == 1:
+        return "pick and place at least 2·transition apart: a straight top between the corners"
+    return "pick and place closer than 2·transition: the corners meet at the top"
+
+
 def report(traj: Trajectory, robot: DeltaRobot, rate_hz: float) -> str:
     """The plan as `deltaph plan` prints it: the phases, T_all, F_joint and the joint peaks."""
     js = traj.joint_trajectory(robot, rate_hz)
     peak_w, peak_a = peak_joint_rates(traj, robot, rate_hz)
     sp = traj.speeds
-    head = f"case {traj.case}, " + (f"p1 = {traj.p1:.6g}, p2 = {traj.p2:.6g}" if traj.p1 is not None else f"{traj.kind} timing")
+    head = f"case {traj.case} ({case_gloss(traj.case)}), " + (
+        f"p1 = {traj.p1:.6g}, p2 = {traj.p2:.6g}" if traj.p1 is not None else f"{traj.kind} timing"
+    )
     speeds = "" if sp is None else f"   V_B = {sp.v_b:.4f}  V_F = {sp.v_f:.4f}  V_max = {sp.v_max:.4f} m/s"
     return "\n".join(
         [
             head,
             phase_table(traj),
             f"T_all = {traj.duration:.6f} s   path length = {traj.path_length:.6f} m{speeds}",
-            f"F_joint = {joint_travel(js.theta):.6f} rad (eq. 48, {len(js)} samples at {rate_hz:g} Hz)",
+            f"F_joint = {joint_travel(js.theta):.6f} rad (the joints' total travel, summed over the three joints, eq. 48; "
+            f"{len(js)} samples at {rate_hz:g} Hz)",
             "peak |θ̇| [rad/s]  = " + "  ".join(f"{x:.4f}" for x in peak_w),
             "peak |θ̈| [rad/s²] = " + "  ".join(f"{x:.3f}" for x in peak_a),
         ]
@@ -62,7 +72,7 @@ def describe_result(res: OptimizeResult | TimeOptimalResult) -> str:
     if isinstance(res, TimeOptimalResult):
         return (
             f"{res.planner}: T = {res.duration:.6f} s (without the jerk limit {res.bound:.6f} s; no motion within these limits "
-            f"is shorter than {res.lower_bound:.6f} s), {res.iterations} SLP rounds, "
+            f"is shorter than {res.lower_bound:.6f} s), {res.iterations} SLP rounds (rounds of sequential linear programming), "
             f"{res.wall_time * 1e3:.1f} ms; most used: {res.binding.describe()}"
         )
     why = "the p1 upper bound" if res.limited_by == "bound" else "a joint limit"

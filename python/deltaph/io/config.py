@@ -1,4 +1,6 @@
-"""TOML cell configuration: ``[robot]``, ``[task]``, ``[limits]`` and ``[optimize]`` tables, SI units.
+"""TOML cell configuration: ``[robot]`` and ``[task]``, and the optional ``[limits]``,
+``[optimize]``, ``[dynamics]``, ``[tcp_limits]``, ``[cell]``, ``[drive]``, ``[cycle]``,
+``[conveyor]``, ``[line]`` and ``[arrivals]`` tables, SI units.
 
 Example (the paper's Case 1 cell; see ``examples/*.toml``)::
 
@@ -30,8 +32,11 @@ Example (the paper's Case 1 cell; see ``examples/*.toml``)::
     p1 = "auto"                  # or a number in [0, 1e6]
     p2 = 0.5                     # optional, default p2 = p1 (not allowed with p1 = "auto")
     bounds = [0.05, 2.0]
-    method = "interior-point"    # or "bracket"
+    method = "interior-point"    # or "bracket" (both the paper planner), or "time-optimal"
     rate_hz = 1000.0             # (0, 1e6] Hz
+
+    [tcp_limits]                 # optional; the tool point's speed (m/s), acceleration (m/s²), jerk (m/s³)
+    speed = 2.0
 
     [cell]                       # optional; m. The CLI plan/check then verify the clearance
     tool_offset = [0.0, 0.0, -0.02]   # the tool frame from the platform centre
