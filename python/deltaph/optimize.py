@@ -67,7 +67,7 @@ class OptimizeOptions:
 
     ``p1`` is ``"auto"`` (optimise) or a fixed value; ``p2`` a fixed value or None (p2 = p1);
     ``bounds`` the p1 search range, ``0 <= lo < hi <= MAX_P1``; ``method`` ``"interior-point"`` (the
-    paper's) or ``"bracket"`` (same p1 to 1e-3, several times faster), or, for the TOML and the CLI,
+    paper's) or ``"bracket"`` (same p1 to 1e-3, fewer evaluations), or, for the TOML and the CLI,
     ``"time-optimal"`` (``plan_time_optimal`` instead of the paper's speed laws); ``rate_hz`` the controller
     rate of the limit checks; ``solver_options`` passed to scipy's trust-constr over ``IP_OPTIONS``.
 
@@ -117,7 +117,8 @@ class InfeasibleError(DeltaphError):
 
     ``margin`` is the limit broken at the least-violating p1 ``p1``; ``parameter`` names the task
     parameter that would make the task feasible and ``suggested`` its value (None when no speed
-    setting helps, e.g. a joint position limit).
+    setting helps, e.g. a joint position limit); ``time_optimal`` the cycle time (s) of
+    ``plan_time_optimal`` on the same task and limits when it plans the task, else None.
     """
 
     def __init__(
@@ -127,12 +128,14 @@ class InfeasibleError(DeltaphError):
         parameter: str | None = None,
         suggested: float | None = None,
         p1: float | None = None,
+        time_optimal: float | None = None,
     ):
         super().__init__(message)
         self.margin = margin
         self.parameter = parameter
         self.suggested = suggested
         self.p1 = p1
+        self.time_optimal = time_optimal
 
 
 @dataclass
@@ -263,8 +266,35 @@ def _pose_outside_position_range(prob: _Problem) -> str | None:
     return None
 
 
+def _time_optimal_hint(prob: _Problem) -> tuple[str, float | None]:
+    """When ``plan_time_optimal`` plans the task under the same limits: the sentence that says so
+    and how to use it, and its cycle time (s); else ("", None)."""
+    try:
+        opt = plan_time_optimal(prob.task, prob.robot, prob.limits, prob.tcp, prob.dynamics)
+    except DeltaphError:
+        return "", None
+    if any(m.used > 1.0 + 1e-9 for m in opt.margins):
+        return "", None
+    return (
+        f'; the time-optimal planner plans this task in {opt.duration:.4g} s: set method = "time-optimal" in [optimize] '
+        "(or in [cycle]) or use deltaph.plan_time_optimal",
+        opt.duration,
+    )
+
+
 def _diagnose(prob: _Problem, lo: float, hi: float) -> InfeasibleError:
-    """Builds the InfeasibleError: the limit broken at the least-violating p1 and the fix."""
+    """Builds the InfeasibleError: the limit broken at the least-violating p1, the fix, and the
+    time-optimal planner when it plans the task."""
+    err = _diagnose_paper(prob, lo, hi)
+    hint, duration = _time_optimal_hint(prob)
+    if not hint:
+        return err
+    return InfeasibleError(str(err) + hint, err.margin, err.parameter, err.suggested, err.p1, duration)
+
+
+def _diagnose_paper(prob: _Problem, lo: float, hi: float) -> InfeasibleError:
+    """The InfeasibleError of the paper's planner: the limit broken at the least-violating p1 and
+    the task change that fixes it."""
     outside = _pose_outside_position_range(prob)
     if outside is not None:
         worst = next(
@@ -349,12 +379,13 @@ def optimize_p1(
     ``bounds``, ``method`` and ``rate_hz`` one by one (not both): by default ``P1_BOUNDS`` (0.05, 2.0),
     ``"interior-point"`` (scipy ``minimize(method="trust-constr")``, as the paper) and 1000 Hz;
     ``method="bracket"`` finds the largest feasible p1 by root bracketing (same answer to 1e-3,
-    several times faster). ``OptimizeOptions.solver_options`` are passed to trust-constr over
+    fewer evaluations, no scipy). ``OptimizeOptions.solver_options`` are passed to trust-constr over
     deltaph's ``IP_OPTIONS`` (a plain dict as ``options`` is taken as those, as before). The options'
     ``p1`` and ``p2`` are ignored: p1 is what is optimised, with p2 = p1.
     With ``dynamics`` (a ``DeltaDynamics``) the motor torques are limited too (``limits.torque``).
     Raises ``InfeasibleError`` when no p1 in ``bounds`` meets every limit. ``wall_time`` is the
-    solve time, without the one-off import of scipy.
+    time the call took, from its start to its return: the first ``"interior-point"`` call of a
+    process includes the one-off import of scipy (``"bracket"`` does not need scipy).
 
     Args:
         task: the ``PickPlace``.
@@ -389,6 +420,7 @@ def optimize_p1(
         >>> same.p1 == res.p1
         True
     """
+    start = time.perf_counter()  # wall_time: the time the caller waits, imports included
     if not isinstance(task, PickPlace):
         raise TypeError(f"task must be a deltaph.PickPlace, got {type(task).__name__}")
     if not isinstance(robot, DeltaRobot):
@@ -416,7 +448,7 @@ def optimize_p1(
     else:
         raise TypeError(f"options must be a deltaph.OptimizeOptions (or a dict of trust-constr options), got {type(options).__name__}")
     check_options(opt)
-    return _optimize(task, robot, limits, opt, dynamics, tcp)
+    return _optimize(task, robot, limits, opt, dynamics, tcp, start)
 
 
 def check_options(opt: OptimizeOptions) -> None:
@@ -444,11 +476,13 @@ def _optimize(
     opt: OptimizeOptions,
     dynamics: DeltaDynamics | None = None,
     tcp: CartesianLimits | None = None,
+    start: float | None = None,
 ) -> OptimizeResult:
-    import scipy.optimize  # noqa: F401  (imported before the clock starts: a cold import is ~0.6 s)
-
+    """The optimisation of ``optimize_p1``; ``start`` the ``time.perf_counter()`` its caller was
+    called at (now when None), from which ``wall_time`` is counted."""
+    if start is None:
+        start = time.perf_counter()
     lo, hi = opt.bounds
-    start = time.perf_counter()
     check_options(opt)
     if limits.torque is not None and dynamics is None:
         raise InvalidInputError("limits.torque is set: pass dynamics=DeltaDynamics(...) so that the torques can be computed")
@@ -576,8 +610,11 @@ def sweep_p1(
     p1_values: Sequence[float] | np.ndarray,
     limits: JointLimits | None = None,
     rate_hz: float = 1000.0,
+    dynamics: DeltaDynamics | None = None,
+    tcp: CartesianLimits | None = None,
 ) -> SweepResult:
-    """Plans the task at each p1 (p2 = p1) and tabulates it; marks rows that break ``limits``.
+    """Plans the task at each p1 (p2 = p1) and tabulates it; marks rows that break ``limits``
+    (the torque limit with ``dynamics``, the TCP limits with ``tcp``).
 
     Args:
         task: the ``PickPlace``.
@@ -585,12 +622,15 @@ def sweep_p1(
         p1_values: the p1 values, each in [0, MAX_P1].
         limits: ``JointLimits`` to mark violations against, or None.
         rate_hz: the controller rate (Hz) of F_joint and the extremes.
+        dynamics: a ``DeltaDynamics``, needed when ``limits.torque`` is set.
+        tcp: a ``CartesianLimits`` for the TCP, or None.
 
     Returns:
         A ``SweepResult`` (``rows``, ``to_text()``, ``as_array()``).
 
     Raises:
         InvalidTaskError: a p1 out of range or a task the paper's plan refuses.
+        InvalidInputError: ``limits.torque`` set without ``dynamics``.
 
     Examples:
         >>> import deltaph.paper
@@ -602,6 +642,8 @@ def sweep_p1(
     from deltaph.analysis import joint_travel, peak_joint_rates
 
     _check_args(task, robot, limits)
+    if limits is not None and limits.torque is not None and dynamics is None:
+        raise InvalidInputError("limits.torque is set: pass dynamics=DeltaDynamics(...) so that the torques can be computed")
     if isinstance(p1_values, (str, bytes)) or not hasattr(p1_values, "__iter__"):
         raise TypeError(f"p1_values must be a sequence of numbers, got {type(p1_values).__name__} {p1_values!r}")
     values = list(p1_values)
@@ -613,6 +655,6 @@ def sweep_p1(
         traj = plan(task, float(p))
         js = traj.joint_trajectory(robot, rate_hz)
         peak_w, peak_a = peak_joint_rates(traj, robot, rate_hz)
-        viol = [m for m in margins(traj, robot, limits, rate_hz) if m.used > 1.0] if limits is not None else []
+        viol = [m for m in margins(traj, robot, limits, rate_hz, dynamics, tcp) if m.used > 1.0] if limits is not None else []
         rows.append(SweepRow(float(p), traj.duration, joint_travel(js.theta), tuple(peak_w), tuple(peak_a), viol))  # type: ignore[arg-type]
     return SweepResult(rows, limits)

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 import numpy as np
+from tqdm import tqdm  # type: ignore[import-untyped]
 
 from deltaph.cli.common import EXIT_INVALID, EXIT_OK, CliError
 from deltaph.cli.outputs import Outputs, check_outputs
-from deltaph.io.config import load_config
+from deltaph.io.config import Config, load_config
 
 #: Most moves a ``deltaph map`` plans (picks × places): about 5 GB of results and several minutes
 #: of planning on a few cores.
@@ -47,6 +49,17 @@ def grid_points(spec: str, what: str) -> np.ndarray:
     return np.column_stack([x.ravel(), y.ravel(), z.ravel()])
 
 
+def map_method(cfg: Config) -> str:
+    """The map planner a config's [optimize] asks for: "time-optimal" for method "time-optimal",
+    else "optimize" (p1 optimised per move) for p1 "auto", else "paper" at its p1 (and "paper" at
+    p1 = 0.5 without [limits], which the other two need)."""
+    if cfg.limits is None:
+        return "paper"
+    if cfg.optimize.method == "time-optimal":
+        return "time-optimal"
+    return "optimize" if cfg.optimize.p1 == "auto" else "paper"
+
+
 def cmd_map(args: argparse.Namespace) -> int:
     from deltaph.study import cycle_time_map
 
@@ -54,13 +67,6 @@ def cmd_map(args: argparse.Namespace) -> int:
     check_outputs(args.config, named)
     if args.out is not None and args.out.suffix not in (".npz", ".csv"):
         raise CliError(f"--out {args.out}: the map is written as .npz or .csv, got the suffix {args.out.suffix!r}", EXIT_INVALID)
-    if args.plot is not None:
-        try:
-            import matplotlib  # noqa: F401
-        except ImportError:
-            from deltaph.plots import MISSING
-
-            raise CliError(MISSING, EXIT_INVALID) from None
     picks, places = grid_points(args.picks, "picks"), grid_points(args.places, "places")
     if len(picks) * len(places) > MAX_MAP_MOVES:
         raise CliError(
@@ -70,23 +76,27 @@ def cmd_map(args: argparse.Namespace) -> int:
         )
     cfg = load_config(args.config)
     t = cfg.task
+    method = args.method if args.method is not None else map_method(cfg)
     p1 = cfg.optimize.p1 if isinstance(cfg.optimize.p1, (int, float)) else 0.5
-    res = cycle_time_map(
-        cfg.robot,
-        cfg.limits,
-        picks,
-        places,
-        clearance_z=t.clearance_z,
-        transition=t.transition,
-        method=args.method,
-        dynamics=cfg.dynamics,
-        vertical_accel=t.vertical_accel,
-        horizontal_accel=t.horizontal_accel,
-        p1=p1,
-        bounds=cfg.optimize.bounds,
-        rate_hz=cfg.optimize.rate_hz,
-    )
-    print(f"{res.shape[0]} × {res.shape[1]} moves ({args.method}): {100 * res.feasible_fraction:.1f}% feasible")
+    # Progress on stderr, one step per chunk of moves; silent when stderr is not a terminal.
+    with tqdm(total=len(picks) * len(places), file=sys.stderr, disable=None, unit="move", desc="map", leave=False) as bar:
+        res = cycle_time_map(
+            cfg.robot,
+            cfg.limits,
+            picks,
+            places,
+            clearance_z=t.clearance_z,
+            transition=t.transition,
+            method=method,
+            dynamics=cfg.dynamics,
+            vertical_accel=t.vertical_accel,
+            horizontal_accel=t.horizontal_accel,
+            p1=p1,
+            bounds=cfg.optimize.bounds,
+            rate_hz=cfg.optimize.rate_hz,
+            progress=bar.update,
+        )
+    print(f"{res.shape[0]} × {res.shape[1]} moves ({method}): {100 * res.feasible_fraction:.1f}% feasible")
     if res.feasible.any():
         print(f"picks per minute: {np.nanmin(res.picks_per_minute):.1f} - {np.nanmax(res.picks_per_minute):.1f}")
     with Outputs(cfg.path, named) as out:
