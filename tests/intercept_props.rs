@@ -201,3 +201,18 @@ fn a_part_that_leaves_the_window_is_missed_with_when() {
         other => panic!("expected Missed, got {other:?}"),
     }
 }
+
+/// A part seen far upstream (a station down a line, 2.4 m from the camera) still has its window
+/// where the belt passes the robot, and is picked there.
+#[test]
+fn a_part_seen_far_upstream_is_picked_where_the_belt_passes_the_robot() {
+    let robot = DeltaRobot::paper();
+    let limits = common::limits(8.0, 300.0, None);
+    let b = belt(0.0, 0.5);
+    let part = Part::new(Vector3::new(-2.4, 0.02, -0.8), 0.0, b).unwrap();
+    let w = default_window(&part, &robot, CLEARANCE_Z + TRANSITION, &limits).unwrap();
+    assert!(w.from > 1.5 && w.from < 2.4 && w.to > 2.4 && w.to < 3.3, "window ({}, {})", w.from, w.to);
+    let place = Part::fixed(Vector3::new(0.15, -0.12, -0.78)).unwrap();
+    let job = plan_intercept(&request(part, place, place.position, 0.05, 0.0), &robot, &limits, None).unwrap();
+    assert!(job.pick_point.x.abs() < 0.7 && job.pick_time > 1.5 / 0.5, "{:?} at {}", job.pick_point, job.pick_time);
+}

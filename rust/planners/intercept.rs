@@ -157,8 +157,8 @@ fn check_request(r: &InterceptRequest) -> Result<()> {
     Ok(())
 }
 
-/// The default pick window of `part` on `robot`: the stretch of its belt, around where it was seen,
-/// on which the part, the point above it at the top of the door path and their neighbours within
+/// The default pick window of `part` on `robot`: the stretch of its belt, around where it passes
+/// closest to the robot, on which the part, the point above it at the top of the door path and their neighbours within
 /// [`WINDOW_MARGIN`] (along and across the belt) are all reachable, clear of singularities and
 /// inside the joint position limits of `limits`.
 pub fn default_window(part: &Part, robot: &DeltaRobot, top_z: f64, limits: &Limits) -> Option<PickWindow> {
@@ -178,15 +178,17 @@ pub fn default_window(part: &Part, robot: &DeltaRobot, top_z: f64, limits: &Limi
                 .all(|o| inside(&(q + o)) && robot.jacobian(&(q + o)).is_ok())
         })
     };
-    // Scan 4 m of belt at 2 mm for the reachable stretch nearest the seen position, downstream first.
+    // Scan 4 m of belt at 2 mm around where the belt passes closest to the robot's axis (the part
+    // may be seen metres upstream of a station down the line), nearest that point first.
+    let near = -(part.position.x * dir.x + part.position.y * dir.y);
     let step = 0.002;
     let n = 1000;
-    let start = (0..=n).flat_map(|k| [k as f64 * step, -(k as f64) * step]).find(|&d| ok(d))?;
+    let start = (0..=n).flat_map(|k| [near + k as f64 * step, near - k as f64 * step]).find(|&d| ok(d))?;
     let (mut lo, mut hi) = (start, start);
-    while lo - step > -2.0 && ok(lo - step) {
+    while lo - step > near - 2.0 && ok(lo - step) {
         lo -= step;
     }
-    while hi + step < 2.0 && ok(hi + step) {
+    while hi + step < near + 2.0 && ok(hi + step) {
         hi += step;
     }
     Some(PickWindow { from: lo, to: hi })
