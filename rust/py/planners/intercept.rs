@@ -421,7 +421,8 @@ pub(crate) fn plan_intercept(
 /// argument as `plan_intercept`.
 ///
 /// Raises:
-///     as `plan_intercept`, except MissedPartError (a miss is reported); the error names the part.
+///     DeltaphError: the errors of `plan_intercept` but MissedPartError (a miss is reported in
+///         `missed`), with the part's index.
 #[pyfunction]
 #[pyo3(signature = (robot, parts, *, place, limits, clearance_z, transition, start=None, start_time=None, start_velocity=None, grip=None, release=None, method=None, p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=None))]
 #[pyo3(
