@@ -57,7 +57,11 @@ def _commands(path: Path, tmp: Path) -> list[tuple[str, ...]]:
     if cfg.cycle is not None:
         out.append(("cycle", str(path)))
     # The config with a belt: intercept and line (kept next to the original so relative paths hold).
-    if cfg.cell is None and cfg.cycle is None:
+    if cfg.conveyor is not None:
+        out += [("intercept", str(path))]
+        if cfg.line is not None:
+            out += [("line", str(path))]
+    elif cfg.cell is None and cfg.cycle is None:
         belt = tmp / f"{path.stem}_belt.toml"
         x, z = task.pick[0], task.pick[2]
         belt.write_text(path.read_text() + BELT.format(x=x - 0.15, z=z))
