@@ -116,7 +116,8 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
 
-    /// With jerk: limits on a dense resample (v, a within 0.5%, jerk within 2%), duration ≥ bound
+    /// With jerk: limits on a dense finite-difference resample (within 0.5 %) and on the exact
+    /// extremes (1 + 1e-6), duration ≥ bound
     /// and ≥ the lower bound (a verified motion under the limits can never beat it),
     /// rest with zero acceleration at both ends, p, v, a continuous at every breakpoint, every
     /// sample on the door path.

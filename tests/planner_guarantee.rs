@@ -196,8 +196,13 @@ fn batch_duration(c: &Case) -> f64 {
     plan_batch(&tasks, &BatchPlanner::TimeOptimal {}, &eval).unwrap().tasks[0].duration
 }
 
+/// 400 cases in CI; `PROPTEST_CASES` overrides it (an explicit `cases:` would ignore the variable).
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(400)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
 
     #[test]
     fn the_time_optimal_planner_is_a_guarantee(c in case()) {

@@ -10,6 +10,7 @@ import resource
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 from pathlib import Path
 
@@ -137,10 +138,35 @@ def test_a_failed_numpy_allocation_in_a_study_is_a_resource_error():
     assert "ResourceError: a test array: not enough memory" in r.stdout and "ask for less" in r.stdout, r.stdout
 
 
+def _threads() -> int:
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith("Threads:"))
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="counts threads through /proc")
 def test_threads_are_clamped_to_the_cores():
-    start = time.perf_counter()
+    # A watcher counts the process's threads while the batch runs (the GIL is released): asking for
+    # 20000 threads must start no more than one per core. No timing threshold: the count decides.
+    stop, seen = threading.Event(), []
+
+    def watch():
+        while not stop.is_set():
+            seen.append(_threads())
+            time.sleep(1e-4)
+
+    watcher = threading.Thread(target=watch)
+    watcher.start()
+    while not seen:
+        time.sleep(1e-3)
+    base = max(seen)
+    n = 20_000
+    try:
+        res = _core.plan_batch(None, [PICK] * n, [PLACE] * n, -0.75, 0.02, 15.0, 30.0, threads=20000)
+    finally:
+        stop.set()
+        watcher.join()
+    assert max(seen) <= base + (os.cpu_count() or 1), (base, max(seen))
     res = _core.plan_batch(None, [PICK] * 8, [PLACE] * 8, -0.75, 0.02, 15.0, 30.0, threads=20000)
-    assert time.perf_counter() - start < 5.0  # 20000 threads would take ~35 s to start
     assert res.feasible.all()
     ref = _core.plan_batch(None, [PICK] * 8, [PLACE] * 8, -0.75, 0.02, 15.0, 30.0)
     assert np.array_equal(res.duration, ref.duration)
@@ -182,12 +208,11 @@ def test_rates_above_one_megahertz_are_refused(name, traj, robot, limits):
         RATE_CALLS[name](traj, robot, limits)
 
 
-def test_a_huge_rate_returns_at_once(traj, robot):
-    start = time.perf_counter()
+def test_a_huge_rate_is_refused_before_any_work(traj, robot):
+    # Refused by validation, so it returns at once (no timing threshold here: the machines are shared).
     for call in (traj.check_reachable, traj.singularity_margin, traj.joint_extremes):
         with pytest.raises(deltaph.InvalidInputError, match=r"\(0, 1e6\] Hz"):
             call(robot, rate_hz=1e9)
-    assert time.perf_counter() - start < 1.0
 
 
 @pytest.mark.parametrize("dt", [1e-9, 5e-7])

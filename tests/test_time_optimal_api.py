@@ -63,8 +63,9 @@ def test_jerk_limited_acceleration_is_continuous(cell, plans):
     _, _, a = traj.sample(ts)
     _, _, alpha = cell.robot.joint_motion(*traj.sample(ts))
     h = ts[1] - ts[0]
-    # Bounded jerk: no acceleration step between neighbouring samples beyond jerk·h (with margin).
-    assert np.abs(np.diff(alpha, axis=0)).max() <= 2000.0 * h * 1.05
+    # Bounded jerk: by the mean value theorem no acceleration step between neighbouring samples
+    # exceeds jerk·h, at the planner's guarantee (1 + 1e-6) plus rounding.
+    assert np.abs(np.diff(alpha, axis=0)).max() <= 2000.0 * h * (1.0 + 1e-6) + 1e-9
     assert np.abs(np.diff(a, axis=0)).max() < 1.0
 
 
@@ -159,3 +160,13 @@ def test_tiny_corners_with_a_jerk_limit_are_planned(transition):
     res = deltaph.plan_time_optimal(task, robot, lim)
     assert all(m.ok for m in res.margins)
     assert res.lower_bound <= res.duration < 2 * res.lower_bound
+
+
+def test_phase_index_indexes_the_phases_of_a_time_optimal_move(plans):
+    # A time-optimal move has one phase per door segment but hundreds of grid pieces.
+    traj = plans[2000.0].trajectory
+    phases = traj.phases
+    assert len(traj.breakpoints) > 10 * len(phases)
+    for t in np.linspace(0.0, traj.duration, 997):
+        ph = phases[traj.phase_index(t)]
+        assert ph.start_time - 1e-12 <= t <= ph.start_time + ph.duration + 1e-12, (t, ph.name)

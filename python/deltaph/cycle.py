@@ -150,74 +150,39 @@ def _point(v: object, what: str) -> tuple[float, float, float]:
 
 def step_names(traj: Trajectory) -> list[str]:
     """The name of each step of a cycle (``cycle_steps``), the one naming of deltaph's tables,
-    JSON, plots and messages: the motions alternate "move k" (the k-th pick → place) and "return k"
-    (from its place to the next pick), as ``cycle_of`` joins them; the dwells are "dwell at pick k"
-    and "dwell at place k", counted per point kind. ``[]`` for a trajectory that is not a cycle."""
+    JSON, plots and messages, given by the core (``CycleStep.name``): "move k" (the k-th pick →
+    place), "return k" (from its place to the next pick), "dwell at pick k", "dwell at place k".
+    ``[]`` for a trajectory that is not a cycle."""
     if not isinstance(traj, Trajectory) or traj.kind != "cycle":
         return []
-    names, motions = [], 0
-    count = {"pick": 0, "place": 0}
-    for st in cycle_steps(traj):
-        if st.motion is not None:
-            k = motions // 2 + 1
-            names.append(f"move {k}" if motions % 2 == 0 else f"return {k}")
-            motions += 1
-        else:
-            at = st.at or "pick"
-            count[at] += 1
-            names.append(f"dwell at {at} {count[at]}")
-    return names
+    return [st.name for st in cycle_steps(traj)]
 
 
 def phase_names(traj: Trajectory) -> list[str]:
     """The name of every phase of ``traj.phases``: a single move's own names ("2 B-C"); in a
     cycle, each motion's phases as "<step>: <phase>" ("return 1: 2 B-C") and each dwell as its step
-    ("dwell at place 1"), with the step names of :func:`step_names` (the segments of
-    ``plan_cycle``)."""
-    own = [ph.name for ph in traj.phases]
-    steps = step_names(traj)
-    if not steps:
-        return own
-    out = []
-    for name, st in zip(steps, cycle_steps(traj), strict=True):
-        if st.motion is None:
-            out.append(name)
-        else:
-            out.extend(f"{name}: {ph.name}" for ph in st.motion.phases)
-    return out if len(out) == len(own) else own
+    ("dwell at place 1"), with the step names of :func:`step_names`."""
+    return [ph.name for ph in traj.phases]
 
 
 def margin_phase(m: Margin, traj: Trajectory, names: Sequence[str] | None = None) -> str:
-    """The phase of ``m`` (a margin of ``traj``) as :func:`phase_names` names it (``names``, when
-    already computed): in a cycle the core's own phase names number the steps differently."""
-    if not isinstance(traj, Trajectory) or traj.kind != "cycle":
-        return m.phase
-    phases = traj.phases
-    names = phase_names(traj) if names is None else names
-    candidates = [i for i, ph in enumerate(phases) if ph.name == m.phase]
-    if not candidates:
-        return m.phase
-
-    def distance(i: int) -> float:
-        a = phases[i].start_time
-        return max(a - m.time, m.time - (a + phases[i].duration), 0.0)
-
-    return names[min(candidates, key=distance)]
+    """The phase of ``m`` (a margin of ``traj``), named as :func:`phase_names` names it."""
+    return m.phase
 
 
 def describe_margin(m: Margin, traj: Trajectory) -> str:
-    """``m.describe()`` with its phase named as :func:`phase_names` names it."""
-    return m.describe().replace(f"(phase {m.phase})", f"(phase {margin_phase(m, traj)})")
+    """``m.describe()``; its phase is named as :func:`phase_names` names it."""
+    return m.describe()
 
 
 def _segments(traj: Trajectory) -> list[CycleSegment]:
-    """The named steps of a cycle from ``cycle_steps``, named by :func:`step_names`."""
+    """The named steps of a cycle from ``cycle_steps``."""
     segments = []
-    for name, st in zip(step_names(traj), cycle_steps(traj), strict=True):
+    for st in cycle_steps(traj):
         if st.motion is not None:
-            segments.append(CycleSegment("move", name, st.start, st.duration, st.motion.task, st.motion.p1))
+            segments.append(CycleSegment("move", st.name, st.start, st.duration, st.motion.task, st.motion.p1))
         else:
-            segments.append(CycleSegment("dwell", name, st.start, st.duration, None, None))
+            segments.append(CycleSegment("dwell", st.name, st.start, st.duration, None, None))
     return segments
 
 

@@ -12,9 +12,12 @@
 //! G), and a dwell holds the point at rest, so velocities and accelerations are continuous too. Only
 //! the jerk may jump at a join, as it does at the paper's own phase boundaries.
 //!
-//! Pieces: the moves' pieces and the dwells, in time order; a piece is named `"move k: <inner
-//! name>"` or `"dwell k at <point>"` (k from 1) so that an error or a margin says where in the cycle
-//! it happened.
+//! Names, the one naming of deltaph's tables, JSON, plots and messages ([`StepNames`]): a step is
+//! `"move k"` (the k-th pick → place move, [`Role::Transfer`]), `"return k"` (from the place of move
+//! k to the next pick, [`Role::Return`]; `"approach"` before any move), `"dwell at pick k"` or
+//! `"dwell at place k"` (counted per kind). The pieces are the moves' pieces and the dwells in time
+//! order, named `"<step>: <the move's own piece name>"` (`"return 1: 2 B-C"`) or `"<step>"`, so that
+//! an error or a margin says where in the cycle it happened.
 
 use crate::error::{Error, Result};
 use crate::motion::{CartesianState, Cursor, Motion};
@@ -40,6 +43,53 @@ impl DwellAt {
             DwellAt::Pick => "pick",
             DwellAt::Place => "place",
         }
+    }
+}
+
+/// What a move does in a cycle, which names it (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// A pick → place move: "move k".
+    Transfer,
+    /// To the next pick point: "return k" after move k, "approach" before any move.
+    Return,
+}
+
+/// Counts a cycle's steps as they are appended and names each one: the one naming rule of a cycle
+/// (module docs), shared by [`Cycle`] and the stream's queue.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StepNames {
+    transfers: usize,
+    pick_dwells: usize,
+    place_dwells: usize,
+}
+
+impl StepNames {
+    /// Names counted on from `transfers` pick → place moves already made.
+    pub fn after(transfers: usize) -> Self {
+        StepNames { transfers, ..Default::default() }
+    }
+
+    /// The name of the next move, of `role`.
+    pub fn next_move(&mut self, role: Role) -> String {
+        match role {
+            Role::Transfer => {
+                self.transfers += 1;
+                format!("move {}", self.transfers)
+            }
+            Role::Return if self.transfers == 0 => String::from("approach"),
+            Role::Return => format!("return {}", self.transfers),
+        }
+    }
+
+    /// The name of the next dwell, at `at`.
+    pub fn next_dwell(&mut self, at: DwellAt) -> String {
+        let k = match at {
+            DwellAt::Pick => &mut self.pick_dwells,
+            DwellAt::Place => &mut self.place_dwells,
+        };
+        *k += 1;
+        format!("dwell at {} {k}", at.name())
     }
 }
 
@@ -75,6 +125,10 @@ pub struct Entry<M> {
     pub start: f64,
     /// Its duration (s).
     pub duration: f64,
+    /// Its name (module docs).
+    pub name: String,
+    /// For a move, what it does; `None` for a dwell.
+    pub role: Option<Role>,
     first_piece: usize,
 }
 
@@ -99,7 +153,7 @@ pub struct Cycle<M> {
     path_length: f64,
     first_move: usize,
     moves: usize,
-    dwells: usize,
+    names: StepNames,
     start_point: Vector3<f64>,
     end_point: Vector3<f64>,
     start_velocity: Vector3<f64>,
@@ -144,16 +198,17 @@ pub(crate) fn check_join<M: Motion>(m: &M, end_point: Vector3<f64>, end_velocity
 }
 
 impl<M: Motion> Cycle<M> {
-    /// A cycle that starts with `first`, preceded by a dwell of `lead_dwell` seconds at its start
-    /// point (0: none).
+    /// A cycle that starts with `first` (a pick → place move), preceded by a dwell of `lead_dwell`
+    /// seconds at its start point (0: none).
     pub fn new(first: M, lead_dwell: f64) -> Result<Self> {
         let p = first.start_point();
-        Cycle::starting_at(p, lead_dwell, Vector3::zeros(), first)
+        Cycle::starting_at(p, lead_dwell, Vector3::zeros(), first, Role::Transfer)
     }
 
     /// A cycle that starts at `point`, follows `velocity` from there for `lead` seconds (at rest
-    /// for a zero velocity; 0: no lead), then runs `first` from where that leaves it.
-    pub fn starting_at(point: Vector3<f64>, lead: f64, velocity: Vector3<f64>, first: M) -> Result<Self> {
+    /// for a zero velocity; 0: no lead), then runs `first`, a move of `role`, from where that
+    /// leaves it.
+    pub fn starting_at(point: Vector3<f64>, lead: f64, velocity: Vector3<f64>, first: M, role: Role) -> Result<Self> {
         check_dwell(lead)?;
         let p = point;
         let mut c = Cycle {
@@ -163,7 +218,7 @@ impl<M: Motion> Cycle<M> {
             path_length: 0.0,
             first_move: 0,
             moves: 0,
-            dwells: 0,
+            names: StepNames::default(),
             start_point: p,
             end_point: p,
             start_velocity: velocity,
@@ -171,7 +226,7 @@ impl<M: Motion> Cycle<M> {
         };
         c.push_track(lead, DwellAt::Pick, velocity)?;
         c.first_move = c.entries.len();
-        c.push_move(first)?;
+        c.push(first, role)?;
         Ok(c)
     }
 
@@ -182,7 +237,7 @@ impl<M: Motion> Cycle<M> {
     {
         for e in &other.entries {
             match &e.step {
-                Step::Move(m) => self.push_move(m.clone())?,
+                Step::Move(m) => self.push(m.clone(), e.role.unwrap_or(Role::Transfer))?,
                 Step::Dwell(d) => self.push_track(d.duration, d.at, d.velocity)?,
             }
         }
@@ -204,14 +259,15 @@ impl<M: Motion> Cycle<M> {
         if duration == 0.0 {
             return Ok(());
         }
-        self.dwells += 1;
-        let name = format!("dwell {} at {}", self.dwells, at.name());
+        let name = self.names.next_dwell(at);
         let e = self.entries.len();
-        self.pieces.push(Piece { entry: e, inner: 0, start: self.duration, name });
+        self.pieces.push(Piece { entry: e, inner: 0, start: self.duration, name: name.clone() });
         self.entries.push(Entry {
             step: Step::Dwell(Dwell { point: self.end_point, duration, at, velocity }),
             start: self.duration,
             duration,
+            name,
+            role: None,
             first_piece: self.pieces.len() - 1,
         });
         self.duration += duration;
@@ -220,29 +276,39 @@ impl<M: Motion> Cycle<M> {
         Ok(())
     }
 
-    /// Appends a move; it must start where the cycle ends (within [`JOIN_TOL`]) and have a
-    /// positive finite duration.
+    /// Appends a pick → place move; it must start where the cycle ends (within [`JOIN_TOL`]) and
+    /// have a positive finite duration.
     pub fn push_move(&mut self, m: M) -> Result<()> {
+        self.push(m, Role::Transfer)
+    }
+
+    /// Appends a move to the next pick point (as [`push_move`](Cycle::push_move) checks it).
+    pub fn push_return(&mut self, m: M) -> Result<()> {
+        self.push(m, Role::Return)
+    }
+
+    fn push(&mut self, m: M, role: Role) -> Result<()> {
         check_join(&m, self.end_point, self.end_velocity, self.moves + 1)?;
         let d = m.duration();
         let end = m.end_state();
         self.moves += 1;
+        let name = self.names.next_move(role);
         let e = self.entries.len();
         let first_piece = self.pieces.len();
         for i in 0..m.piece_count() {
-            let name = format!("move {}: {}", self.moves, m.piece_name(i));
-            self.pieces.push(Piece { entry: e, inner: i, start: self.duration + m.piece_start(i), name });
+            let piece = format!("{name}: {}", m.piece_name(i));
+            self.pieces.push(Piece { entry: e, inner: i, start: self.duration + m.piece_start(i), name: piece });
         }
         self.path_length += m.path_length();
-        self.entries.push(Entry { step: Step::Move(m), start: self.duration, duration: d, first_piece });
+        self.entries.push(Entry { step: Step::Move(m), start: self.duration, duration: d, name, role: Some(role), first_piece });
         self.duration += d;
         self.end_point = end.p;
         self.end_velocity = end.v;
         Ok(())
     }
 
-    /// A dwell of `dwell` seconds at the end point, then `m`: what a running line appends when the
-    /// next move is known.
+    /// A dwell of `dwell` seconds at the end point, then `m` (a pick → place move): what a running
+    /// line appends when the next move is known.
     pub fn append(&mut self, dwell: f64, at: DwellAt, m: M) -> Result<()> {
         check_dwell(dwell)?;
         // Both checks pass before anything changes, so a refused move leaves the cycle as it was.
@@ -437,6 +503,36 @@ mod tests {
         cy.push_dwell(0.04, DwellAt::Pick).unwrap();
         cy.push_move(mv(c, a)).unwrap();
         cy
+    }
+
+    #[test]
+    fn steps_and_pieces_are_named_by_one_rule() {
+        let (a, b, c) = ([-0.1, 0.0, -0.8], [0.1, 0.0, -0.8], [0.0, 0.1, -0.79]);
+        let mut cy = Cycle::new(mv(a, b), 0.05).unwrap();
+        cy.push_dwell(0.05, DwellAt::Place).unwrap();
+        cy.push_return(mv(b, c)).unwrap();
+        cy.push_dwell(0.04, DwellAt::Pick).unwrap();
+        cy.push_move(mv(c, a)).unwrap();
+        cy.push_dwell(0.03, DwellAt::Place).unwrap();
+        let names: Vec<&str> = cy.entries().iter().map(|e| e.name.as_str()).collect();
+        assert_eq!(names, ["dwell at pick 1", "move 1", "dwell at place 1", "return 1", "dwell at pick 2", "move 2", "dwell at place 2"]);
+        // Every piece is "<its step>: <the move's own piece>" or, for a dwell, its step.
+        for i in 0..cy.piece_count() {
+            let e = &cy.entries()[cy.entry_of_piece(i)];
+            match &e.step {
+                Step::Dwell(_) => assert_eq!(cy.piece_name(i), e.name),
+                Step::Move(m) => {
+                    let first = cy.entries()[..cy.entry_of_piece(i)].iter().map(|x| if let Step::Move(m) = &x.step { m.piece_count() } else { 1 }).sum::<usize>();
+                    assert_eq!(cy.piece_name(i), format!("{}: {}", e.name, m.piece_name(i - first)));
+                }
+            }
+        }
+        // A cycle that starts with an approach; extending keeps each step's role and counts on.
+        let mut line = Cycle::starting_at(Vector3::from(c), 0.0, Vector3::zeros(), mv(c, a), Role::Return).unwrap();
+        line.push_move(mv(a, b)).unwrap();
+        line.extend(&Cycle::starting_at(Vector3::from(b), 0.0, Vector3::zeros(), mv(b, c), Role::Return).unwrap()).unwrap();
+        let names: Vec<&str> = line.entries().iter().map(|e| e.name.as_str()).collect();
+        assert_eq!(names, ["approach", "move 1", "return 1"]);
     }
 
     #[test]

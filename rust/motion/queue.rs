@@ -11,19 +11,19 @@
 //! same local time with the same warm start, a dwell by the same formula.
 
 use crate::error::{Error, Result};
-use crate::motion::cycle::{check_dwell, check_join, Dwell, DwellAt, Step};
+use crate::motion::cycle::{check_dwell, check_join, Dwell, DwellAt, Role, Step, StepNames};
 use crate::motion::{CartesianState, Cursor, Motion};
 use crate::robot::kinematics::{DeltaRobot, JointState};
 use nalgebra::Vector3;
 use std::collections::VecDeque;
 
-/// One step held by the queue: its start on the queue's time base and its number among the moves
-/// or the dwells (from 1, for messages).
+/// One step held by the queue: its start on the queue's time base and its name (a cycle's naming,
+/// [`StepNames`]; for messages).
 #[derive(Debug, Clone, PartialEq)]
 struct Held<M> {
     step: Step<M>,
     start: f64,
-    number: usize,
+    name: String,
 }
 
 /// Moves and dwells on one time base, sampled forward; the steps already passed are dropped (see
@@ -40,8 +40,7 @@ pub struct MotionQueue<M> {
     start: CartesianState,
     end: CartesianState,
     moves: usize,
-    dwells: usize,
-    first_moves: usize,
+    names: StepNames,
 }
 
 impl<M: Motion> MotionQueue<M> {
@@ -50,7 +49,8 @@ impl<M: Motion> MotionQueue<M> {
     pub fn new(first: M, moves: usize) -> Self {
         let (start, end, duration) = (first.start_state(), first.end_state(), first.duration());
         let mut steps = VecDeque::with_capacity(4);
-        steps.push_back(Held { step: Step::Move(first), start: 0.0, number: 1 });
+        // The first motion's pieces keep their own names (a cycle's included).
+        steps.push_back(Held { step: Step::Move(first), start: 0.0, name: String::new() });
         MotionQueue {
             steps,
             current: 0,
@@ -60,8 +60,7 @@ impl<M: Motion> MotionQueue<M> {
             start,
             end: CartesianState { p: end.p, v: end.v, a: Vector3::zeros() },
             moves,
-            dwells: 0,
-            first_moves: moves,
+            names: StepNames::after(moves),
         }
     }
 
@@ -72,12 +71,11 @@ impl<M: Motion> MotionQueue<M> {
         check_dwell(dwell)?;
         check_join(&m, self.end.p, if dwell > 0.0 { Vector3::zeros() } else { self.end.v }, self.moves + 1)?;
         if dwell > 0.0 {
-            self.dwells += 1;
             let velocity = Vector3::zeros();
             self.steps.push_back(Held {
                 step: Step::Dwell(Dwell { point: self.end.p, duration: dwell, at, velocity }),
                 start: self.duration,
-                number: self.dwells,
+                name: self.names.next_dwell(at),
             });
             self.duration += dwell;
             self.end.p += velocity * dwell;
@@ -85,7 +83,8 @@ impl<M: Motion> MotionQueue<M> {
         }
         self.moves += 1;
         let (d, end) = (m.duration(), m.end_state());
-        self.steps.push_back(Held { step: Step::Move(m), start: self.duration, number: self.moves });
+        let name = self.names.next_move(Role::Transfer);
+        self.steps.push_back(Held { step: Step::Move(m), start: self.duration, name });
         self.duration += d;
         self.end = CartesianState { p: end.p, v: end.v, a: Vector3::zeros() };
         Ok(())
@@ -188,13 +187,13 @@ impl<M: Motion> MotionQueue<M> {
         } else {
             let held = &self.steps[self.current.min(self.steps.len() - 1)];
             match &held.step {
-                Step::Dwell(d) => format!("dwell {} at {}", held.number, d.at.name()),
+                Step::Dwell(_) => held.name.clone(),
                 Step::Move(m) => {
                     let inner = m.piece_name(m.piece_index(t - held.start));
-                    if self.moves == self.first_moves || (held.number == 1 && self.first_moves > 1) {
+                    if held.name.is_empty() {
                         inner.to_string()
                     } else {
-                        format!("move {}: {inner}", held.number)
+                        format!("{}: {inner}", held.name)
                     }
                 }
             }

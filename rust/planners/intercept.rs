@@ -32,7 +32,7 @@
 use crate::error::{Error, Result};
 use crate::limits::extremes::{extremes, ExtremesRequest};
 use crate::limits::{Limits, Quantity, Range};
-use crate::motion::cycle::{Cycle, DwellAt};
+use crate::motion::cycle::{Cycle, DwellAt, Role};
 use crate::motion::frame::{FrameBlend, Superposed};
 use crate::motion::Motion;
 use crate::planners::any::AnyMotion;
@@ -470,7 +470,7 @@ pub fn plan_intercept(req: &InterceptRequest, robot: &DeltaRobot, limits: &Limit
     };
     let planned = Planned { approach: approach_move, transfer: transfer_move };
     // The motion on the job's time base (0 = start_time): wait, approach, grip, transfer, release.
-    let mut cycle = Cycle::starting_at(req.start, wait, req.start_velocity, AnyMotion::Carried(Box::new(planned.approach)))?;
+    let mut cycle = Cycle::starting_at(req.start, wait, req.start_velocity, AnyMotion::Carried(Box::new(planned.approach)), Role::Return)?;
     cycle.push_track(req.grip, DwellAt::Pick, part.velocity())?;
     let place_time = cycle.duration() + req.start_time + planned.transfer.duration();
     let end_velocity = planned.transfer.end_velocity();

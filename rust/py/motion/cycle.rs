@@ -16,6 +16,10 @@ use pyo3::prelude::*;
 pub struct PyCycleStep {
     /// "move" or "dwell".
     kind: &'static str,
+    /// Its name, the one naming of tables, JSON, plots and messages: "move k" (the k-th pick →
+    /// place move), "return k" (from its place to the next pick), "dwell at pick k", "dwell at
+    /// place k"; a single move is "move 1".
+    name: String,
     /// Its start time (s).
     start: f64,
     /// Its duration (s).
@@ -29,7 +33,7 @@ pub struct PyCycleStep {
 #[pymethods]
 impl PyCycleStep {
     fn __repr__(&self) -> String {
-        format!("CycleStep(kind={:?}, start={}, duration={}, at={:?})", self.kind, self.start, self.duration, self.at)
+        format!("CycleStep(kind={:?}, name={:?}, start={}, duration={}, at={:?})", self.kind, self.name, self.start, self.duration, self.at)
     }
 }
 
@@ -77,7 +81,8 @@ fn cycle_of(moves: &Bound<'_, PyAny>, dwell: &Bound<'_, PyAny>, lead_dwell: Opti
         if let Some(at) = dwell_after(k, n) {
             c.push_dwell(dwell, at).map_err(err)?;
         }
-        c.push_move(m).map_err(err)?;
+        // moves[1], moves[3], … are returns (place → next pick), the others pick → place.
+        if k % 2 == 0 { c.push_return(m) } else { c.push_move(m) }.map_err(err)?;
     }
     if let Some(at) = dwell_after(n - 1, n) {
         c.push_dwell(dwell, at).map_err(err)?;
@@ -97,16 +102,25 @@ fn cycle_steps(trajectory: &Bound<'_, PyAny>) -> PyResult<Vec<PyCycleStep>> {
             .map(|e| match &e.step {
                 Step::Move(m) => PyCycleStep {
                     kind: "move",
+                    name: e.name.clone(),
                     start: e.start,
                     duration: e.duration,
                     at: None,
                     motion: Some(PyTrajectory { inner: m.clone() }),
                 },
-                Step::Dwell(d) => PyCycleStep { kind: "dwell", start: e.start, duration: e.duration, at: Some(d.at.name()), motion: None },
+                Step::Dwell(d) => PyCycleStep {
+                    kind: "dwell",
+                    name: e.name.clone(),
+                    start: e.start,
+                    duration: e.duration,
+                    at: Some(d.at.name()),
+                    motion: None,
+                },
             })
             .collect(),
         m => vec![PyCycleStep {
             kind: "move",
+            name: String::from("move 1"),
             start: 0.0,
             duration: m.duration(),
             at: None,

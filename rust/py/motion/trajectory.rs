@@ -221,11 +221,19 @@ fn motion_phases(m: &AnyMotion, offset: f64, out: &mut Vec<PyPhase>) {
             }
         }
         AnyMotion::Cycle(c) => {
+            // Each move's own phases (a time-optimal move's phases are its segments, not its
+            // pieces) named "<step>: <phase>", each dwell by its step: the cycle's naming.
             for e in c.entries() {
                 match &e.step {
-                    crate::motion::cycle::Step::Move(inner) => motion_phases(inner, offset + e.start, out),
+                    crate::motion::cycle::Step::Move(inner) => {
+                        let first = out.len();
+                        motion_phases(inner, offset + e.start, out);
+                        for p in &mut out[first..] {
+                            p.name = format!("{}: {}", e.name, p.name);
+                        }
+                    }
                     crate::motion::cycle::Step::Dwell(d) => out.push(PyPhase {
-                        name: String::new(),
+                        name: e.name.clone(),
                         kind: "dwell".into(),
                         start_time: offset + e.start,
                         duration: d.duration,
@@ -236,9 +244,6 @@ fn motion_phases(m: &AnyMotion, offset: f64, out: &mut Vec<PyPhase>) {
                         end_point: (d.point.x, d.point.y, d.point.z),
                     }),
                 }
-            }
-            for (i, p) in out.iter_mut().rev().take(c.piece_count()).rev().enumerate() {
-                p.name = c.piece_name(i).to_string();
             }
         }
     }
@@ -315,7 +320,9 @@ impl PyTrajectory {
         if t.is_nan() {
             return Err(invalid("t must not be NaN"));
         }
-        Ok(self.inner.piece_index(t))
+        // The phases, not the pieces: a time-optimal move has one phase per segment but one piece
+        // per grid stage.
+        Ok(self.phases().partition_point(|p| p.start_time <= t).saturating_sub(1))
     }
     /// Number of ticks at rate_hz: ceil(T·rate) + 1; InvalidInputError for a rate outside (0, 1e6] Hz
     /// or more than 1e7 ticks (the most samples one pass over a motion takes).
