@@ -107,7 +107,7 @@ proptest! {
         let cell = Cell::new(vec![wall], Some(part), Vector3::new(0.0, 0.0, tool), margin).unwrap();
         let (pick, place) = (Vector3::new(-0.14, 0.0, -0.78), Vector3::new(0.14, 0.0, -0.78));
         match cell.task(&pick, &place, transition, 15.0, 30.0) {
-            Err(Error::Collision(m)) => prop_assert!(m.contains("partition 0")),
+            Err(Error::Collision(m)) => prop_assert!(m.contains("partition 1")),
             Err(e) => prop_assert!(false, "unexpected {e:?}"),
             Ok(task) => {
                 let traj = Trajectory::plan(&task, 0.5, 0.5).unwrap();

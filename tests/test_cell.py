@@ -85,7 +85,7 @@ def test_crossing_between_two_far_samples_is_found():
 
 def test_check_raises_collision_error_naming_partition_time_and_depth():
     cell = deltaph.Cell([deltaph.Box(min=(0, -1, -1), max=(0.002, 1, 1)), unit_cube()])
-    with pytest.raises(deltaph.CollisionError, match=r"partition 0.*t = 0\.5") as e:
+    with pytest.raises(deltaph.CollisionError, match=r"partition 1.*t = 0\.5") as e:
         cell.check(Line((-1, 0, 0), (1, 0, 0), duration=1.0), rate_hz=4)
     assert isinstance(e.value, deltaph.DeltaphError)
     assert "0.001" in str(e.value)  # depth: half the wall's thickness
@@ -124,7 +124,7 @@ def test_task_derives_clearance_z_and_names_the_partition():
 def test_a_stroke_beside_a_partition_raises():
     wall = deltaph.Box(min=(-0.137, -0.1, -0.8), max=(-0.135, 0.1, -0.74))  # 3 mm from the pick point
     part = deltaph.Box(min=(-0.005, -0.005, -0.02), max=(0.005, 0.005, 0.0))  # 5 mm half width
-    with pytest.raises(deltaph.CollisionError, match="pick.*partition 0"):
+    with pytest.raises(deltaph.CollisionError, match="pick.*partition 1"):
         deltaph.Cell([wall], part=part).task(PICK, PLACE, transition=0.02, vertical_accel=15, horizontal_accel=30)
 
 

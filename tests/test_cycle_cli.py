@@ -115,9 +115,9 @@ def test_plan_exits_3_on_a_collision(tmp_path, cli):
     r = cli("plan", cfg)
     assert r.returncode == 3, r.stderr
     err = r.stderr
-    assert err.count("\n") == 1 and "collision" in err and "partition 0" in err and "at t = " in err and "penetrates" in err
+    assert err.count("\n") == 1 and "collision" in err and "partition 1" in err and "at t = " in err and "penetrates" in err
     r = cli("check", cfg)
-    assert r.returncode == 3 and "partition 0" in r.stdout
+    assert r.returncode == 3 and "partition 1" in r.stdout
     ok = write(tmp_path, BASE.format(zc=-0.76) + CELL, "ok.toml")
     r = cli("plan", ok)
     assert r.returncode == 0, r.stderr

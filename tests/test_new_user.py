@@ -5,6 +5,8 @@ noticed, a silent map, a wall time that left out an import, the planner to use, 
 from __future__ import annotations
 
 import importlib.util
+import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -301,3 +303,62 @@ def test_printed_jargon_comes_with_a_gloss(cli, tmp_path):
     assert "F_joint = " in plan and "the joints' total travel" in plan and "case 2 (pick and place closer" in plan
     fast = cli("plan", _template_with(tmp_path, cli, TIME_OPTIMAL)).stdout
     assert "SLP rounds (rounds of sequential linear programming)" in fast
+
+
+def test_every_optional_table_of_the_template_loads_checks_and_cycles(cli, tmp_path):
+    # The template's commented tables, uncommented as they stand, make a cell that checks and
+    # cycles (the [cell] example is cleared by the [task] door path, the [cycle] plans under
+    # [tcp_limits] too).
+    import re
+
+    from deltaph.cli import main
+
+    assert main(["init", str(tmp_path / "t.toml")]) == 0
+    lines = []
+    for line in (tmp_path / "t.toml").read_text().splitlines():
+        if re.match(r"^# (\[[a-z_.\[\]]+\]( |$)|[a-z_0-9]+ = )", line) and not line.startswith(("# torque", "# p2")):
+            line = line[2:]
+        lines.append(line)
+    path = tmp_path / "all.toml"
+    # With the jerk limit uncommented, the planner the template names for it.
+    path.write_text("\n".join(lines).replace('method = "bracket"', 'method = "time-optimal"') + "\n")
+    cfg = load_config(path)
+    assert cfg.cell is not None and cfg.cycle is not None and cfg.tcp is not None and cfg.drive is not None
+    assert cfg.dynamics is not None and cfg.limits is not None and cfg.limits.jerk is not None
+    assert cli("check", path).returncode == 0
+    r = cli("cycle", path, "--json", tmp_path / "c.json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads((tmp_path / "c.json").read_text())["limits_broken"] == []
+
+
+@pytest.mark.parametrize(("optimize", "cycle"), [("time-optimal", "time-optimal"), ("bracket", "paper"), ("interior-point", "paper")])
+def test_a_cycle_without_its_own_method_plans_as_optimize_says(tmp_path, optimize, cycle):
+    text = (ROOT / "examples" / "cycle_two_picks.toml").read_text()
+    text = re.sub(r'(\[cycle\][^\[]*?)method = "paper"\n', r"\1", text, flags=re.S)
+    text = re.sub(r'(\[optimize\][^\[]*?)method = "[a-z-]+"', rf'\1method = "{optimize}"', text, flags=re.S)
+    path = tmp_path / "c.toml"
+    path.write_text(text)
+    assert load_config(path).cycle.method == cycle
+
+
+def test_a_cycle_holds_the_tcp_limits_while_planning():
+    import deltaph.paper
+
+    cfg = deltaph.paper.cell("case1")
+    moves = [((-0.1, -0.05, -0.8), (0.1, -0.05, -0.8)), ((-0.1, 0.05, -0.8), (0.1, 0.05, -0.8))]
+    kw = dict(limits=cfg.limits, clearance_z=cfg.task.clearance_z, vertical_accel=6.0, horizontal_accel=12.0)
+    for method in ("paper", "time-optimal"):
+        free = deltaph.plan_cycle(cfg.robot, moves, method=method, **kw)
+        # A TCP speed limit 5 % under the speed the cycle reaches without one.
+        probe = deltaph.CartesianLimits(speed=1e3)
+        peak = max(m.used for m in free.trajectory.margins(cfg.robot, cfg.limits, 1000.0, tcp=probe) if m.joint is None)
+        tcp = deltaph.CartesianLimits(speed=0.95 * peak * 1e3)
+        assert any(not m.ok for m in free.trajectory.margins(cfg.robot, cfg.limits, 1000.0, tcp=tcp)), method
+        if method == "paper":
+            # The paper's phase laws set the top speed (horizontal_accel); p1 cannot bring it down 5 %.
+            with pytest.raises(deltaph.InfeasibleError, match="TCP speed"):
+                deltaph.plan_cycle(cfg.robot, moves, method=method, tcp=tcp, **kw)
+            continue
+        held = deltaph.plan_cycle(cfg.robot, moves, method=method, tcp=tcp, **kw)
+        assert all(m.ok for m in held.trajectory.margins(cfg.robot, cfg.limits, 1000.0, tcp=tcp)), method
+        assert held.duration > free.duration

@@ -158,7 +158,7 @@ def test_a_collision_reports_the_height_below_the_top_and_the_config_keys(robot)
     with pytest.raises(deltaph.CollisionError) as e:
         cell.check(traj)
     msg = str(e.value)
-    assert "penetrates partition 0" in msg, msg
+    assert "penetrates partition 1" in msg, msg
     # The path crosses the wall on its top leg, at clearance_z + transition = -0.76 m or below.
     below = -0.739 - traj.sample(np.array([traj.duration / 2]))[0][0, 2]
     assert below == pytest.approx(0.021, abs=1e-9)

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from deltaph._core import (
+    CartesianLimits,
     Cell,
     CycleStep,
     DeltaDynamics,
@@ -55,24 +56,32 @@ __all__ = [
 _Point = Sequence[float]
 
 
-def _paper_move(task: PickPlace, robot: DeltaRobot, limits: JointLimits | None, dynamics: DeltaDynamics | None) -> Trajectory:
-    """The paper's plan of one move: p1 optimised (bracket) under ``limits`` when given, else 0.5."""
+def _paper_move(
+    task: PickPlace, robot: DeltaRobot, limits: JointLimits | None, dynamics: DeltaDynamics | None, tcp: CartesianLimits | None
+) -> Trajectory:
+    """The paper's plan of one move: p1 optimised (bracket) under ``limits`` and ``tcp`` when
+    ``limits`` are given, else 0.5."""
     if limits is None:
         return plan(task, 0.5)
-    return optimize_p1(task, robot, limits, options=OptimizeOptions(method="bracket"), dynamics=dynamics).trajectory
+    return optimize_p1(task, robot, limits, options=OptimizeOptions(method="bracket"), dynamics=dynamics, tcp=tcp).trajectory
 
 
-def _time_optimal_move(task: PickPlace, robot: DeltaRobot, limits: JointLimits | None, dynamics: DeltaDynamics | None) -> Trajectory:
-    """The time-optimal plan of one move under ``limits`` (required: the planner is limit-driven)."""
+def _time_optimal_move(
+    task: PickPlace, robot: DeltaRobot, limits: JointLimits | None, dynamics: DeltaDynamics | None, tcp: CartesianLimits | None
+) -> Trajectory:
+    """The time-optimal plan of one move under ``limits`` (required: the planner is limit-driven)
+    and ``tcp``."""
     from deltaph.optimize import plan_time_optimal
 
     if limits is None:
         raise InvalidInputError('method="time-optimal" needs limits (the fastest motion is defined by them)')
-    return plan_time_optimal(task, robot, limits, dynamics=dynamics).trajectory
+    return plan_time_optimal(task, robot, limits, tcp, dynamics=dynamics).trajectory
 
 
-# method name -> planner of one move (task, robot, limits, dynamics) -> Trajectory.
-CYCLE_METHODS: dict[str, Callable[[PickPlace, DeltaRobot, JointLimits | None, DeltaDynamics | None], Trajectory]] = {
+# method name -> planner of one move (task, robot, limits, dynamics, tcp) -> Trajectory.
+CYCLE_METHODS: dict[
+    str, Callable[[PickPlace, DeltaRobot, JointLimits | None, DeltaDynamics | None, CartesianLimits | None], Trajectory]
+] = {
     "paper": _paper_move,
     "time-optimal": _time_optimal_move,
 }
@@ -186,7 +195,9 @@ def _segments(traj: Trajectory) -> list[CycleSegment]:
     return segments
 
 
-def _check_cycle_args(robot: object, cell: object, limits: object, dynamics: object, method: object, returning: object) -> None:
+def _check_cycle_args(
+    robot: object, cell: object, limits: object, dynamics: object, method: object, returning: object, tcp: object = None
+) -> None:
     """``plan_cycle``'s arguments checked at the entry: a ``TypeError`` naming the one of the wrong
     type, an ``InvalidInputError`` for an unknown method."""
     if not isinstance(method, str):
@@ -206,6 +217,8 @@ def _check_cycle_args(robot: object, cell: object, limits: object, dynamics: obj
         raise TypeError(f"dynamics must be a deltaph.DeltaDynamics or None, got {type(dynamics).__name__}")
     if not isinstance(returning, (bool, np.bool_)):
         raise TypeError(f"returning must be True or False (a bool), got {type(returning).__name__} {returning!r}")
+    if tcp is not None and not isinstance(tcp, CartesianLimits):
+        raise TypeError(f"tcp must be a deltaph.CartesianLimits or None (e.g. CartesianLimits(speed=2.0)), got {type(tcp).__name__}")
 
 
 def plan_cycle(
@@ -222,6 +235,7 @@ def plan_cycle(
     clearance_z: float | None = None,
     dynamics: DeltaDynamics | None = None,
     rate_hz: float = 1000.0,
+    tcp: CartesianLimits | None = None,
 ) -> CycleResult:
     """Plans ``moves`` = [(pick, place), ...] (m) as one continuous cycle.
 
@@ -231,11 +245,12 @@ def plan_cycle(
     ``cell`` is given, else ``clearance_z`` (required then). ``method="paper"`` optimises p1 per
     move (bracket) under ``limits`` (and ``dynamics`` for torque limits), or uses p1 = 0.5 without
     limits; ``method="time-optimal"`` plans each move with ``plan_time_optimal`` under ``limits``
-    (required; torque limits with ``dynamics``, jerk-limited with ``limits.jerk``). A dwell of ``dwell`` s holds
+    (required; torque limits with ``dynamics``, jerk-limited with ``limits.jerk``). Both planners
+    also hold the tool point's ``tcp`` limits (a ``CartesianLimits``) when given. A dwell of ``dwell`` s holds
     each pick and place point. The cycle is checked for reachability at ``rate_hz`` and, with a
     cell, for clearance (``CollisionError``).
     """
-    _check_cycle_args(robot, cell, limits, dynamics, method, returning)
+    _check_cycle_args(robot, cell, limits, dynamics, method, returning, tcp)
     for name, v in (
         ("transition", transition),
         ("dwell", dwell),
@@ -273,7 +288,7 @@ def plan_cycle(
             legs.append((f"return {k + 1}", task(b, pairs[k + 1][0])))
         elif returning:
             legs.append((f"return {k + 1}", task(b, pairs[0][0])))
-    trajs = [planner(t, robot, limits, dynamics) for _, t in legs]
+    trajs = [planner(t, robot, limits, dynamics, tcp) for _, t in legs]
     traj = cycle_of(trajs, dwell)
     traj.check_reachable(robot, rate_hz)
     if cell is not None:

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,12 @@ def _pyplot() -> Any:
     return plt
 
 
+#: Line style and width of joint (or axis) 1, 2, 3 in every three-line panel: solid, dashed and
+#: dash-dotted, thinner in turn, so a joint drawn exactly over another (θ2 under θ3 in a
+#: symmetric cell) still shows.
+JOINT_STYLES = (("-", 2.2), ("--", 1.7), ("-.", 1.3))
+
+
 def plot_trajectory(
     traj: Trajectory,
     robot: DeltaRobot,
@@ -33,75 +40,178 @@ def plot_trajectory(
     rate_hz: float = 1000.0,
     title: str = "",
     dynamics: Any = None,
+    cell: Any = None,
+    jerk: bool | None = None,
 ) -> Path:
-    """Writes a PNG with Cartesian position and velocity, joint position and velocity against time
-    (phase boundaries dashed and each phase labelled A-B, B-C, ..., joint limits drawn and the
-    samples that break them marked in red), joint acceleration, the motor torques with
-    ``dynamics`` (a ``DeltaDynamics``; its limits drawn when ``limits.torque`` is set), and the path
-    in its vertical plane at equal axis scales with the clearance line HL and the pick and place
-    points. Returns the path written."""
+    """Writes the PNG of :func:`trajectory_figure` (same arguments) and returns the path written."""
     plt = _pyplot()
-    js = traj.joint_trajectory(robot, rate_hz, dynamics=dynamics)
-    t = np.asarray(js.t)
-    p, v, _ = traj.sample(t)
-    rows = 3 if dynamics is None else 4
-    fig, ax = plt.subplots(rows, 2, figsize=(12, 11 * rows / 3))
-    bounds = [ph.start_time for ph in traj.phases[1:]]
-    limited = list(limits.quantities) if limits is not None else []
-    row = {q: limited.index(q) if q in limited else None for q in ("position", "velocity", "acceleration", "torque")}
-    series = [
-        (ax[0, 0], p, "Cartesian position [m]", ("x", "y", "z"), None),
-        (ax[0, 1], v, "Cartesian velocity [m/s]", ("vx", "vy", "vz"), None),
-        (ax[1, 0], np.asarray(js.theta), "joint position [rad]", ("θ1", "θ2", "θ3"), row["position"]),
-        (ax[1, 1], np.asarray(js.omega), "joint velocity [rad/s]", ("θ̇1", "θ̇2", "θ̇3"), row["velocity"]),
-        (ax[2, 0], np.asarray(js.alpha), "joint acceleration [rad/s²]", ("θ̈1", "θ̈2", "θ̈3"), row["acceleration"]),
-    ]
-    if dynamics is not None:
-        series.append((ax[3, 0], np.asarray(js.torque), "motor torque [N·m]", ("τ1", "τ2", "τ3"), row["torque"]))
-        ax[3, 1].axis("off")
-    for a, data, label, names, q in series:
-        for k in range(3):
-            a.plot(t, data[:, k], label=names[k])
-        for b in bounds:
-            a.axvline(b, color="0.7", ls="--", lw=0.8)
-        if limits is not None and q is not None:
-            lo, hi = limits.bounds()  # rows: the limited quantities in the order of limits.quantities
-            for val in sorted(set(lo[q]) | set(hi[q])):
-                a.axhline(val, color="r", ls=":", lw=1.0)
-            _mark_broken(a, t, data, np.asarray(lo[q], float), np.asarray(hi[q], float))
-        _label_phases(a, traj)
-        a.set_xlabel("t [s]")
-        a.set_ylabel(label)
-        a.legend(loc="best", fontsize=8)
-        a.grid(alpha=0.3)
-    # The path in its vertical plane: horizontal distance from the pick point against z.
-    task = traj.task
-    dense = np.linspace(0.0, traj.duration, 2000)
-    pd, _, _ = traj.sample(dense)
-    pick = np.array(task.pick)
-    place = np.array(task.place)
-    d = (place - pick)[:2] / task.horizontal_distance
-    xi = (pd[:, :2] - pick[:2]) @ d
-    a = ax[2, 1]
-    a.plot(xi, pd[:, 2], "b-", label="path")
-    a.axhline(task.clearance_z, color="r", ls="--", label="HL (clearance_z)")
-    a.plot([0.0], [pick[2]], "go", label="pick A")
-    a.plot([task.horizontal_distance], [place[2]], "ms", label="place G")
-    for ph in traj.phases:
-        q0 = (np.array(ph.start_point[:2]) - pick[:2]) @ d
-        a.plot([q0], [ph.start_point[2]], "k.", ms=4)
-    a.set_xlabel("horizontal distance from A [m]")
-    a.set_ylabel("z [m]")
-    a.set_aspect("equal", adjustable="datalim")  # the door profile at equal scale: corners look round
-    a.legend(loc="best", fontsize=8)
-    a.grid(alpha=0.3)
-    timing = f"p1 = {traj.p1:g}" if traj.p1 is not None else traj.kind
-    fig.suptitle(title or f"Case {traj.case}: T_all = {traj.duration:.4f} s, {timing}")
-    fig.tight_layout()
+    fig = trajectory_figure(traj, robot, limits, rate_hz, title, dynamics, cell, jerk)
     out = Path(path)
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def trajectory_figure(
+    traj: Trajectory,
+    robot: DeltaRobot,
+    limits: Any = None,
+    rate_hz: float = 1000.0,
+    title: str = "",
+    dynamics: Any = None,
+    cell: Any = None,
+    jerk: bool | None = None,
+) -> Any:
+    """The figure of a plan: Cartesian position and velocity, joint position, velocity and
+    acceleration against time (phase boundaries dashed, each phase labelled A-B, B-C, ... or, in a
+    cycle, each step by its name "move 1", "dwell at place 1", ...; joint limits drawn and the
+    samples that break them marked in red), the joint jerk when ``jerk`` (default: when ``limits``
+    has a jerk limit), the motor torques with ``dynamics`` (a ``DeltaDynamics``; its limits drawn
+    when ``limits.torque`` is set), and the path in its vertical plane at equal axis scales with
+    the clearance line HL, the pick and place points and the partitions of ``cell``. The title is
+    ``title`` (the config's name, say) followed by the cycle time, and in a cycle the picks per
+    minute. Returns the matplotlib figure."""
+    plt = _pyplot()
+    if jerk is None:
+        jerk = limits is not None and limits.jerk is not None
+    js = traj.joint_trajectory(robot, rate_hz, dynamics=dynamics, jerk=jerk)
+    t = np.asarray(js.t)
+    p, v, _ = traj.sample(t)
+    series = [
+        (p, "Cartesian position [m]", ("x", "y", "z"), None),
+        (v, "Cartesian velocity [m/s]", ("vx", "vy", "vz"), None),
+        (np.asarray(js.theta), "joint position [rad]", ("θ1", "θ2", "θ3"), "position"),
+        (np.asarray(js.omega), "joint velocity [rad/s]", ("θ̇1", "θ̇2", "θ̇3"), "velocity"),
+        (np.asarray(js.alpha), "joint acceleration [rad/s²]", ("θ̈1", "θ̈2", "θ̈3"), "acceleration"),
+    ]
+    if jerk:
+        series.append((np.asarray(js.jerk), "joint jerk [rad/s³]", ("θ⃛1", "θ⃛2", "θ⃛3"), "jerk"))
+    if dynamics is not None:
+        series.append((np.asarray(js.torque), "motor torque [N·m]", ("τ1", "τ2", "τ3"), "torque"))
+    fig, axes = _panel_grid(plt, len(series) + 1)
+    for a, (data, label, names, q) in zip(axes, series, strict=False):
+        _time_panel(a, traj, t, data, label, names, limits, q)
+    _path_panel(axes[-1], traj, cell, plt)
+    fig.suptitle(_plan_title(traj, title))
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.3 / fig.get_figheight()))  # room for the title
+    return fig
+
+
+def _panel_grid(plt: Any, n: int) -> tuple[Any, list[Any]]:
+    """A figure of ``n`` panels in two columns, 11/3 in tall per row; with an odd ``n`` the last
+    panel (the path) spans the last row."""
+    rows = (n + 1) // 2
+    fig = plt.figure(figsize=(12, 11 * rows / 3))
+    grid = fig.add_gridspec(rows, 2)
+    axes = [fig.add_subplot(grid[k // 2, k % 2]) for k in range(n - 1)]
+    axes.append(fig.add_subplot(grid[rows - 1, :] if n % 2 else grid[rows - 1, 1]))
+    return fig, axes
+
+
+def _time_panel(a: Any, traj: Trajectory, t: Any, data: Any, label: str, names: Any, limits: Any, q: str | None) -> None:
+    """One quantity's three components against time on axes ``a``, in :data:`JOINT_STYLES`, with
+    the phase (or cycle step) boundaries and names and, when ``limits`` limits quantity ``q``, the
+    limit lines and the samples that break them."""
+    for k in range(3):
+        ls, lw = JOINT_STYLES[k]
+        a.plot(t, data[:, k], ls=ls, lw=lw, label=names[k])
+    for b in [ph.start_time for ph in traj.phases[1:]]:
+        a.axvline(b, color="0.7", ls="--", lw=0.8)
+    limited = list(limits.quantities) if limits is not None else []
+    if q in limited:
+        lo, hi = limits.bounds()  # rows: the limited quantities in the order of limits.quantities
+        row = limited.index(q)
+        for val in sorted(set(lo[row]) | set(hi[row])):
+            a.axhline(val, color="r", ls=":", lw=1.0)
+        _mark_broken(a, t, data, np.asarray(lo[row], float), np.asarray(hi[row], float))
+    if not _label_steps(a, traj):
+        _label_phases(a, traj)
+    a.set_xlabel("t [s]")
+    a.set_ylabel(label)
+    a.legend(loc="best", fontsize=8)
+    a.grid(alpha=0.3)
+
+
+def _path_panel(a: Any, traj: Trajectory, cell: Any, plt: Any) -> None:
+    """The path in its vertical plane on axes ``a``: horizontal distance from the pick point
+    against z at equal scales, with the clearance line HL, the pick and place points, the phase
+    joins and the partitions of ``cell`` (projected onto the plane) with the carried part's
+    lowest point along the path."""
+    task = traj.task
+    dense = np.linspace(0.0, traj.duration, 2000)
+    pd, _, _ = traj.sample(dense)
+    pick = np.array(task.pick)
+    origin, d = _plane(task.pick, task.place)
+    xi = (pd[:, :2] - origin) @ d
+    a.plot(xi, pd[:, 2], "b-", label="path")
+    a.axhline(task.clearance_z, color="r", ls="--", label="HL (clearance_z)")
+    a.plot([0.0], [pick[2]], "go", label="pick A")
+    a.plot([task.horizontal_distance], [task.place[2]], "ms", label="place G")
+    for ph in traj.phases:
+        q0 = (np.array(ph.start_point[:2]) - origin) @ d
+        a.plot([q0], [ph.start_point[2]], "k.", ms=4)
+    if cell is not None:
+        _draw_cell(a, cell, pd, xi, origin, d, plt)
+    a.set_xlabel("horizontal distance from A [m]")
+    a.set_ylabel("z [m]")
+    a.set_aspect("equal", adjustable="datalim")  # the door profile at equal scale: corners look round
+    # Below the axes: inside, it covers the partitions or the path wherever it goes.
+    a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3, fontsize=8)
+    a.grid(alpha=0.3)
+
+
+def _draw_cell(a: Any, cell: Any, pd: Any, xi: Any, origin: Any, d: Any, plt: Any) -> None:
+    """The partitions of ``cell`` as red boxes in the path's vertical plane (origin, d) and, when
+    the tool carries a part, the part's lowest point along the path ``pd`` (what must clear them)."""
+    for k, box in enumerate(cell.partitions):
+        x0, x1, z0, z1 = _box_in_plane(box, origin, d)
+        rect = plt.Rectangle((x0, z0), max(x1 - x0, 1e-5), z1 - z0, color="r", alpha=0.45, label="partition" if k == 0 else None)
+        a.add_patch(rect)
+    bottom = np.array([cell.part_at(tuple(q)).min[2] for q in pd[::10]])
+    if np.any(np.abs(bottom - pd[::10, 2]) > 0.0):
+        a.plot(xi[::10], bottom, color="orange", ls="-.", lw=1.0, label="carried part, lowest point")
+
+
+def _plan_title(traj: Trajectory, title: str) -> str:
+    """``title`` (the config's name) then the cycle time and p1 or the planner; a cycle adds its
+    picks and picks per minute (the moves of :func:`deltaph.cycle.step_names` over the duration)."""
+    from deltaph.cycle import step_names
+
+    timing = f"p1 = {traj.p1:g}" if traj.p1 is not None else traj.kind
+    facts = f"T_all = {traj.duration:.4f} s, {timing}"
+    picks = sum(name.startswith("move ") for name in step_names(traj))
+    if picks:
+        facts = f"cycle of {picks} pick(s): T = {traj.duration:.4f} s, {60.0 * picks / traj.duration:.1f} picks/min, {timing}"
+    return f"{title}: {facts}" if title else facts
+
+
+def _label_steps(a: Any, traj: Trajectory) -> bool:
+    """In a cycle, each step's name (:func:`deltaph.cycle.step_names`: "move 1", "dwell at place
+    1", ...) at the top of axes ``a``, centred on the step, the short dwells upright, and the step
+    boundaries drawn darker than the phases'. Returns False (nothing drawn) for a single move."""
+    from deltaph.cycle import cycle_steps, step_names
+
+    names = step_names(traj)
+    if not names:
+        return False
+    for st, name in zip(cycle_steps(traj), names, strict=True):
+        if st.start > 0.0:
+            a.axvline(st.start, color="0.35", ls="-", lw=0.9)
+        if st.duration <= 0.0:
+            continue
+        upright = st.motion is None
+        a.text(
+            st.start + 0.5 * st.duration,
+            0.98,
+            name,
+            transform=a.get_xaxis_transform(),
+            ha="center",
+            va="top",
+            fontsize=6 if upright else 7,
+            color="0.25",
+            rotation=90 if upright else 0,
+        )
+    return True
 
 
 def _phase_label(name: str) -> str:
@@ -335,47 +445,129 @@ def reachable_outline(robot: DeltaRobot, z: float, extent: tuple[float, float, f
 
 
 def plot_cycle_time_map(result: Any, robot: DeltaRobot | None, path: str | Path, title: str = "") -> Path:
-    """Writes a PNG heatmap of a ``deltaph.study.CycleTimeMap`` over the workspace: left, each pick
-    point coloured by its mean picks per minute over the feasible places; right, each place point
-    over the feasible picks (grey: no feasible move); with ``robot``, the outline of the reachable
-    workspace at the mean height of the points."""
+    """Writes the PNG of :func:`cycle_time_map_figure` and returns the path written."""
+    plt = _pyplot()
+    fig = cycle_time_map_figure(result, robot, title)
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def cycle_time_map_figure(result: Any, robot: DeltaRobot | None, title: str = "") -> Any:
+    """The figure of a ``deltaph.study.CycleTimeMap`` over the workspace: left, each pick point's
+    mean picks per minute over the feasible places; right, each place point's over the feasible
+    picks. A grid spread over x and y is a heatmap (grey: no feasible move; with ``robot``, the
+    outline of the reachable workspace at the mean height of the points); a grid along one line (x
+    or y of a single value) is a line plot against the coordinate that varies, with the spread
+    over the other side's points shaded, since as a heatmap it is a thin strip. The legends sit
+    below the axes, off the data. Returns the matplotlib figure."""
     plt = _pyplot()
     ppm = np.asarray(result.picks_per_minute, dtype=float)
     fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), constrained_layout=True)
     finite = ppm[np.isfinite(ppm)]
     vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-    sc = None
+    images, sc = [], None
     for ax, pts, axis, name in ((axes[0], result.picks, 1, "pick"), (axes[1], result.places, 0, "place")):
-        with np.errstate(invalid="ignore"):
-            counts = np.isfinite(ppm).sum(axis=axis)
-            mean = np.where(counts > 0, np.nansum(np.where(np.isfinite(ppm), ppm, 0.0), axis=axis) / np.maximum(counts, 1), np.nan)
-        pts = np.asarray(pts)
-        span = max(float(np.ptp(pts[:, 0])), float(np.ptp(pts[:, 1])), 0.05)
-        size = 4e4 * (span / max(np.sqrt(len(pts)), 1.0)) ** 2 / span**2
-        bad = ~np.isfinite(mean)
-        ax.scatter(pts[bad, 0], pts[bad, 1], c="0.8", marker="s", s=size, label="no feasible move")
-        sc = ax.scatter(pts[~bad, 0], pts[~bad, 1], c=mean[~bad], cmap="viridis", vmin=vmin, vmax=vmax, marker="s", s=size)
-        if robot is not None:
-            pad = 0.6 * span + 0.1
-            cx, cy = float(pts[:, 0].mean()), float(pts[:, 1].mean())
-            ext = (cx - pad, cx + pad, cy - pad, cy + pad)
-            xs, ys, mask = reachable_outline(robot, float(pts[:, 2].mean()), ext, 120)
-            if 0 < mask.sum() < mask.size:
-                ax.contour(xs, ys, mask, levels=[0.5], colors="crimson", linewidths=1.2)
-            ax.plot([], [], color="crimson", label=f"reachable at z = {pts[:, 2].mean():.3f} m")
-        ax.set_aspect("equal")
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_title(f"{name} points: mean picks/min over feasible moves")
-        ax.legend(loc="upper right", fontsize=8)
+        pts = np.asarray(pts, dtype=float)
+        other = "places" if name == "pick" else "picks"
+        k = _line_coordinate(pts)
+        if k is not None:
+            _map_line(ax, pts, ppm, axis, k, name, other)
+        else:
+            sc = _map_image(ax, pts, _mean_feasible(ppm, axis), robot, vmin, vmax, name)
+            images.append(ax)
     if sc is not None:
-        fig.colorbar(sc, ax=axes, label="picks per minute (there and back, no dwell)")
+        fig.colorbar(sc, ax=images, label="picks per minute (there and back, no dwell)")
     frac = float(np.isfinite(ppm).mean()) if ppm.size else 0.0
     fig.suptitle(title or f"cycle-time map ({result.method}): {ppm.shape[0]} × {ppm.shape[1]} moves, {100 * frac:.1f}% feasible")
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return fig
+
+
+def _mean_feasible(ppm: Any, axis: int) -> Any:
+    """The mean of ``ppm`` over ``axis``, over its finite (feasible) entries only; NaN where none is."""
+    ok = np.isfinite(ppm)
+    counts = ok.sum(axis=axis)
+    total = np.where(ok, ppm, 0.0).sum(axis=axis)
+    return np.where(counts > 0, total / np.maximum(counts, 1), np.nan)
+
+
+def _line_coordinate(pts: Any) -> int | None:
+    """The coordinate (0 x, 1 y, 2 z) to plot the points against when they do not spread over x
+    and y (a grid axis of length 1: a line, or a single point): the one that varies most; None for
+    a grid spread over x and y (a heatmap)."""
+    spread = np.ptp(pts, axis=0) if len(pts) else np.zeros(3)
+    if spread[0] > 0.0 and spread[1] > 0.0:
+        return None
+    return int(np.argmax(spread))
+
+
+def _below(ax: Any, handles: Any = None) -> None:
+    """The legend of ``ax`` under its x label, where it covers no data."""
+    kw = {"loc": "upper center", "bbox_to_anchor": (0.5, -0.14), "ncol": 2, "fontsize": 8}
+    if handles is None:
+        ax.legend(**kw)
+    else:
+        ax.legend(handles=handles, **kw)
+
+
+def _map_line(ax: Any, pts: Any, ppm: Any, axis: int, k: int, name: str, other: str) -> None:
+    """One side of a 1-D map: the mean picks per minute of each of ``pts`` over the feasible
+    ``other`` points against coordinate ``k``, the min-max over them shaded, and the points with
+    no feasible move marked at the bottom."""
+    coord = "xyz"[k]
+    order = np.argsort(pts[:, k], kind="stable")
+    c = pts[order, k]
+    with warnings.catch_warnings():  # a point with no feasible move: an all-NaN slice, NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        lo, hi = np.nanmin(ppm, axis=axis)[order], np.nanmax(ppm, axis=axis)[order]
+    mean = _mean_feasible(ppm, axis)[order]
+    ax.fill_between(c, lo, hi, color="tab:blue", alpha=0.2, label=f"min - max over the feasible {other}")
+    ax.plot(c, mean, "o-", color="tab:blue", label=f"mean over the feasible {other}")
+    bad = ~np.isfinite(mean)
+    if bad.any():
+        ax.plot(
+            c[bad], np.zeros(int(bad.sum())), "x", color="0.5", transform=ax.get_xaxis_transform(), clip_on=False, label="no feasible move"
+        )
+    ax.set_xlabel(f"{name} {coord} [m]")
+    ax.set_ylabel("picks per minute (there and back, no dwell)")
+    fixed = ", ".join(f"{'xyz'[j]} = {pts[0, j]:.3f}" for j in range(3) if j != k and np.ptp(pts[:, j]) == 0.0)
+    ax.set_title(f"{name} points along {coord}" + (f" ({fixed} m)" if fixed else ""))
+    ax.grid(alpha=0.3)
+    _below(ax)
+
+
+def _map_image(ax: Any, pts: Any, mean: Any, robot: DeltaRobot | None, vmin: float, vmax: float, name: str) -> Any:
+    """One side of a 2-D map: ``pts`` as squares coloured by ``mean`` (grey where NaN), with the
+    reachable outline of ``robot``. Returns the coloured scatter (for the colour bar)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    span = max(float(np.ptp(pts[:, 0])), float(np.ptp(pts[:, 1])), 0.05)
+    size = 4e4 * (span / max(np.sqrt(len(pts)), 1.0)) ** 2 / span**2
+    bad = ~np.isfinite(mean)
+    handles: list[Any] = []
+    if bad.any():
+        ax.scatter(pts[bad, 0], pts[bad, 1], c="0.8", marker="s", s=size)
+        handles.append(Patch(color="0.8", label="no feasible move"))
+    sc = ax.scatter(pts[~bad, 0], pts[~bad, 1], c=mean[~bad], cmap="viridis", vmin=vmin, vmax=vmax, marker="s", s=size)
+    if robot is not None:
+        z = float(pts[:, 2].mean())
+        pad = 0.6 * span + 0.1
+        cx, cy = float(pts[:, 0].mean()), float(pts[:, 1].mean())
+        xs, ys, mask = reachable_outline(robot, z, (cx - pad, cx + pad, cy - pad, cy + pad), 120)
+        edge = 0 < mask.sum() < mask.size
+        if edge:
+            ax.contour(xs, ys, mask, levels=[0.5], colors="crimson", linewidths=1.2)
+        where = "" if edge else " (beyond the view)"
+        handles.append(Line2D([], [], color="crimson", label=f"edge of the reachable workspace at z = {z:.3f} m{where}"))
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{name} points: mean picks/min over feasible moves")
+    if handles:
+        _below(ax, handles)
+    return sc
 
 
 def plot_planners(

@@ -39,7 +39,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from deltaph._core import DeltaDynamics, DeltaRobot, Trajectory
+from deltaph._core import DeltaDynamics, DeltaRobot, Trajectory, cycle_of
 
 F64 = NDArray[np.float64]
 
@@ -437,9 +437,38 @@ def summary(traj: Trajectory, ff: TrackResult, pd: TrackResult) -> dict[str, Any
     }
 
 
-def plot_tracking(result: TrackResult, path: str | Path, title: str = "") -> Path:
-    """Writes a PNG: TCP tracking error, joint errors, and per joint the lumped model's torque, the
-    simulator's inverse dynamics and the applied torque, against time."""
+#: How long the plots of ``deltaph sim`` follow the robot after the plan's end T (s): the plan held
+#: at its end point (:func:`held`), long enough to see the tracking error of a 10-50 Hz loop settle.
+SETTLE_TIME = 0.1
+
+
+def held(traj: Trajectory, settle: float = SETTLE_TIME) -> Trajectory:
+    """``traj`` followed by ``settle`` s at rest at its end point (``cycle_of`` with a closing
+    dwell): :func:`track` of it shows the robot settling after the plan's end T; up to T its ticks
+    and the simulation are those of ``traj``."""
+    return cycle_of([traj], settle, 0.0)
+
+
+def plot_tracking(
+    result: TrackResult, path: str | Path, title: str = "", *, end_time: float | None = None, torque_limit: Any = None
+) -> Path:
+    """Writes the PNG of :func:`tracking_figure` (same arguments) and returns the path written."""
+    import matplotlib.pyplot as plt
+
+    fig = tracking_figure(result, title, end_time=end_time, torque_limit=torque_limit)
+    out = Path(path)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def tracking_figure(result: TrackResult, title: str = "", *, end_time: float | None = None, torque_limit: Any = None) -> Any:
+    """The figure of a tracking run: TCP tracking error, joint errors, and per joint the lumped
+    model's torque, the simulator's inverse dynamics and the applied torque, against time.
+    ``end_time`` (s), the plan's end T when ``result`` tracked it :func:`held` past T, is drawn as a
+    vertical line (what follows is the settling); ``torque_limit``, per joint a (min, max) pair in
+    N·m (``JointLimits.torque``), is drawn as horizontal lines on each torque panel. Returns the
+    matplotlib figure."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -449,26 +478,41 @@ def plot_tracking(result: TrackResult, path: str | Path, title: str = "") -> Pat
     t = result.t
     ax[0].plot(t, result.tcp_error * 1e3)
     ax[0].set_ylabel("TCP error (mm)")
-    ax[0].set_title(
-        title
-        or f"{'feed-forward + PD' if result.feedforward else 'PD alone'}: TCP error max {result.tcp_error_max * 1e3:.3f} mm, "
-        f"torque error rms {result.agreement.rms_error:.1%} / peak {result.agreement.peak_error:.1%} "
-        f"of {result.agreement.peak_torque:.2f} N·m"
-    )
-    for j in range(3):
-        ax[1].plot(t, (result.theta_sim[:, j] - result.theta_plan[:, j]) * 1e3, label=f"joint {j + 1}")
+    ax[0].set_title(title or _tracking_title(result, end_time))
+    for j, ls in enumerate(("-", "--", "-.")):
+        ax[1].plot(t, (result.theta_sim[:, j] - result.theta_plan[:, j]) * 1e3, ls=ls, label=f"joint {j + 1}")
     ax[1].set_ylabel("joint error (mrad)")
-    ax[1].legend(loc="upper right")
     for j in range(3):
         a: Any = ax[2 + j]
         a.plot(t, result.tau_sim[:, j], "k", lw=2, label="simulator (inverse dynamics)")
         a.plot(t, result.tau_model[:, j], "r--", label="lumped model")
         a.plot(t, result.tau_applied[:, j], "b:", label="applied")
+        if torque_limit is not None:
+            for k, val in enumerate(sorted(set(torque_limit[j]))):
+                a.axhline(val, color="m", ls="-.", lw=1.0, label="torque limit" if k == 0 else None)
         a.set_ylabel(f"τ{j + 1} (N·m)")
-        a.legend(loc="upper right", fontsize=8)
+    for a in ax:
+        if end_time is not None:
+            a.axvline(end_time, color="0.3", ls="--", lw=1.0, label="end of the plan T")
+        a.grid(alpha=0.3)
+    ax[1].legend(loc="upper left", fontsize=8)
+    ax[2].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax[-1].set_xlabel("t (s)")
+    ax[-1].set_xlim(float(t[0]), float(t[-1]))
     fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return fig
+
+
+def _tracking_title(result: TrackResult, end_time: float | None) -> str:
+    """The default title of :func:`tracking_figure`: the controller, the TCP error and the torque
+    agreement, and the settling time shown after T."""
+    head = "feed-forward + PD" if result.feedforward else "PD alone"
+    tcp, settle = result.tcp_error_max, ""
+    if end_time is not None:
+        tcp = float(result.tcp_error[result.t <= end_time + 1e-9].max())
+        settle = f" up to T, {float(result.t[-1]) - end_time:.2g} s of settling after it"
+    ag = result.agreement
+    return (
+        f"{head}: TCP error max {tcp * 1e3:.3f} mm{settle}\ntorque error rms {ag.rms_error:.1%} / peak "
+        f"{ag.peak_error:.1%} of {ag.peak_torque:.2f} N·m"
+    )

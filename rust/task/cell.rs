@@ -418,7 +418,7 @@ impl Cell {
                     };
                     return Err(Error::Collision(format!(
                         "the vertical stroke at the {name} point ({}, {}, {}) — the part swept from z = {} up to clearance_z = {zc} m \
-                         (platform) — {} partition {k} [min ({}, {}, {}), max ({}, {}, {})] by {} m (margin {} m): move the {name} \
+                         (platform) — {} partition {} [min ({}, {}, {}), max ({}, {}, {})] by {} m (margin {} m): move the {name} \
                          point ({name} in [task]) so that the part's footprint is at least the margin away from the partition's \
                          footprint (now {gap} m apart; {} m more), or lower or remove the partition in [cell]",
                         p.x,
@@ -426,6 +426,7 @@ impl Cell {
                         p.z,
                         p.z,
                         if d < 0.0 { "penetrates" } else { "passes within the margin of" },
+                        k + 1,
                         s.min.x,
                         s.min.y,
                         s.min.z,
@@ -519,9 +520,10 @@ impl Cell {
                 let below = s.max.z - bottom;
                 let rise = (below + report.margin).max(0.0);
                 let what = if v.lower_bound < 0.0 {
-                    format!("penetrates partition {}", v.partition)
+                    // Counted from 1 in messages, as the joints are (the first [[cell.partitions]] is 1).
+                    format!("penetrates partition {}", v.partition + 1)
                 } else {
-                    format!("comes within {} of partition {} (margin {})", mm(v.lower_bound), v.partition, mm(report.margin))
+                    format!("comes within {} of partition {} (margin {})", mm(v.lower_bound), v.partition + 1, mm(report.margin))
                 };
                 let height = if below >= 0.0 { format!("{} below", mm(below)) } else { format!("{} above", mm(-below)) };
                 // The depth of the sampled path (the bound adds the chord error, micrometres).

@@ -1,8 +1,9 @@
 """The ``deltaph`` command: demo, init, plan, check, sweep, payload, cycle, compare, map, sim.
 
-Exit codes: 0 ok, 2 invalid input (bad config, bad task, unreachable path, missing matplotlib,
-unwritable output), 3 infeasible (no p1 meets the joint limits, the planned cycle breaks them, or
-the carried part hits a partition of the configured ``[cell]``).
+Exit codes: 0 ok, 1 an internal error (a bug in deltaph: please report it with the config),
+2 invalid input (bad config, bad task, unreachable path, missing matplotlib, unwritable output),
+3 infeasible (no p1 meets the joint limits, the planned cycle breaks them, or the carried part
+hits a partition of the configured ``[cell]``).
 Errors go to stderr, one readable line each, never a traceback. Nothing that breaks a configured
 limit is written unless ``--allow-violations`` is given, and then the files say so.
 
@@ -20,11 +21,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from deltaph._core import DeltaphError
-from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, CliError
+from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_INVALID, EXIT_OK, CliError
 from deltaph.cli.parser import build_parser
 from deltaph.optimize import InfeasibleError
 
-__all__ = ["EXIT_INFEASIBLE", "EXIT_INVALID", "EXIT_OK", "CliError", "build_parser", "main"]
+__all__ = ["EXIT_INFEASIBLE", "EXIT_INTERNAL", "EXIT_INVALID", "EXIT_OK", "CliError", "build_parser", "main"]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -53,9 +54,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RecursionError:
         print("deltaph: error: an input nested too deeply to process", file=sys.stderr)
         return EXIT_INVALID
-    except (OSError, ValueError, TypeError, ArithmeticError, LookupError, AttributeError) as e:  # the last line of defence: one line
+    except OSError as e:  # a file that cannot be read or written
         print(f"deltaph: error: {type(e).__name__}: {e}", file=sys.stderr)
         return EXIT_INVALID
+    except (ValueError, TypeError, ArithmeticError, LookupError, AttributeError) as e:  # the last line of defence: one line
+        # Bad input is refused above with a typed error; anything else is deltaph's own fault.
+        print(
+            f"deltaph: internal error: {type(e).__name__}: {e} (a bug in deltaph, not in your input: please report it with the config)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -10,7 +10,7 @@ from deltaph.io.config import Config
 from deltaph.io.drive import DriveConvention, drive_arg
 from deltaph.optimize import OptimizeOptions, OptimizeResult, TimeOptimalResult, optimize_p1, plan_time_optimal
 
-EXIT_OK, EXIT_INVALID, EXIT_INFEASIBLE = 0, 2, 3
+EXIT_OK, EXIT_INTERNAL, EXIT_INVALID, EXIT_INFEASIBLE = 0, 1, 2, 3
 
 CONFIG_HELP = "the cell's TOML file ([robot], [task], optional [limits], [optimize], [dynamics]); `deltaph init` writes a template"
 
@@ -63,5 +63,5 @@ def clearance(cfg: Config, traj: Trajectory, rate: float) -> None:
     except CollisionError as e:
         raise CliError(f"collision: {e}", EXIT_INFEASIBLE) from None
     c = r.closest
-    where = "" if c is None else f" (partition {c.partition}, at t = {c.time:.4f} s)"
+    where = "" if c is None else f" (partition {c.partition + 1}, at t = {c.time:.4f} s)"
     print(f"clearance: the carried part clears every partition of [cell] by >= {r.min_distance * 1e3:.3f} mm{where}")

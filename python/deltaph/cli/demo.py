@@ -42,7 +42,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
         try:
             from deltaph.plots import plot_trajectory
 
-            plot_trajectory(traj, robot, out / f"{name}.png", limits, rate)
+            plot_trajectory(traj, robot, out / f"{name}.png", limits, rate, title=name, cell=cfg.cell)
             files.append(f"  wrote {out / (name + '.png')}")
         except ModuleNotFoundError as e:
             files.append(f"  no plot: {e}")

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+from functools import partial
+from pathlib import Path
 
 import numpy as np
 
@@ -61,14 +63,19 @@ def cmd_sim(args: argparse.Namespace) -> int:
         + (f" ({args.bandwidth:g} Hz loop)" if args.kp is None and args.kd is None else "")
     )
     print(sim_table(s))
+    plots: dict[Path, sim.TrackResult] = {}
+    if args.plot is not None and pd_path is not None:
+        # The plots follow the robot sim.SETTLE_TIME past the plan's end T (the plan held there).
+        for path, feedforward in ((args.plot, True), (pd_path, False)):
+            plots[path] = sim.track(sim.held(traj), cfg.robot, cfg.dynamics, kp, kd, rate, feedforward=feedforward)
+    limit = cfg.limits.torque if cfg.limits is not None else None
     with Outputs(cfg.path, sim_outputs) as out:
         if args.json is not None:
             import json
 
             out.write(args.json, lambda p: p.write_text(json.dumps(s, indent=2) + "\n"))
-        if args.plot is not None and pd_path is not None:
-            out.write(args.plot, lambda p: sim.plot_tracking(ff, p))
-            out.write(pd_path, lambda p: sim.plot_tracking(pd, p))
+        for path, settled in plots.items():
+            out.write(path, partial(sim.plot_tracking, settled, end_time=traj.duration, torque_limit=limit))
     for path in (args.json, args.plot, pd_path):
         if path is not None:
             print(f"wrote {path}")

@@ -56,7 +56,7 @@ Example (the paper's Case 1 cell; see ``examples/*.toml``)::
     [cycle]                      # optional; `deltaph cycle`: a sequence of picks (deltaph.plan_cycle)
     dwell = 0.05                 # s at each pick and place
     returning = true             # back to the first pick, ready to repeat
-    method = "paper"
+    method = "paper"            # default: "time-optimal" when [optimize] method is, else "paper"
     [[cycle.moves]]              # transition, accelerations (and clearance_z without [cell]) from [task]
     pick = [-0.1, 0.0, -0.8]
     place = [0.1, 0.0, -0.8]
@@ -93,7 +93,7 @@ import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from deltaph._core import (
     Box,
@@ -113,6 +113,9 @@ from deltaph.dynamics import REQUIRED as DYNAMICS_REQUIRED
 from deltaph.io.drive import DriveConvention
 from deltaph.limits import CartesianLimits, Margin, margins
 from deltaph.optimize import OptimizeOptions
+
+if TYPE_CHECKING:
+    from deltaph.cycle import CycleResult
 
 SCHEMA_VERSION = 1
 
@@ -151,6 +154,38 @@ class Config:
             return []
         rate = self.optimize.rate_hz if rate_hz is None else rate_hz
         return margins(traj, self.robot, self.limits, rate, self.dynamics, self.tcp)
+
+    def plan_cycle(self, rate_hz: float | None = None) -> CycleResult:
+        """The ``[cycle]`` planned as ``deltaph cycle`` plans it (``deltaph.plan_cycle`` with this
+        config's robot, cell, limits (when ``optimize.p1`` is "auto"), dynamics, TCP limits and
+        ``[task]`` transition and accelerations), checked for reachability and clearance at
+        ``rate_hz`` (default ``optimize.rate_hz``).
+
+        Raises:
+            ConfigError: the config has no ``[cycle]`` table.
+            CollisionError: the carried part hits a partition of ``[cell]``.
+        """
+        from deltaph.cycle import plan_cycle
+
+        if self.cycle is None:
+            raise ConfigError(f"{self.path}: planning a cycle needs a [cycle] table with [[cycle.moves]] (pick, place)")
+        t, spec = self.task, self.cycle
+        return plan_cycle(
+            self.robot,
+            spec.moves,  # type: ignore[arg-type]
+            cell=self.cell,
+            limits=self.limits if self.optimize.p1 == "auto" else None,
+            transition=t.transition,
+            dwell=spec.dwell,
+            method=spec.method,
+            returning=spec.returning,
+            vertical_accel=t.vertical_accel,
+            horizontal_accel=t.horizontal_accel,
+            clearance_z=None if self.cell is not None else t.clearance_z,
+            dynamics=self.dynamics,
+            rate_hz=self.optimize.rate_hz if rate_hz is None else rate_hz,
+            tcp=self.tcp,
+        )
 
 
 @dataclass(frozen=True)
@@ -422,7 +457,7 @@ def _drive(path: Path, d: dict[str, Any]) -> DriveConvention:
         raise ConfigError(f"{path}: [drive]: {e}") from None
 
 
-def _cycle(path: Path, c: dict[str, Any]) -> CycleSpec:
+def _cycle(path: Path, c: dict[str, Any], optimize: OptimizeOptions) -> CycleSpec:
     moves = c["moves"]
     if not isinstance(moves, list) or not moves:
         raise ConfigError(f"{path}: cycle.moves must be one or more [[cycle.moves]] tables with pick and place")
@@ -435,7 +470,9 @@ def _cycle(path: Path, c: dict[str, Any]) -> CycleSpec:
     returning = c.get("returning", True)
     if not isinstance(returning, bool):
         raise ConfigError(f"{path}: cycle.returning must be true or false, got {_show(returning)}")
-    method = c.get("method", "paper")
+    # Without its own method the cycle plans as [optimize] says: the time-optimal planner there
+    # plans the cycle's moves too.
+    method = c.get("method", "time-optimal" if optimize.method == "time-optimal" else "paper")
     if method not in ("paper", "time-optimal"):
         raise ConfigError(f'{path}: cycle.method must be "paper" or "time-optimal", got {_show(method)}')
     return CycleSpec(pairs, dwell, returning, method)
@@ -523,7 +560,10 @@ def load_config(path: str | Path) -> Config:
         path: the TOML file.
 
     Returns:
-        A ``Config`` (``robot``, ``task``, ``limits`` or None, ``optimize``, ``path``, ``dynamics`` or None).
+        A ``Config``: ``robot``, ``task``, ``limits``, ``optimize``, ``path``, and for each optional
+        table its value or None: ``dynamics``, ``cell`` (a ``Cell``), ``drive``, ``cycle`` (a
+        ``CycleSpec``: ``moves``, ``dwell``, ``returning``, ``method``, the arguments of
+        ``plan_cycle``), ``tcp`` (``[tcp_limits]``), ``conveyor``, ``line``, ``arrivals``.
 
     Raises:
         ConfigError: a missing file, invalid TOML, an unknown table or key, a missing key, a value of
@@ -563,7 +603,7 @@ def _load(path: Path) -> Config:
         raise ConfigError(f"{path}: limits.torque needs a [dynamics] table (the masses and inertias the torques come from)")
     cell = _cell(path, tables["cell"]) if "cell" in tables else None
     drive = _drive(path, tables["drive"]) if "drive" in tables else None
-    cycle = _cycle(path, tables["cycle"]) if "cycle" in tables else None
+    cycle = _cycle(path, tables["cycle"], opt) if "cycle" in tables else None
     tcp = None
     if "tcp_limits" in tables:
         try:

@@ -70,6 +70,39 @@ rate_hz = 1000.0                 # the controller rate (Hz) of the limit checks 
 # payload = 0.0                  # the carried part (kg); optional, default 0
 # forearm_split = 0.6666666666666666  # share of a forearm lumped at the elbow; optional, default 2/3
 # gravity = 9.81                 # (m/s²) along −z; optional, default 9.81
+
+# [tcp_limits]                   # optional: limits of the tool point (m/s, m/s², m/s³); any of the three
+# speed = 2.0
+# acceleration = 30.0
+# jerk = 2000.0
+
+# [cell]                         # optional: partitions the carried part must clear (checked by plan, check, cycle)
+# tool_offset = [0.0, 0.0, -0.02]  # the tool point from the platform centre (m)
+# margin = 0.005                 # the clearance required (m)
+# [[cell.partitions]]            # one table per partition: an axis-aligned box (m); its top sets the clearance line
+# min = [-0.005, -0.2, -0.85]
+# max = [0.005, 0.2, -0.80]
+# [cell.part]                    # the carried part in the tool frame (m)
+# min = [-0.01, -0.01, -0.02]
+# max = [0.01, 0.01, 0.0]
+
+# [cycle]                        # optional: `deltaph cycle`, a sequence of picks planned as one trajectory
+# dwell = 0.05                   # s held at each pick and place
+# returning = true               # back to the first pick at the end, ready to repeat
+# method = "time-optimal"        # default: [optimize] method if "time-optimal", else "paper"
+# [[cycle.moves]]                # one table per pick: transition, accelerations (and clearance) from [task]/[cell]
+# pick = [-0.140, -0.05, -0.780]
+# place = [0.140, -0.05, -0.775]
+# [[cycle.moves]]
+# pick = [-0.140, 0.05, -0.780]
+# place = [0.140, 0.05, -0.775]
+
+# [drive]                        # optional: how the drives count (deltaph.io.DriveConvention)
+# offset = [0.0, 0.0, 0.0]       # rad: theta_drive = direction * theta + offset
+# direction = [1, 1, 1]          # +1 or -1 per joint
+# joint_names = ["j1", "j2", "j3"]
+#
+# The belt tables ([conveyor], [line], [arrivals]) are on the docs' "TOML schema" page.
 """
 
 

@@ -210,25 +210,9 @@ def scene_of_trajectory(
 def _plan_cycle(cfg: Any, rate: float) -> Trajectory:
     """The ``[cycle]`` of ``cfg`` planned with the arguments ``deltaph cycle`` passes."""
     from deltaph.cli.common import EXIT_INFEASIBLE, CliError
-    from deltaph.cycle import plan_cycle
 
-    t, spec = cfg.task, cfg.cycle
     try:
-        r = plan_cycle(
-            cfg.robot,
-            spec.moves,
-            cell=cfg.cell,
-            limits=cfg.limits if cfg.optimize.p1 == "auto" else None,
-            transition=t.transition,
-            dwell=spec.dwell,
-            method=spec.method,
-            returning=spec.returning,
-            vertical_accel=t.vertical_accel,
-            horizontal_accel=t.horizontal_accel,
-            clearance_z=None if cfg.cell is not None else t.clearance_z,
-            dynamics=cfg.dynamics,
-            rate_hz=rate,
-        )
+        r = cfg.plan_cycle(rate)
     except CollisionError as e:
         raise CliError(f"collision: {e}", EXIT_INFEASIBLE) from None
     return r.trajectory
