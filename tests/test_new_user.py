@@ -233,7 +233,7 @@ def test_a_map_plans_as_the_config_says(cli, tmp_path):
 def test_a_cycle_names_its_phases_as_its_segment_table(cli, tmp_path, method):
     import json
 
-    from deltaph.cycle import describe_margin, phase_names, plan_cycle, step_names
+    from deltaph.cycle import plan_cycle, step_names
 
     src = ROOT / "examples" / "cycle_two_picks.toml"
     text = src.read_text()
@@ -255,9 +255,9 @@ def test_a_cycle_names_its_phases_as_its_segment_table(cli, tmp_path, method):
         cfg.robot, cfg.cycle.moves, cell=cfg.cell, limits=cfg.limits, transition=cfg.task.transition, dwell=cfg.cycle.dwell, method=method
     )
     assert [s.name for s in res.segments] == step_names(res.trajectory) == table
-    assert phase_names(res.trajectory) == phases
+    assert [ph.name for ph in res.trajectory.phases] == phases
     worst = max(res.trajectory.margins(cfg.robot, cfg.limits, 1000.0), key=lambda m: m.used)
-    said = describe_margin(worst, res.trajectory)
+    said = worst.describe()
     assert any(f"(phase {name})" in said for name in phases), said
 
 

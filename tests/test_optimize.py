@@ -245,3 +245,40 @@ def test_the_bracket_finds_a_window_narrower_than_its_grid(case2, robot):
     assert abs(b.p1 - best.x) < 0.01 and tcp_accel(b.p1 + 0.01) > tcp.acceleration
     ip = deltaph.optimize_p1(case2, robot, loose, method="interior-point", tcp=tcp)
     assert abs(b.p1 - ip.p1) < 1e-3, (b.p1, ip.p1)
+
+
+def test_interior_point_on_an_infeasible_task_diagnoses_inside_the_bounds(monkeypatch):
+    """A user's cell (tests/test_payload_cli.py's, with the task's accelerations raised to 15/30 m/s²)
+    at 4 kg: no p1 meets the 25 N·m torque limit. trust-constr's step left the bounds, down to
+    p1 = -0.167, and the plan there raised InvalidTaskError ("p1 = -0.167... is not allowed")
+    instead of the InfeasibleError with its diagnosis."""
+    # The config's arm angles to the last digit: the solver's path (and the step out of the bounds) hangs on them.
+    robot = deltaph.DeltaRobot(0.2, 0.05, 0.35, 0.9, (1.5707963267948966, 3.6651914291880923, 5.759586531581288))
+    task = deltaph.PickPlace(
+        pick=(-0.15, 0.0, -0.85),
+        place=(0.15, 0.0, -0.85),
+        clearance_z=-0.82,
+        transition=0.02,
+        vertical_accel=15.0,
+        horizontal_accel=30.0,
+    )
+    limits = deltaph.JointLimits(position=(-0.6, 1.4), velocity=6.0, acceleration=120.0, jerk=5000.0, torque=25.0)
+    dyn = deltaph.DeltaDynamics(0.05, 1.0, 0.175, 0.1, 0.3, 0.6, payload=4.0, forearm_split=2 / 3, gravity=9.81)
+    lo, hi = deltaph.optimize.P1_BOUNDS
+    planned = []
+    trajectory = deltaph.optimize._Problem.trajectory
+    monkeypatch.setattr(deltaph.optimize._Problem, "trajectory", lambda self, p1: planned.append(p1) or trajectory(self, p1))
+    with pytest.raises(deltaph.InfeasibleError) as info:
+        deltaph.optimize_p1(task, robot, limits, method="interior-point", dynamics=dyn)
+    e = info.value
+    assert lo <= min(planned) and max(planned) <= hi and lo <= e.p1 <= hi
+    assert e.margin.quantity == "torque" and e.margin.used > 1.0
+    msg = str(e)
+    assert f"no p1 in [{lo:g}, {hi:g}] meets every joint limit" in msg and "torque" in msg
+    # What would fix it: a lighter payload, or the time-optimal planner (which plans this task).
+    assert "a lighter payload than 4 kg" in msg
+    assert e.time_optimal is not None and "time-optimal" in msg
+    # The same diagnosis as the bracket method's.
+    with pytest.raises(deltaph.InfeasibleError) as br:
+        deltaph.optimize_p1(task, robot, limits, method="bracket", dynamics=dyn)
+    assert str(br.value) == msg

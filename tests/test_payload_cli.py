@@ -149,3 +149,28 @@ def test_autonox_table(capsys):
     # 6 kg needs more torque than the paper's fixed accelerations allow; the time-optimal plan slows down instead.
     assert table[4][2] is None and table[4][3].startswith("infeasible [1]: joint 1 torque")
     assert table[5][2] is not None
+
+
+def test_the_python_table_is_the_cli_table(user_cell, capsys):
+    """``deltaph.study.payload_table`` is the one home of the study: its entries name the binding
+    limits the CLI rows name, with the same move times, and ``to_text()`` is what the CLI prints."""
+    import numpy as np
+    from deltaph.study import binding_margins, payload_table, short_margin
+
+    out = run(capsys, user_cell, "--max", 4, "--steps", 2)
+    cfg = load_config(user_cell)
+    table = payload_table(cfg.task, cfg.robot, cfg.dynamics, cfg.limits, np.linspace(0.0, 4.0, 3), cfg.optimize)
+    text = table.to_text()
+    assert max(len(line) for line in text.splitlines()) <= 140, text
+    assert text + "\n" == out
+    entries = [(r.payload, e) for r in table.rows for e in r.entries]
+    cli = rows(out)
+    assert [(p, e.planner) for p, e in entries] == [(p, pl) for p, pl, _, _ in cli]
+    for (_, e), (_, _, duration, binding) in zip(entries, cli, strict=True):
+        if e.feasible:
+            assert e.duration == pytest.approx(duration, abs=1e-5)
+            assert e.binding_margins == binding_margins(list(e.margins)) and e.binding_margins
+            assert binding == ", ".join(short_margin(m) for m in e.binding_margins)
+        else:
+            assert duration is None and e.error is not None and str(e.error) == e.binding
+            assert binding.startswith("infeasible [1]: " + short_margin(e.error.margin))

@@ -29,7 +29,6 @@ from deltaph._core import (
     DeltaRobot,
     InvalidInputError,
     JointLimits,
-    Margin,
     PickPlace,
     Trajectory,
     cycle_of,
@@ -45,9 +44,6 @@ __all__ = [
     "CycleStep",
     "cycle_of",
     "cycle_steps",
-    "describe_margin",
-    "margin_phase",
-    "phase_names",
     "plan_cycle",
     "standard_cycle",
     "step_names",
@@ -165,23 +161,6 @@ def step_names(traj: Trajectory) -> list[str]:
     if not isinstance(traj, Trajectory) or traj.kind != "cycle":
         return []
     return [st.name for st in cycle_steps(traj)]
-
-
-def phase_names(traj: Trajectory) -> list[str]:
-    """The name of every phase of ``traj.phases``: a single move's own names ("2 B-C"); in a
-    cycle, each motion's phases as "<step>: <phase>" ("return 1: 2 B-C") and each dwell as its step
-    ("dwell at place 1"), with the step names of :func:`step_names`."""
-    return [ph.name for ph in traj.phases]
-
-
-def margin_phase(m: Margin, traj: Trajectory, names: Sequence[str] | None = None) -> str:
-    """The phase of ``m`` (a margin of ``traj``), named as :func:`phase_names` names it."""
-    return m.phase
-
-
-def describe_margin(m: Margin, traj: Trajectory) -> str:
-    """``m.describe()``; its phase is named as :func:`phase_names` names it."""
-    return m.describe()
 
 
 def _segments(traj: Trajectory) -> list[CycleSegment]:

@@ -528,11 +528,25 @@ def _interior_point(prob: _Problem, lo: float, hi: float, options: dict) -> tupl
     from scipy.optimize import Bounds, NonlinearConstraint, minimize
 
     scale = 1.0 / prob.trajectory(lo).duration
+    # trust-constr treats the bounds as inequality constraints that its iterates may violate: on a
+    # task no p1 makes feasible its step can leave [lo, hi], down to p1 < 0, where no plan exists
+    # (an InvalidTaskError instead of the diagnosis). Outside the bounds the problem is extended
+    # from the nearest bound: the objective linearly (still falling with p1, at its mean slope over
+    # the bounds), every used fraction by the distance, so no point outside is better or feasible.
+    # Inside the bounds nothing changes.
+    slope = (prob.trajectory(lo).duration - prob.trajectory(hi).duration) * scale / (hi - lo)
 
     def objective(x: np.ndarray) -> float:
-        return prob.trajectory(float(x[0])).duration * scale
+        p = float(x[0])
+        inside = min(max(p, lo), hi)
+        return prob.trajectory(inside).duration * scale - slope * (p - inside)
 
-    constraint = NonlinearConstraint(lambda x: prob.used_vector(float(x[0])), -np.inf, 1.0)
+    def used(x: np.ndarray) -> np.ndarray:
+        p = float(x[0])
+        inside = min(max(p, lo), hi)
+        return prob.used_vector(inside) + abs(p - inside)
+
+    constraint = NonlinearConstraint(used, -np.inf, 1.0)
     x0 = np.array([lo + 0.25 * (hi - lo)])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # quasi-Newton update on a 1-D problem

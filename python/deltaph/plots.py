@@ -223,11 +223,10 @@ def _phase_label(name: str) -> str:
 
 def _label_phases(a: Any, traj: Trajectory) -> None:
     """Each phase's name (A-B, B-C, ...) at the top of axes ``a``, centred on the phase."""
-    from deltaph.cycle import phase_names
-
     phases = traj.phases
     vertical = len(phases) > 8
-    for ph, name in zip(phases, phase_names(traj), strict=True):
+    for ph in phases:
+        name = ph.name
         if ph.duration <= 0.0:
             continue
         a.text(

@@ -6,15 +6,13 @@ from __future__ import annotations
 import argparse
 
 from deltaph._core import CollisionError
-from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, CliError, drive_of
+from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, CliError, clearance, drive_of
 from deltaph.cli.outputs import check_outputs, outputs
 from deltaph.io.config import load_config
 from deltaph.limits import broken
 
 
 def cmd_cycle(args: argparse.Namespace) -> int:
-    from deltaph.cycle import describe_margin
-
     check_outputs(args.config, [("--csv", args.csv), ("--json", args.json), ("--plot", args.plot)])
     cfg = load_config(args.config)
     if cfg.cycle is None:
@@ -25,10 +23,13 @@ def cmd_cycle(args: argparse.Namespace) -> int:
     except CollisionError as e:
         raise CliError(f"collision: {e}", EXIT_INFEASIBLE) from None
     print(r.table())
-    bad = broken(cfg.margins(r.trajectory, rate))
+    ms = cfg.margins(r.trajectory, rate)
+    bad = broken(ms)
     if bad:
-        worst = describe_margin(bad[0], r.trajectory)
-        raise CliError(f"the cycle breaks {len(bad)} limit(s) of [limits], worst {worst}; nothing written", EXIT_INFEASIBLE)
+        raise CliError(f"the cycle breaks {len(bad)} limit(s) of [limits], worst {bad[0].describe()}; nothing written", EXIT_INFEASIBLE)
+    if ms:
+        print(f"limits: all {len(ms)} held on the exact extremes; most used: {ms[0].describe()}")
+    clearance(cfg, r.trajectory, rate)
     drive = drive_of(cfg, args.joint_names)
     for line in outputs(
         r.trajectory,

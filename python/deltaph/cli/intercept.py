@@ -10,7 +10,6 @@ from deltaph._core import CollisionError, plan_intercept_sequence
 from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, CliError, drive_of
 from deltaph.cli.outputs import check_outputs, outputs
 from deltaph.cli.tables import margin_table
-from deltaph.cycle import describe_margin
 from deltaph.io.config import Config, load_config
 from deltaph.limits import broken
 
@@ -66,14 +65,27 @@ def cmd_intercept(args: argparse.Namespace) -> int:
     ms = cfg.margins(seq.trajectory, rate)
     bad = broken(ms)
     if bad:
-        print(margin_table(ms, seq.trajectory))
-        worst = describe_margin(bad[0], seq.trajectory)
+        print(margin_table(ms))
+        worst = bad[0].describe()
         raise CliError(f"the run breaks {len(bad)} limit(s) of [limits], worst {worst}; nothing written", EXIT_INFEASIBLE)
     if ms:
-        print(f"binding: {describe_margin(ms[0], seq.trajectory)}")
+        print(f"binding: {ms[0].describe()}")
     drive = drive_of(cfg, args.joint_names)
     for line in outputs(
-        seq.trajectory, cfg.robot, rate, args.csv, args.json, args.plot, cfg.limits, None, None, cfg.dynamics, drive, cfg.tcp, cfg.path
+        seq.trajectory,
+        cfg.robot,
+        rate,
+        args.csv,
+        args.json,
+        args.plot,
+        cfg.limits,
+        None,
+        None,
+        cfg.dynamics,
+        drive,
+        cfg.tcp,
+        cfg.path,
+        cell=cfg.cell,
     ):
         print(line)
     return EXIT_OK

@@ -12,7 +12,6 @@ from typing import Any, TypeVar
 
 from deltaph._core import CartesianLimits, Cell, DeltaDynamics, DeltaRobot, JointLimits, Margin, Trajectory
 from deltaph.cli.common import EXIT_INVALID, CliError
-from deltaph.io.config import load_config
 from deltaph.io.drive import DriveConvention
 from deltaph.optimize import OptimizeResult, TimeOptimalResult
 
@@ -171,7 +170,7 @@ def outputs(
 ) -> list[str]:
     """Writes the requested CSV, JSON and plot of ``traj``, all or nothing (see :class:`Outputs`);
     none may be ``config`` or another of them. The plot is titled ``title`` (default the config
-    file's stem) and draws the partitions of ``cell`` (default the config's [cell]). Returns the
+    file's stem) and draws the partitions of ``cell``. Returns the
     "wrote ..." lines."""
     from deltaph.io.export import plan_summary, write_csv, write_json
 
@@ -188,8 +187,6 @@ def outputs(
         if png is not None:
             from deltaph.plots import plot_trajectory
 
-            if cell is None and config is not None:
-                cell = load_config(config).cell  # the callers that do not pass it: its partitions
             name = title if title is not None else (Path(config).stem if config is not None else "")
             jerk = True if isinstance(res, TimeOptimalResult) and res.jerk_limited else None  # None: when limits has jerk
             try:

@@ -34,7 +34,20 @@ def cmd_plan(args: argparse.Namespace) -> int:
     clearance(cfg, traj, rate)
     drive = drive_of(cfg, args.joint_names)
     for line in outputs(
-        traj, cfg.robot, rate, args.csv, args.json, args.plot, cfg.limits, res, bad or None, cfg.dynamics, drive, cfg.tcp, cfg.path
+        traj,
+        cfg.robot,
+        rate,
+        args.csv,
+        args.json,
+        args.plot,
+        cfg.limits,
+        res,
+        bad or None,
+        cfg.dynamics,
+        drive,
+        cfg.tcp,
+        cfg.path,
+        cell=cfg.cell,
     ):
         print(line)
     if bad:

@@ -3,8 +3,6 @@ the planner comparison and the physics check, as fixed-width tables."""
 
 from __future__ import annotations
 
-import re
-import textwrap
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -14,7 +12,6 @@ from deltaph.analysis import joint_travel, peak_joint_rates
 from deltaph.optimize import OptimizeResult, TimeOptimalResult
 
 if TYPE_CHECKING:
-    from deltaph.cli.payload import PayloadPlan
     from deltaph.study.planners import PlannerRow
 
 
@@ -57,16 +54,12 @@ def report(traj: Trajectory, robot: DeltaRobot, rate_hz: float) -> str:
     )
 
 
-def margin_table(ms: list[Margin], traj: Trajectory | None = None) -> str:
-    """The margins, most used first; a broken limit is marked. With ``traj`` (the trajectory of
-    the margins) the phases are named as ``deltaph.cycle.phase_names`` names them."""
-    from deltaph.cycle import describe_margin
-
+def margin_table(ms: list[Margin]) -> str:
+    """The margins, most used first; a broken limit is marked."""
     lines = ["limit margins (used fraction, most used first):"]
     for m in sorted(ms, key=lambda m: -m.used):
         flag = "  BROKEN" if not m.ok else ""
-        text = m.describe() if traj is None else describe_margin(m, traj)
-        lines.append(f"  {100 * max(m.used, 0.0):6.1f}%  {text}{flag}")
+        lines.append(f"  {100 * max(m.used, 0.0):6.1f}%  {m.describe()}{flag}")
     return "\n".join(lines)
 
 
@@ -133,105 +126,3 @@ def _rms(per_joint: list[float]) -> float:
 
 def _ratio(num: float, den: float) -> str:
     return f"{num / den:.1f}x" if den > 0 else "-"
-
-
-#: Limits used within this much of the most used one are all named binding by ``deltaph payload``.
-BINDING_TOLERANCE = 1e-3
-#: The width the notes under the payload table are wrapped to.
-NOTE_WIDTH = 120
-
-
-def short_margin(m: Margin) -> str:
-    """A margin in a few words: ``joint 1 torque 99.7 % (E-F)`` (``m.describe()`` is the long form)."""
-    who = f"joint {m.joint} {m.quantity}" if m.joint is not None else m.quantity
-    where = f" ({m.segment})" if m.segment else ""
-    return f"{who} {100 * max(m.used, 0.0):.1f} %{where}"
-
-
-def binding_margins(ms: list[Margin], tol: float = BINDING_TOLERANCE) -> list[Margin]:
-    """The limits that set a plan's duration: per quantity the most used margin, for every quantity
-    used within ``tol`` of the most used margin of all, most used first. Planners stop at the first
-    limit they reach, but a jerk-limited plan usually rides two (e.g. the jerk and the torque)
-    within rounding of 100 %: naming only the top one names whichever won by 1e-4."""
-    if not ms:
-        return []
-    top = max(m.used for m in ms)
-    best: dict[str, Margin] = {}
-    for m in sorted(ms, key=lambda m: -m.used):
-        if m.used >= top - tol and m.quantity not in best:
-            best[m.quantity] = m
-    return list(best.values())
-
-
-_FRACTION = re.compile(r"\((-?[0-9.]+)% used: the fraction of the way from [^)]*\)")
-
-
-def _short_error(e: Exception) -> str:
-    """An infeasible entry in a few words: the broken limit at the least-violating p1 and the fix."""
-    margin, p1 = getattr(e, "margin", None), getattr(e, "p1", None)
-    if margin is None:
-        text = str(e)
-        return text.split(": ", 1)[0] if ": " in text[:80] else text[:60].rstrip() + "…"
-    at = f" at p1 {p1:.4g}" if p1 is not None else ""
-    parameter, suggested = getattr(e, "parameter", None), getattr(e, "suggested", None)
-    fix = f"; try {parameter} ≤ {suggested:.3g}" if parameter is not None and suggested is not None else ""
-    return f"{short_margin(margin)}{at}{fix}"
-
-
-def payload_report(rows: list[list[PayloadPlan]]) -> str:
-    """The table of ``deltaph payload``: per payload and planner the move time, picks per minute,
-    p1 and the binding limit(s) in a few words, then the notes once: what the percentages mean, how
-    the binding limits are chosen and, for infeasible entries, what the short form says and one
-    full diagnosis (an error without a broken limit, each distinct one once)."""
-    from deltaph.analysis import picks_per_minute
-
-    lines = [f"{'payload [kg]':>12} {'planner':>12} {'T_move [s]':>10} {'picks/min':>9} {'p1':>7}  binding limit(s)"]
-    diagnosed: list[tuple[PayloadPlan, Exception]] = []
-    errors: list[str] = []
-    any_tie = any_bound = False
-    for row in rows:
-        for k, e in enumerate(row):
-            head = f"{e.payload:12.3f}" if k == 0 else " " * 12
-            if e.error is None and e.duration is not None:
-                p1 = f"{e.p1:7.4f}" if e.p1 is not None else f"{'—':>7}"
-                named = binding_margins(e.margins)
-                any_tie |= len(named) > 1
-                if e.limited_by == "bound":
-                    any_bound = True
-                    text = "none: p1 at its upper bound (most used " + (short_margin(named[0]) if named else "—") + ")"
-                else:
-                    text = ", ".join(short_margin(m) for m in named) or "—"
-                lines.append(f"{head} {e.planner:>12} {e.duration:10.5f} {picks_per_minute(e.duration):9.1f} {p1}  {text}")
-                continue
-            assert e.error is not None
-            if getattr(e.error, "margin", None) is not None:
-                diagnosed.append((e, e.error))
-                ref = "[1]"
-            else:
-                full = str(e.error)
-                if full not in errors:
-                    errors.append(full)
-                ref = f"[{errors.index(full) + 2}]"
-            lines.append(f"{head} {e.planner:>12} {'—':>10} {'—':>9} {'—':>7}  infeasible {ref}: {_short_error(e.error)}")
-    notes = [
-        "% used: the fraction of the way from 0 to the limit (100 % = at the limit).",
-        f"binding limit(s): the most used limit and every other quantity within {100 * BINDING_TOLERANCE:g} % of it; each of "
-        "them sets the move time (relaxing any one of them shortens the move, relaxing any other limit does not).",
-    ]
-    if any_tie:
-        notes.append(
-            "Two names on a row: with a jerk limit the time-optimal plan runs against the jerk limit and against the limit "
-            "it reaches without jerk (e.g. the torque, which grows with the payload) at once, to rounding."
-        )
-    if any_bound:
-        notes.append("p1 at its upper bound: the paper planner's optimum is the bound on p1 ([optimize] bounds); no limit binds.")
-    if diagnosed:
-        e, err = diagnosed[0]
-        notes.append(
-            "[1] infeasible: no p1 within the bounds meets every limit. The row names the limit broken most at the "
-            "least-violating p1 and, when lowering one of the task's accelerations (m/s²) helps, the value that does. "
-            f"In full, at {e.payload:g} kg ({e.planner}): " + _FRACTION.sub(r"(\1% used)", str(err))
-        )
-    for i, text in enumerate(errors, 2):
-        notes.append(f"[{i}] " + _FRACTION.sub(r"(\1% used)", text))
-    return "\n".join(lines + [""] + [textwrap.fill(n, NOTE_WIDTH, subsequent_indent="    ") for n in notes])

@@ -10,7 +10,17 @@ from typing import Any
 
 import numpy as np
 
-from deltaph._core import CartesianLimits, DeltaDynamics, DeltaRobot, InvalidInputError, JointLimits, JointTrajectory, Margin, Trajectory
+from deltaph._core import (
+    CartesianLimits,
+    DeltaDynamics,
+    DeltaRobot,
+    InvalidInputError,
+    JointLimits,
+    JointTrajectory,
+    Margin,
+    Trajectory,
+    cycle_steps,
+)
 from deltaph.analysis import joint_travel
 from deltaph.io.drive import IDENTITY, DriveConvention, drive_arg
 from deltaph.limits import margins
@@ -180,6 +190,22 @@ def to_joint_trajectory_msg(
     return {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""}, "joint_names": list(joint_names), "points": points}
 
 
+def _steps(traj: Trajectory) -> list[dict[str, Any]] | None:
+    """A cycle's steps (``cycle_steps``) as plain data: name, kind, start, duration, and for a move
+    its planner ("paper" or "time-optimal"), pick and place; None for a single move."""
+    if traj.kind != "cycle":
+        return None
+    out = []
+    for st in cycle_steps(traj):
+        d: dict[str, Any] = {"name": st.name, "kind": st.kind, "start": st.start, "duration": st.duration}
+        if st.motion is not None:
+            d |= {"planner": st.motion.kind, "pick": list(st.motion.task.pick), "place": list(st.motion.task.place)}
+        else:
+            d["at"] = st.at
+        out.append(d)
+    return out
+
+
 def plan_summary(
     traj: Trajectory,
     robot: DeltaRobot,
@@ -212,13 +238,7 @@ def plan_summary(
         >>> s["case"], round(s["T_all"], 5), len(s["limits_broken"]) > 0
         (2, 0.30282, True)
     """
-    from deltaph.cycle import margin_phase, phase_names
-
     task = traj.task
-    names = phase_names(traj)
-
-    def margin_dict(m: Margin) -> dict[str, Any]:
-        return {**m.to_dict(), "phase": margin_phase(m, traj, names)}
 
     js = traj.joint_trajectory(robot, rate_hz)
     ex = traj.joint_extremes(robot, rate_hz, dynamics)
@@ -244,7 +264,7 @@ def plan_summary(
         "kind": traj.kind,
         "phases": [
             {
-                "name": name,
+                "name": p.name,
                 "kind": p.kind,
                 "start_time": p.start_time,
                 "duration": p.duration,
@@ -254,8 +274,9 @@ def plan_summary(
                 "start_point": list(p.start_point),
                 "end_point": list(p.end_point),
             }
-            for p, name in zip(traj.phases, names, strict=True)
+            for p in traj.phases
         ],
+        "steps": _steps(traj),
         "extremes": {
             name: {
                 "max": ex.max[q].tolist(),
@@ -268,9 +289,9 @@ def plan_summary(
     }
     if limits is not None:
         ms = margins(traj, robot, limits, rate_hz, dynamics, tcp)
-        out["margins"] = [margin_dict(m) for m in ms]
-        out["binding"] = margin_dict(ms[0])
-        out["limits_broken"] = [margin_dict(m) for m in ms if not m.ok]
+        out["margins"] = [m.to_dict() for m in ms]
+        out["binding"] = ms[0].to_dict()
+        out["limits_broken"] = [m.to_dict() for m in ms if not m.ok]
     if result is not None and hasattr(result, "bound"):  # a TimeOptimalResult
         out["optimization"] = {
             "method": "time-optimal",

@@ -12,6 +12,8 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import re
+import textwrap
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,7 +21,17 @@ from typing import Any
 
 import numpy as np
 
-from deltaph._core import DeltaDynamics, DeltaphError, DeltaRobot, InvalidInputError, InvalidTaskError, JointLimits, PickPlace, plan_batch
+from deltaph._core import (
+    DeltaDynamics,
+    DeltaphError,
+    DeltaRobot,
+    InvalidInputError,
+    InvalidTaskError,
+    JointLimits,
+    Margin,
+    PickPlace,
+    plan_batch,
+)
 from deltaph._resources import allocating, check_memory
 from deltaph.analysis import picks_per_minute
 from deltaph.cycle import standard_cycle
@@ -27,6 +39,7 @@ from deltaph.optimize import P1_BOUNDS, InfeasibleError, OptimizeOptions, optimi
 from deltaph.study.planners import PlannerRow, planner_row, planner_rows
 
 __all__ = [
+    "BINDING_TOLERANCE",
     "CycleTimeMap",
     "DesignRow",
     "DesignSweep",
@@ -36,6 +49,7 @@ __all__ = [
     "PayloadRow",
     "PayloadTable",
     "PlannerRow",
+    "binding_margins",
     "cycle_time_map",
     "design_sweep",
     "line_sweep",
@@ -45,6 +59,7 @@ __all__ = [
     "planner_row",
     "planner_rows",
     "run_moves",
+    "short_margin",
     "standard_cycle",
 ]
 
@@ -72,11 +87,47 @@ def _payloads(payloads: Any) -> list[float]:
     return out
 
 
+#: Limits used within this much of the most used one are all named binding (``binding_margins``).
+BINDING_TOLERANCE = 1e-3
+#: The width the notes under the payload table are wrapped to (rows stay within 140 characters).
+NOTE_WIDTH = 120
+
+
+def binding_margins(ms: Sequence[Margin], tol: float = BINDING_TOLERANCE) -> list[Margin]:
+    """The limits that set a plan's duration: per quantity the most used margin, for every quantity
+    used within ``tol`` of the most used margin of all, most used first. Planners stop at the first
+    limit they reach, but a jerk-limited plan usually rides two (e.g. the jerk and the torque)
+    within rounding of 100 %: naming only the top one names whichever won by 1e-4."""
+    if not ms:
+        return []
+    top = max(m.used for m in ms)
+    best: dict[str, Margin] = {}
+    for m in sorted(ms, key=lambda m: -m.used):
+        if m.used >= top - tol and m.quantity not in best:
+            best[m.quantity] = m
+    return list(best.values())
+
+
+def short_margin(m: Margin) -> str:
+    """A margin in a few words: ``joint 1 torque 99.7 % (E-F)`` (``m.describe()`` is the long form)."""
+    who = f"joint {m.joint} {m.quantity}" if m.joint is not None else m.quantity
+    where = f" ({m.segment})" if m.segment else ""
+    return f"{who} {100 * max(m.used, 0.0):.1f} %{where}"
+
+
 @dataclass(frozen=True)
 class PayloadEntry:
     """One planner at one payload: its move time and picks per minute under the limits (torque
     included), the paper planner's p1 (None for the time-optimal one), the binding limit, or why
-    the payload is infeasible."""
+    the payload is infeasible.
+
+    ``binding`` is the most used limit in words (``Margin.describe()``), or the error's message of
+    an infeasible entry; ``margins`` every limit's margin of a feasible plan, most used first, and
+    ``binding_margins`` the ones that set its move time (``binding_margins()``: every quantity used
+    within ``BINDING_TOLERANCE`` of the most used); ``limited_by`` the paper planner's
+    ``OptimizeResult.limited_by`` ("bound" when p1 sits at its upper bound with every limit met,
+    "limit" for the time-optimal planner); ``error`` the ``InfeasibleError`` (its ``margin``,
+    ``parameter``, ``suggested``, ``p1``) or ``InvalidTaskError`` of an infeasible entry."""
 
     planner: str
     duration: float | None
@@ -84,6 +135,14 @@ class PayloadEntry:
     p1: float | None
     binding: str
     feasible: bool
+    margins: tuple[Margin, ...] = dataclasses.field(default=(), compare=False)
+    limited_by: str | None = None
+    error: Exception | None = dataclasses.field(default=None, compare=False)
+
+    @property
+    def binding_margins(self) -> list[Margin]:
+        """The limits that set the move time, most used first (empty for an infeasible entry)."""
+        return binding_margins(self.margins)
 
 
 @dataclass(frozen=True)
@@ -101,6 +160,21 @@ class PayloadRow:
         raise KeyError(f"no {planner!r} entry in this row; planners: {', '.join(e.planner for e in self.entries)}")
 
 
+_FRACTION = re.compile(r"\((-?[0-9.]+)% used: the fraction of the way from [^)]*\)")
+
+
+def _short_error(e: Exception) -> str:
+    """An infeasible entry in a few words: the broken limit at the least-violating p1 and the fix."""
+    margin, p1 = getattr(e, "margin", None), getattr(e, "p1", None)
+    if margin is None:
+        text = str(e)
+        return text.split(": ", 1)[0] if ": " in text[:80] else text[:60].rstrip() + "…"
+    at = f" at p1 {p1:.4g}" if p1 is not None else ""
+    parameter, suggested = getattr(e, "parameter", None), getattr(e, "suggested", None)
+    fix = f"; try {parameter} ≤ {suggested:.3g}" if parameter is not None and suggested is not None else ""
+    return f"{short_margin(margin)}{at}{fix}"
+
+
 @dataclass(frozen=True)
 class PayloadTable:
     """Cycle time and picks per minute against payload, per planner."""
@@ -108,18 +182,61 @@ class PayloadTable:
     rows: list[PayloadRow]
 
     def to_text(self) -> str:
-        """The table as text: per payload, each planner's move time, picks per minute and binding
-        limit (the paper planner's p1 too)."""
-        lines = [f"{'payload [kg]':>12} {'planner':>12} {'T_move [s]':>10} {'picks/min':>9} {'p1':>7}  binding limit"]
+        """The table as ``deltaph payload`` prints it: per payload and planner the move time, picks
+        per minute, p1 and the binding limit(s) in a few words (``joint 1 torque 99.7 % (E-F)``; rows
+        of at most 140 characters), then the notes once: what the percentages mean, how the binding
+        limits are chosen and, for infeasible entries, what the short form says and one full
+        diagnosis (an error without a broken limit, each distinct one once)."""
+        lines = [f"{'payload [kg]':>12} {'planner':>12} {'T_move [s]':>10} {'picks/min':>9} {'p1':>7}  binding limit(s)"]
+        diagnosed: list[tuple[float, PayloadEntry, Exception]] = []
+        errors: list[str] = []
+        any_tie = any_bound = False
         for r in self.rows:
             for k, e in enumerate(r.entries):
                 head = f"{r.payload:12.3f}" if k == 0 else " " * 12
-                if e.feasible:
+                if e.feasible and e.duration is not None and e.picks_per_minute is not None:
                     p1 = f"{e.p1:7.4f}" if e.p1 is not None else f"{'—':>7}"
-                    lines.append(f"{head} {e.planner:>12} {e.duration:10.5f} {e.picks_per_minute:9.1f} {p1}  {e.binding}")
+                    named = e.binding_margins
+                    any_tie |= len(named) > 1
+                    if e.limited_by == "bound":
+                        any_bound = True
+                        text = "none: p1 at its upper bound (most used " + (short_margin(named[0]) if named else "—") + ")"
+                    else:
+                        text = ", ".join(short_margin(m) for m in named) or "—"
+                    lines.append(f"{head} {e.planner:>12} {e.duration:10.5f} {e.picks_per_minute:9.1f} {p1}  {text}")
+                    continue
+                err = e.error if e.error is not None else InfeasibleError(e.binding)
+                if getattr(err, "margin", None) is not None:
+                    diagnosed.append((r.payload, e, err))
+                    ref = "[1]"
                 else:
-                    lines.append(f"{head} {e.planner:>12} {'—':>10} {'—':>9} {'—':>7}  infeasible: {e.binding}")
-        return "\n".join(lines)
+                    full = str(err)
+                    if full not in errors:
+                        errors.append(full)
+                    ref = f"[{errors.index(full) + 2}]"
+                lines.append(f"{head} {e.planner:>12} {'—':>10} {'—':>9} {'—':>7}  infeasible {ref}: {_short_error(err)}")
+        notes = [
+            "% used: the fraction of the way from 0 to the limit (100 % = at the limit).",
+            f"binding limit(s): the most used limit and every other quantity within {100 * BINDING_TOLERANCE:g} % of it; each of "
+            "them sets the move time (relaxing any one of them shortens the move, relaxing any other limit does not).",
+        ]
+        if any_tie:
+            notes.append(
+                "Two names on a row: with a jerk limit the time-optimal plan runs against the jerk limit and against the limit "
+                "it reaches without jerk (e.g. the torque, which grows with the payload) at once, to rounding."
+            )
+        if any_bound:
+            notes.append("p1 at its upper bound: the paper planner's optimum is the bound on p1 ([optimize] bounds); no limit binds.")
+        if diagnosed:
+            payload, e, err = diagnosed[0]
+            notes.append(
+                "[1] infeasible: no p1 within the bounds meets every limit. The row names the limit broken most at the "
+                "least-violating p1 and, when lowering one of the task's accelerations (m/s²) helps, the value that does. "
+                f"In full, at {payload:g} kg ({e.planner}): " + _FRACTION.sub(r"(\1% used)", str(err))
+            )
+        for i, text in enumerate(errors, 2):
+            notes.append(f"[{i}] " + _FRACTION.sub(r"(\1% used)", text))
+        return "\n".join(lines + [""] + [textwrap.fill(n, NOTE_WIDTH, subsequent_indent="    ") for n in notes])
 
 
 def payload_table(
@@ -174,14 +291,15 @@ def payload_table(
             try:
                 if planner == "paper":
                     res = optimize_p1(task, robot, limits, options=opt, dynamics=dyn)
-                    entries.append(
-                        PayloadEntry(planner, res.duration, picks_per_minute(res.duration), res.p1, res.binding.describe(), True)
-                    )
+                    duration, p1, ms, binding, limited_by = res.duration, res.p1, res.margins, res.binding, res.limited_by
                 else:
                     top = plan_time_optimal(task, robot, limits, dynamics=dyn)
-                    entries.append(PayloadEntry(planner, top.duration, picks_per_minute(top.duration), None, top.binding.describe(), True))
+                    duration, p1, ms, binding, limited_by = top.duration, None, top.margins, top.binding, "limit"
+                entries.append(
+                    PayloadEntry(planner, duration, picks_per_minute(duration), p1, binding.describe(), True, tuple(ms), limited_by)
+                )
             except (InfeasibleError, InvalidTaskError) as e:
-                entries.append(PayloadEntry(planner, None, None, None, str(e), False))
+                entries.append(PayloadEntry(planner, None, None, None, str(e), False, error=e))
         rows.append(PayloadRow(float(m), entries))
     return PayloadTable(rows)
 

@@ -26,7 +26,7 @@ from deltaph._core import (
     Trajectory,
     cycle_steps,
 )
-from deltaph.cycle import describe_margin, step_names
+from deltaph.cycle import step_names
 from deltaph.view.scene import (
     COLORS,
     MAX_FRAMES,
@@ -196,14 +196,14 @@ def scene_of_trajectory(
                 f"binding: {m.quantity}{joint} {100 * m.used:.0f}%",
                 COLORS["binding"],
                 time=m.time,
-                detail=describe_margin(m, trajectory),
+                detail=m.describe(),
                 size=6.0,
             )
         )
         scene.info.append(f"binding limit: {m.quantity}{joint}, {100 * m.used:.1f}% used at t = {m.time:.4f} s (pink marker)")
         bad = [x for x in ms if not x.ok]
         if bad:
-            scene.warnings.append(f"{len(bad)} limit(s) broken, worst {describe_margin(bad[0], trajectory)}")
+            scene.warnings.append(f"{len(bad)} limit(s) broken, worst {bad[0].describe()}")
     return scene
 
 
