@@ -118,6 +118,17 @@ def fmt_t(s: float) -> str:
     return f"{s:.3f} s"
 
 
+def _long_motion(task: deltaph.PickPlace, n: int) -> deltaph.Trajectory:
+    """The paper's plan of ``task`` at p1 = 0.5, or, where n ticks of it would need more than 1 MHz,
+    a back-and-forth cycle of it (no dwell) long enough for n ticks at 1 MHz, planned here."""
+    ab = deltaph.plan(task, 0.5)
+    if (n - 1) / ab.duration <= 1e6:
+        return ab
+    back = deltaph.plan(deltaph.PickPlace(**(task.to_dict() | {"pick": task.place, "place": task.pick})), 0.5)
+    reps = math.ceil((n - 1) / 1e6 / (ab.duration + back.duration))
+    return deltaph.cycle_of([ab, back] * reps, 0.0)
+
+
 def python_side(quick: bool) -> dict:
     from ruckig import InputParameter, Result, Ruckig, Trajectory
 
@@ -166,27 +177,30 @@ def python_side(quick: bool) -> dict:
     out["deltaph stream tick (iterator)"] = per_call(tick_iter, n_call, rep)
     out["deltaph robot.inverse(point)"] = per_call(lambda: robot.inverse((0.01, 0.02, -0.8)), n_call, rep)
 
-    # Batch joint sampling, 10^6 joint states: deltaph in one call vs the NumPy baseline.
+    # Batch joint sampling, 10^6 joint states: deltaph in one call vs the NumPy baseline. A rate is
+    # at most 1 MHz (what the core accepts), so deltaph samples a back-and-forth cycle of the move
+    # long enough for n ticks at 1 MHz; the baseline samples the move itself n times.
     n = 20_000 if quick else 1_000_000
-    rate = (n - 1) / traj.duration
-    out["batch N"] = traj.tick_count(rate)
-    out["deltaph joint_trajectory (N)"] = once(lambda: traj.joint_trajectory(robot, rate), rep)
+    long = _long_motion(task, n)
+    rate = min((n - 1) / long.duration, 1e6)
+    out["batch N"] = long.tick_count(rate)
+    out["deltaph joint_trajectory (N)"] = once(lambda: long.joint_trajectory(robot, rate), rep)
     owned = np.zeros((out["batch N"], 10))
     owned[:] = 1.0  # pages touched once, as a controller's own buffer would be
-    out["deltaph joint_trajectory_into (N)"] = once(lambda: traj.joint_trajectory_into(robot, owned, rate), rep)
+    out["deltaph joint_trajectory_into (N)"] = once(lambda: long.joint_trajectory_into(robot, owned, rate), rep)
     npl = NumpyPlan(**CASE1, p1=0.5)
-    ts = np.arange(out["batch N"]) / rate
+    ts = np.linspace(0.0, traj.duration, out["batch N"])
     params = (*ROBOT, robot.arm_angles)
     out["numpy baseline (N)"] = once(lambda: joint_motion(params, *npl.sample(ts)), rep)
-    # Cross-check: the two implementations agree.
+    # Cross-check: the two implementations agree on the move's own 1 MHz ticks.
     js = traj.joint_trajectory(robot, rate)
     th, om, al = joint_motion(params, *npl.sample(np.asarray(js.t)))
     out["baseline max |Δθ̈| [rad/s²]"] = float(np.abs(al - js.alpha).max())
 
     # Scaling: plan + sample against the number of samples, and against the number of tasks.
-    sizes = [100, 1000, 10_000] if quick else [100, 1000, 10_000, 100_000, 1_000_000, 10_000_000]
+    sizes = [100, 1000, 10_000] if quick else [100, 1000, 10_000, 100_000, 1_000_000, 5_000_000]  # one pass: at most 1e7 ticks
     out["scaling samples"] = [
-        (k, once(lambda k=k: deltaph.plan(task, 0.5).joint_trajectory(robot, (k - 1) / traj.duration), 3)) for k in sizes
+        (k, once(lambda k=k: _long_motion(task, k).joint_trajectory(robot, min((k - 1) / traj.duration, 1e6)), 3)) for k in sizes
     ]
     rng = np.random.default_rng(0)
     counts = [1, 10, 100] if quick else [1, 10, 100, 1000]

@@ -522,7 +522,10 @@ mod tests {
             match &e.step {
                 Step::Dwell(_) => assert_eq!(cy.piece_name(i), e.name),
                 Step::Move(m) => {
-                    let first = cy.entries()[..cy.entry_of_piece(i)].iter().map(|x| if let Step::Move(m) = &x.step { m.piece_count() } else { 1 }).sum::<usize>();
+                    let first = cy.entries()[..cy.entry_of_piece(i)]
+                        .iter()
+                        .map(|x| if let Step::Move(m) = &x.step { m.piece_count() } else { 1 })
+                        .sum::<usize>();
                     assert_eq!(cy.piece_name(i), format!("{}: {}", e.name, m.piece_name(i - first)));
                 }
             }

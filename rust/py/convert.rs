@@ -300,9 +300,17 @@ pub(crate) fn available_bytes() -> Option<f64> {
     }
 }
 
+/// Requests up to this many bytes (64 MiB) are not checked against the memory available.
+const CHECK_ABOVE_BYTES: f64 = 64.0 * 1024.0 * 1024.0;
+
 /// Refuses a request of `bytes` bytes (described by `what`, e.g. "plan_batch: 50000000 tasks")
 /// that cannot fit in the memory available, before anything is allocated; `fix` says what to do.
 pub(crate) fn check_bytes(bytes: f64, what: impl FnOnce() -> String, fix: &str) -> PyResult<()> {
+    // Reading /proc costs ~60 µs, more than sampling a whole move: a request this small is not
+    // checked (where it is made fallibly, a failure is still a ResourceError).
+    if bytes <= CHECK_ABOVE_BYTES {
+        return Ok(());
+    }
     let limit = available_bytes().unwrap_or(f64::INFINITY).min(isize::MAX as f64);
     if bytes > 0.8 * limit {
         return Err(ResourceError::new_err(format!(

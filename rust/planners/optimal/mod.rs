@@ -323,7 +323,14 @@ fn profile(
             seed = sol.x;
             continue;
         }
+        // The best round so far after its stretch: a round more than `DEGENERATE` times slower
+        // can never replace it, and verifying it would cost that many times more samples (a
+        // near-stop round of 500 s is 5·10⁶ samples at 10 kHz): it is a degenerate round.
+        let best_t = best.as_ref().map_or(f64::INFINITY, |(bl, bc)| bl.duration() * bc.stretch_cost());
         let round = TimingLaw::hermite(&s, &sol.x, &sol.u).map_err(|e| Failure::Numerical(e.message().to_string())).and_then(|law| {
+            if law.duration() > DEGENERATE * best_t {
+                return Err(Failure::Numerical(format!("a round {:.3e} s long against {best_t:.3e} s so far", law.duration())));
+            }
             let check = verify(&motion(&law), robot, limits, options.verify_rate_hz)?;
             Ok((law, check))
         });
@@ -375,6 +382,10 @@ fn profile(
     let (law, _, stretch) = stretch_to_limits(law, &check);
     Ok(Profile { law, bound, iterations: rounds, lp_iterations, refinements: refinements + jrefine, stretch })
 }
+
+/// A jerk-stage round this many times slower than the best round so far is degenerate (module
+/// docs, step 4): it is dropped unverified.
+const DEGENERATE: f64 = 2.0;
 
 /// A verified TOPP-RA motion whose limits need at most this uniform stretch (0.1% of the cycle
 /// time) is stretched rather than re-solved (the jerk stage accepts the same).
