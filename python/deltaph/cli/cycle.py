@@ -6,8 +6,8 @@ from __future__ import annotations
 import argparse
 
 from deltaph._core import CollisionError
-from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, CliError, clearance, drive_of
-from deltaph.cli.outputs import check_outputs, outputs
+from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, CliError, clearance
+from deltaph.cli.outputs import check_outputs, config_outputs
 from deltaph.io.config import load_config
 from deltaph.limits import broken
 
@@ -30,23 +30,6 @@ def cmd_cycle(args: argparse.Namespace) -> int:
     if ms:
         print(f"limits: all {len(ms)} held on the exact extremes; most used: {ms[0].describe()}")
     clearance(cfg, r.trajectory, rate)
-    drive = drive_of(cfg, args.joint_names)
-    for line in outputs(
-        r.trajectory,
-        cfg.robot,
-        rate,
-        args.csv,
-        args.json,
-        args.plot,
-        cfg.limits,
-        None,
-        None,
-        cfg.dynamics,
-        drive,
-        cfg.tcp,
-        cfg.path,
-        cell=cfg.cell,
-        title=cfg.path.stem,
-    ):
+    for line in config_outputs(cfg, args, r.trajectory, rate):
         print(line)
     return EXIT_OK

@@ -7,8 +7,8 @@ from __future__ import annotations
 import argparse
 
 from deltaph._core import CollisionError, plan_intercept_sequence
-from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, CliError, drive_of
-from deltaph.cli.outputs import check_outputs, outputs
+from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, CliError
+from deltaph.cli.outputs import check_outputs, config_outputs
 from deltaph.cli.tables import margin_table
 from deltaph.io.config import Config, load_config
 from deltaph.limits import broken
@@ -70,22 +70,6 @@ def cmd_intercept(args: argparse.Namespace) -> int:
         raise CliError(f"the run breaks {len(bad)} limit(s) of [limits], worst {worst}; nothing written", EXIT_INFEASIBLE)
     if ms:
         print(f"binding: {ms[0].describe()}")
-    drive = drive_of(cfg, args.joint_names)
-    for line in outputs(
-        seq.trajectory,
-        cfg.robot,
-        rate,
-        args.csv,
-        args.json,
-        args.plot,
-        cfg.limits,
-        None,
-        None,
-        cfg.dynamics,
-        drive,
-        cfg.tcp,
-        cfg.path,
-        cell=cfg.cell,
-    ):
+    for line in config_outputs(cfg, args, seq.trajectory, rate):
         print(line)
     return EXIT_OK

@@ -6,12 +6,14 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
+from argparse import Namespace
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
 from deltaph._core import CartesianLimits, Cell, DeltaDynamics, DeltaRobot, JointLimits, Margin, Trajectory
-from deltaph.cli.common import EXIT_INVALID, CliError
+from deltaph.cli.common import EXIT_INVALID, CliError, drive_of
+from deltaph.io.config import Config
 from deltaph.io.drive import DriveConvention
 from deltaph.optimize import OptimizeResult, TimeOptimalResult
 
@@ -195,3 +197,19 @@ def outputs(
                 raise CliError(str(e), EXIT_INVALID) from None
             written.append(f"wrote {png}")
     return written
+
+
+def config_outputs(
+    cfg: Config,
+    args: Namespace,
+    traj: Trajectory,
+    rate: float,
+    res: OptimizeResult | TimeOptimalResult | None = None,
+    violations: list[Margin] | None = None,
+) -> list[str]:
+    """:func:`outputs` of a command's ``--csv``, ``--json``, ``--plot`` and ``--joint-names`` for
+    ``traj`` planned from ``cfg``: its robot, limits, dynamics, drive, TCP limits and cell."""
+    drive = drive_of(cfg, args.joint_names)
+    return outputs(
+        traj, cfg.robot, rate, args.csv, args.json, args.plot, cfg.limits, res, violations, cfg.dynamics, drive, cfg.tcp, cfg.path, cfg.cell
+    )

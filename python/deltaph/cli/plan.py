@@ -6,8 +6,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_OK, CliError, clearance, drive_of, planned
-from deltaph.cli.outputs import check_outputs, outputs
+from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_OK, CliError, clearance, planned
+from deltaph.cli.outputs import check_outputs, config_outputs
 from deltaph.cli.tables import describe_result, margin_table, report
 from deltaph.io.config import load_config
 from deltaph.limits import broken
@@ -32,23 +32,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             EXIT_INFEASIBLE,
         )
     clearance(cfg, traj, rate)
-    drive = drive_of(cfg, args.joint_names)
-    for line in outputs(
-        traj,
-        cfg.robot,
-        rate,
-        args.csv,
-        args.json,
-        args.plot,
-        cfg.limits,
-        res,
-        bad or None,
-        cfg.dynamics,
-        drive,
-        cfg.tcp,
-        cfg.path,
-        cell=cfg.cell,
-    ):
+    for line in config_outputs(cfg, args, traj, rate, res, bad or None):
         print(line)
     if bad:
         print(f"warning: written with --allow-violations: the plan breaks {len(bad)} limit(s), worst {bad[0].describe()}", file=sys.stderr)
