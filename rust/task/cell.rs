@@ -811,7 +811,7 @@ mod tests {
         let e = cell.check(&[v(-0.1, 0.0, -0.78), v(0.1, 0.0, -0.78)], &[0.0, 1.0]).unwrap_err();
         let m = e.message();
         assert!(matches!(e, Error::Collision(_)), "{m}");
-        assert!(m.contains("penetrates partition 0") && m.contains("passes 0.021 m (21.0 mm) below the partition's top"), "{m}");
+        assert!(m.contains("penetrates partition 1") && m.contains("passes 0.021 m (21.0 mm) below the partition's top"), "{m}");
         assert!(m.contains("the shortest way out of it is 0.005 m (5.0 mm)"), "{m}");
         assert!(m.contains("must rise 0.022 m (22.0 mm)") && m.contains("raise clearance_z in [task] by that or more"), "{m}");
         assert!(m.contains("(clearance_z = -0.758 m, the partition's top plus the margin"), "{m}");
@@ -890,7 +890,7 @@ mod tests {
         assert!((l.clearance_z - (-0.74 + 0.005 + 0.05)).abs() < TOL, "{}", l.clearance_z);
         assert_eq!(l.set_by, Some(1));
         assert_eq!(l.crossed, vec![1]);
-        // The swept footprint, not the centre line: a partition 0.012 beside the centre line is
+        // The swept footprint, not the centre line: a partition 1.012 beside the centre line is
         // within the part's half width 0.01 plus the margin.
         let side = b([-0.001, 0.012, -0.8], [0.001, 0.1, -0.7]);
         let cell2 = Cell::new(vec![wall, side], Some(part), v(0.0, 0.0, -0.02), 0.005).unwrap();
@@ -914,7 +914,7 @@ mod tests {
         let part = b([-0.005, -0.005, -0.02], [0.005, 0.005, 0.0]);
         let cell = Cell::new(vec![wall], Some(part), v(0.0, 0.0, 0.0), 0.0).unwrap();
         match cell.clearance_line(&v(-0.1, 0.0, -0.78), &v(0.1, 0.0, -0.78)) {
-            Err(Error::Collision(m)) => assert!(m.contains("partition 0") && m.contains("pick"), "{m}"),
+            Err(Error::Collision(m)) => assert!(m.contains("partition 1") && m.contains("pick"), "{m}"),
             other => panic!("{other:?}"),
         }
         // A point part passes 3 mm beside it; a 5 mm margin does not.
@@ -945,7 +945,7 @@ mod tests {
         let traj = Trajectory::plan(&low, 0.5, 0.5).unwrap();
         let ps: Vec<_> = ts.iter().map(|&t| traj.at_time(t.min(traj.duration())).unwrap().p).collect();
         match cell.check(&ps, &ts) {
-            Err(Error::Collision(m)) => assert!(m.contains("partition 0") && m.contains("t = "), "{m}"),
+            Err(Error::Collision(m)) => assert!(m.contains("partition 1") && m.contains("t = "), "{m}"),
             other => panic!("{other:?}"),
         }
     }
