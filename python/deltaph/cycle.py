@@ -260,14 +260,15 @@ def plan_cycle(
             horizontal_accel=horizontal_accel,
         )
 
-    legs: list[tuple[str, PickPlace]] = []
+    # Pick → place and return moves alternating, as cycle_of joins (and the core names) them.
+    legs: list[PickPlace] = []
     for k, (a, b) in enumerate(pairs):
-        legs.append((f"move {k + 1}", task(a, b)))
+        legs.append(task(a, b))
         if k + 1 < len(pairs):
-            legs.append((f"return {k + 1}", task(b, pairs[k + 1][0])))
+            legs.append(task(b, pairs[k + 1][0]))
         elif returning:
-            legs.append((f"return {k + 1}", task(b, pairs[0][0])))
-    trajs = [planner(t, robot, limits, dynamics, tcp) for _, t in legs]
+            legs.append(task(b, pairs[0][0]))
+    trajs = [planner(t, robot, limits, dynamics, tcp) for t in legs]
     traj = cycle_of(trajs, dwell)
     traj.check_reachable(robot, rate_hz)
     if cell is not None:

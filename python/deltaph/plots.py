@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from deltaph._core import DeltaRobot, Trajectory
+from deltaph._core import DeltaRobot, Trajectory, cycle_steps
 from deltaph.analysis import joint_jerk_samples, path_speed
 
 MISSING = 'plotting needs matplotlib, which is not installed: pip install matplotlib (or pip install ".[plot]" in a deltaph checkout)'
@@ -88,11 +88,12 @@ def trajectory_figure(
         series.append((np.asarray(js.jerk), "joint jerk [rad/s³]", ("θ⃛1", "θ⃛2", "θ⃛3"), "jerk"))
     if dynamics is not None:
         series.append((np.asarray(js.torque), "motor torque [N·m]", ("τ1", "τ2", "τ3"), "torque"))
+    steps = cycle_steps(traj) if traj.kind == "cycle" else []
     fig, axes = _panel_grid(plt, len(series) + 1)
     for a, (data, label, names, q) in zip(axes, series, strict=False):
-        _time_panel(a, traj, t, data, label, names, limits, q)
+        _time_panel(a, traj, steps, t, data, label, names, limits, q)
     _path_panel(axes[-1], traj, cell, plt)
-    fig.suptitle(_plan_title(traj, title))
+    fig.suptitle(_plan_title(traj, steps, title))
     fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.3 / fig.get_figheight()))  # room for the title
     return fig
 
@@ -108,10 +109,11 @@ def _panel_grid(plt: Any, n: int) -> tuple[Any, list[Any]]:
     return fig, axes
 
 
-def _time_panel(a: Any, traj: Trajectory, t: Any, data: Any, label: str, names: Any, limits: Any, q: str | None) -> None:
+def _time_panel(a: Any, traj: Trajectory, steps: Any, t: Any, data: Any, label: str, names: Any, limits: Any, q: str | None) -> None:
     """One quantity's three components against time on axes ``a``, in :data:`JOINT_STYLES`, with
-    the phase (or cycle step) boundaries and names and, when ``limits`` limits quantity ``q``, the
-    limit lines and the samples that break them."""
+    the phase boundaries and the names of the phases or of the cycle's ``steps``
+    (``cycle_steps``, empty for one move) and, when ``limits`` limits quantity ``q``, the limit
+    lines and the samples that break them."""
     for k in range(3):
         ls, lw = JOINT_STYLES[k]
         a.plot(t, data[:, k], ls=ls, lw=lw, label=names[k])
@@ -124,7 +126,9 @@ def _time_panel(a: Any, traj: Trajectory, t: Any, data: Any, label: str, names: 
         for val in sorted(set(lo[row]) | set(hi[row])):
             a.axhline(val, color="r", ls=":", lw=1.0)
         _mark_broken(a, t, data, np.asarray(lo[row], float), np.asarray(hi[row], float))
-    if not _label_steps(a, traj):
+    if steps:
+        _label_steps(a, steps)
+    else:
         _label_phases(a, traj)
     a.set_xlabel("t [s]")
     a.set_ylabel(label)
@@ -172,29 +176,22 @@ def _draw_cell(a: Any, cell: Any, pd: Any, xi: Any, origin: Any, d: Any, plt: An
         a.plot(xi[::10], bottom, color="orange", ls="-.", lw=1.0, label="carried part, lowest point")
 
 
-def _plan_title(traj: Trajectory, title: str) -> str:
+def _plan_title(traj: Trajectory, steps: Any, title: str) -> str:
     """``title`` (the config's name) then the cycle time and p1 or the planner; a cycle adds its
-    picks and picks per minute (the moves of :func:`deltaph.cycle.step_names` over the duration)."""
-    from deltaph.cycle import step_names
-
+    picks and picks per minute (its "move k" ``steps`` over the duration)."""
     timing = f"p1 = {traj.p1:g}" if traj.p1 is not None else traj.kind
     facts = f"T_all = {traj.duration:.4f} s, {timing}"
-    picks = sum(name.startswith("move ") for name in step_names(traj))
+    picks = sum(st.name.startswith("move ") for st in steps)
     if picks:
         facts = f"cycle of {picks} pick(s): T = {traj.duration:.4f} s, {60.0 * picks / traj.duration:.1f} picks/min, {timing}"
     return f"{title}: {facts}" if title else facts
 
 
-def _label_steps(a: Any, traj: Trajectory) -> bool:
-    """In a cycle, each step's name (:func:`deltaph.cycle.step_names`: "move 1", "dwell at place
-    1", ...) at the top of axes ``a``, centred on the step, the short dwells upright, and the step
-    boundaries drawn darker than the phases'. Returns False (nothing drawn) for a single move."""
-    from deltaph.cycle import cycle_steps, step_names
-
-    names = step_names(traj)
-    if not names:
-        return False
-    for st, name in zip(cycle_steps(traj), names, strict=True):
+def _label_steps(a: Any, steps: Any) -> None:
+    """Each of a cycle's ``steps`` (``cycle_steps``) by its name ("move 1", "dwell at place 1",
+    ...) at the top of axes ``a``, centred on the step, the short dwells upright, and the step
+    boundaries drawn darker than the phases'."""
+    for st in steps:
         if st.start > 0.0:
             a.axvline(st.start, color="0.35", ls="-", lw=0.9)
         if st.duration <= 0.0:
@@ -203,7 +200,7 @@ def _label_steps(a: Any, traj: Trajectory) -> bool:
         a.text(
             st.start + 0.5 * st.duration,
             0.98,
-            name,
+            st.name,
             transform=a.get_xaxis_transform(),
             ha="center",
             va="top",
@@ -211,7 +208,6 @@ def _label_steps(a: Any, traj: Trajectory) -> bool:
             color="0.25",
             rotation=90 if upright else 0,
         )
-    return True
 
 
 def _phase_label(name: str) -> str:
@@ -226,13 +222,12 @@ def _label_phases(a: Any, traj: Trajectory) -> None:
     phases = traj.phases
     vertical = len(phases) > 8
     for ph in phases:
-        name = ph.name
         if ph.duration <= 0.0:
             continue
         a.text(
             ph.start_time + 0.5 * ph.duration,
             0.98,
-            _phase_label(name),
+            _phase_label(ph.name),
             transform=a.get_xaxis_transform(),
             ha="center",
             va="top",

@@ -890,7 +890,7 @@ mod tests {
         assert!((l.clearance_z - (-0.74 + 0.005 + 0.05)).abs() < TOL, "{}", l.clearance_z);
         assert_eq!(l.set_by, Some(1));
         assert_eq!(l.crossed, vec![1]);
-        // The swept footprint, not the centre line: a partition 1.012 beside the centre line is
+        // The swept footprint, not the centre line: a partition 0.012 beside the centre line is
         // within the part's half width 0.01 plus the margin.
         let side = b([-0.001, 0.012, -0.8], [0.001, 0.1, -0.7]);
         let cell2 = Cell::new(vec![wall, side], Some(part), v(0.0, 0.0, -0.02), 0.005).unwrap();

@@ -168,12 +168,10 @@ def outputs(
     tcp: CartesianLimits | None = None,
     config: str | Path | None = None,
     cell: Cell | None = None,
-    title: str | None = None,
 ) -> list[str]:
     """Writes the requested CSV, JSON and plot of ``traj``, all or nothing (see :class:`Outputs`);
-    none may be ``config`` or another of them. The plot is titled ``title`` (default the config
-    file's stem) and draws the partitions of ``cell``. Returns the
-    "wrote ..." lines."""
+    none may be ``config`` or another of them. The plot is titled with the config file's stem and
+    draws the partitions of ``cell``. Returns the "wrote ..." lines."""
     from deltaph.io.export import plan_summary, write_csv, write_json
 
     written = []
@@ -189,7 +187,7 @@ def outputs(
         if png is not None:
             from deltaph.plots import plot_trajectory
 
-            name = title if title is not None else (Path(config).stem if config is not None else "")
+            name = Path(config).stem if config is not None else ""
             jerk = True if isinstance(res, TimeOptimalResult) and res.jerk_limited else None  # None: when limits has jerk
             try:
                 out.write(png, lambda p: plot_trajectory(traj, robot, p, limits, rate, name, dynamics, cell, jerk))

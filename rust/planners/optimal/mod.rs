@@ -346,7 +346,7 @@ fn profile(
         let ok = cost <= JERK_ACCEPT;
         let improved = t < best_ok * (1.0 - 5e-4);
         // Keep the fastest profile after its stretch (a tightened round may be slower).
-        if best.as_ref().is_none_or(|(bl, bc)| t < bl.duration() * bc.stretch_cost()) {
+        if best.is_none() || t < best_t {
             best = Some((law, check.clone()));
         }
         if ok {
