@@ -355,13 +355,16 @@ where
     }
     // Refine, most promising first, while a candidate can still beat its channel's best by more
     // than a tenth of the guarantee's tolerance (so an unrefined candidate costs at most that).
-    candidates.sort_by(|x, y| (y.value + y.gain).total_cmp(&(x.value + x.gain)));
     let mut slack = [[0.0f64; 3]; Quantity::COUNT];
     for (q, row) in slack.iter_mut().enumerate() {
         for (j, v) in row.iter_mut().enumerate() {
             *v = 1e-7 * best[0][q][j].value.abs().max(best[1][q][j].value.abs()) + 1e-10;
         }
     }
+    // The bests only rise while refining: a candidate that cannot beat its channel's sampled best
+    // now never will, and is dropped before the sort (most of them: the sort dominated the search).
+    candidates.retain(|c| !(c.value + c.gain < best[c.side][c.q][c.j].value + slack[c.q][c.j]));
+    candidates.sort_by(|x, y| (y.value + y.gain).total_cmp(&(x.value + x.gain)));
     for c in &candidates {
         let skip = slack[c.q][c.j];
         let slot = &mut best[c.side][c.q][c.j];

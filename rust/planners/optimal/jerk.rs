@@ -22,7 +22,7 @@
 #![allow(missing_docs)]
 
 use super::constraints::{JerkRow, Row};
-use super::lp::{solve, BandedLp, SparseRow};
+use super::lp::{merge_bounds, solve, BandedLp, SparseRow};
 
 /// Relative trust region of the rounds that minimise the linearised duration.
 const TRUST: f64 = 0.25;
@@ -191,6 +191,7 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_
                 ineq.push(SparseRow::new(&[(xv(i), 1.0)], x[i] * (1.0 + TRUST) + 1e-9 * xscale));
             }
         }
+        merge_bounds(&mut ineq);
         let lp = BandedLp { c, ineq: ineq.clone(), eq: eq.clone(), var_slot: var_slot.clone(), eq_slot: eq_slot.clone() };
         // A round from a feasible iterate converges in ~20 interior-point iterations; one that
         // takes many more is badly conditioned and its point not worth the time.

@@ -66,6 +66,36 @@ impl SparseRow {
     }
 }
 
+/// Folds every single-variable row `c·z_v ≤ h` into one upper and one lower bound per variable
+/// (the tightest of them): the same feasible set with fewer rows (the jerk stage's velocity
+/// limits, `x ≥ 0` and the trust region are all such rows at every node: a sixth of its rows).
+/// The bounds follow the rows with more entries, upper before lower, in variable order.
+pub fn merge_bounds(rows: &mut Vec<SparseRow>) {
+    let nv = rows.iter().filter(|r| r.len == 1).map(|r| r.idx[0] + 1).max().unwrap_or(0);
+    let mut bound = vec![(f64::INFINITY, f64::NEG_INFINITY); nv];
+    rows.retain(|r| {
+        if r.len != 1 {
+            return true;
+        }
+        let (v, c) = (r.idx[0], r.c[0]);
+        let b = &mut bound[v];
+        if c > 0.0 {
+            b.0 = b.0.min(r.rhs / c);
+        } else {
+            b.1 = b.1.max(r.rhs / c);
+        }
+        false
+    });
+    for (v, &(hi, lo)) in bound.iter().enumerate() {
+        if hi < f64::INFINITY {
+            rows.push(SparseRow::new(&[(v, 1.0)], hi));
+        }
+        if lo > f64::NEG_INFINITY {
+            rows.push(SparseRow::new(&[(v, -1.0)], -lo));
+        }
+    }
+}
+
 /// An LP in the banded form described in the module documentation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BandedLp {
@@ -97,11 +127,13 @@ struct Band {
     /// `a[i*(b+1) + k]` = entry `(i, i − k)`.
     a: Vec<f64>,
     n: usize,
+    /// Work space of the factorisation (one row).
+    scratch: Vec<f64>,
 }
 
 impl Band {
     fn new(n: usize, b: usize) -> Self {
-        Band { b, a: vec![0.0; n * (b + 1)], n }
+        Band { b, a: vec![0.0; n * (b + 1)], n, scratch: vec![0.0; b + 1] }
     }
     #[inline]
     fn at(&mut self, i: usize, j: usize) -> &mut f64 {
@@ -113,26 +145,30 @@ impl Band {
     fn factor(&mut self, pivot_floor: f64) {
         let (b, n) = (self.b, self.n);
         let w = b + 1;
+        // tmp[i − m] = L[i][m]·D[m] for the row being factorised (one multiply fewer per term).
+        let tmp = &mut self.scratch;
         for i in 0..n {
             let lo = i.saturating_sub(b);
+            let (done, cur) = self.a.split_at_mut(i * w);
+            let row = &mut cur[..w];
             for j in lo..i {
-                // L[i][j] = (A[i][j] − Σ_{m<j} L[i][m] L[j][m] D[m]) / D[j]
-                let mut v = self.a[i * w + (i - j)];
-                let mlo = lo.max(j.saturating_sub(b));
-                for m in mlo..j {
-                    v -= self.a[i * w + (i - m)] * self.a[j * w + (j - m)] * self.a[m * w];
+                // L[i][j] = (A[i][j] − Σ_{lo≤m<j} L[i][m] D[m] L[j][m]) / D[j]
+                let rj = &done[j * w..(j + 1) * w];
+                let mut v = row[i - j];
+                for m in lo..j {
+                    v -= tmp[i - m] * rj[j - m];
                 }
-                self.a[i * w + (i - j)] = v / self.a[j * w];
+                tmp[i - j] = v;
+                row[i - j] = v / rj[0];
             }
-            let mut d = self.a[i * w];
+            let mut d = row[0];
             for m in lo..i {
-                let l = self.a[i * w + (i - m)];
-                d -= l * l * self.a[m * w];
+                d -= tmp[i - m] * row[i - m];
             }
             if d.abs() < pivot_floor {
                 d = if d < 0.0 { -pivot_floor } else { pivot_floor };
             }
-            self.a[i * w] = d;
+            row[0] = d;
         }
     }
     /// `y = A x` for the (unfactorised) symmetric band matrix, one pass over the stored rows
@@ -142,11 +178,13 @@ impl Band {
         let w = b + 1;
         for i in 0..n {
             let row = &self.a[i * w..(i + 1) * w];
+            let kmax = b.min(i);
             let xi = x[i];
             let mut acc = row[0] * xi;
-            for k in 1..=b.min(i) {
-                acc += row[k] * x[i - k];
-                y[i - k] += row[k] * xi;
+            // Entries (i, i − k) for k = 1 … kmax, against x and y at i − k (reversed slices).
+            for ((r, xk), yk) in row[1..=kmax].iter().zip(x[i - kmax..i].iter().rev()).zip(y[i - kmax..i].iter_mut().rev()) {
+                acc += r * xk;
+                *yk += r * xi;
             }
             y[i] = acc;
         }
@@ -159,20 +197,21 @@ impl Band {
         let w = b + 1;
         for i in 0..n {
             let row = &self.a[i * w..(i + 1) * w];
-            let mut acc = x[i];
-            for k in 1..=b.min(i) {
-                acc -= row[k] * x[i - k];
-            }
-            x[i] = acc;
+            let kmax = b.min(i);
+            let (done, rest) = x.split_at_mut(i);
+            let acc = row[1..=kmax].iter().zip(done[i - kmax..].iter().rev()).fold(rest[0], |acc, (r, xk)| acc - r * xk);
+            rest[0] = acc;
         }
-        for i in 0..n {
-            x[i] /= self.a[i * w];
+        for (xi, row) in x.iter_mut().zip(self.a.chunks_exact(w)) {
+            *xi /= row[0];
         }
         for i in (0..n).rev() {
             let row = &self.a[i * w..(i + 1) * w];
-            let xi = x[i];
-            for k in 1..=b.min(i) {
-                x[i - k] -= row[k] * xi;
+            let kmax = b.min(i);
+            let (before, rest) = x.split_at_mut(i);
+            let xi = rest[0];
+            for (r, xk) in row[1..=kmax].iter().zip(before[i - kmax..].iter_mut().rev()) {
+                *xk -= r * xi;
             }
         }
     }
@@ -266,7 +305,11 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
     let rows = Rows::new(lp, bw);
     debug_assert_eq!(rows.w, W);
     let t = W * (W + 1) / 2;
-    let (gs, gc, gh, gp) = (&rows.slot[..], &rows.coef[..], &rows.rhs[..], &rows.pos[..]);
+    // Per row: its slots and coefficients as arrays of the fixed width (no bounds checks inside a
+    // row), its band positions as a chunk of `t`.
+    let gs: Vec<[usize; W]> = rows.slot.chunks_exact(W).map(|c| c.try_into().expect("width W")).collect();
+    let gc: Vec<[f64; W]> = rows.coef.chunks_exact(W).map(|c| c.try_into().expect("width W")).collect();
+    let (gh, gp) = (&rows.rhs[..], &rows.pos[..]);
     let eqs: Vec<SparseRow> = lp
         .eq
         .iter()
@@ -284,9 +327,10 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         zs[lp.var_slot[v]] = z0[v];
     }
     let dot = |k: usize, z: &[f64]| {
+        let (sl, co) = (&gs[k], &gc[k]);
         let mut acc = 0.0;
         for a in 0..W {
-            acc += gc[k * W + a] * z[gs[k * W + a]];
+            acc += co[a] * z[sl[a]];
         }
         acc
     };
@@ -324,12 +368,12 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
     let mut converged = false;
     let mut it = 0;
     // Solves with the regularised factors, then refines against the exact matrix.
-    let newton = |kkt: &Band, exact: &Band, rhs: &[f64], sol: &mut [f64], res: &mut [f64]| {
+    let newton = |kkt: &Band, exact: &Band, rhs: &[f64], sol: &mut [f64], res: &mut [f64], passes: usize| {
         sol.copy_from_slice(rhs);
         kkt.solve(sol);
         let rmax = rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let mut last = f64::INFINITY;
-        for _ in 0..REFINE {
+        for _ in 0..passes {
             exact.mul(sol, res);
             let mut worst = 0.0f64;
             for i in 0..slots {
@@ -363,10 +407,10 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         let (mut mu_sum, mut pinf) = (0.0f64, 0.0f64);
         for k in 0..m {
             let mut gz = 0.0;
+            let (sl, co, lk) = (&gs[k], &gc[k], lam[k]);
             for a in 0..W {
-                let j = k * W + a;
-                gz += gc[j] * zs[gs[j]];
-                r_slot[gs[j]] += gc[j] * lam[k];
+                gz += co[a] * zs[sl[a]];
+                r_slot[sl[a]] += co[a] * lk;
             }
             let r = gz + s[k] - gh[k];
             rp[k] = r;
@@ -415,13 +459,15 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             inv_s[k] = is;
             dd[k] = d;
             let wk = lam[k] - d * rp[k];
+            let (sl, co, pos) = (&gs[k], &gc[k], &gp[k * t..(k + 1) * t]);
+            let mut q = 0;
             for a in 0..W {
-                let ca = gc[k * W + a];
-                rhs[gs[k * W + a]] += ca * wk;
+                let ca = co[a];
+                rhs[sl[a]] += ca * wk;
                 let da = d * ca;
-                let base = k * t + a * (a + 1) / 2;
-                for b in 0..=a {
-                    kkt.a[gp[base + b]] += da * gc[k * W + b];
+                for cb in &co[..=a] {
+                    kkt.a[pos[q]] += da * cb;
+                    q += 1;
                 }
             }
         }
@@ -449,8 +495,9 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             *kkt.at(lp.eq_slot[k], lp.eq_slot[k]) -= delta_d;
         }
         kkt.factor(1e-3 * delta.min(delta_d));
-        // Predictor.
-        newton(&kkt, &exact, &rhs, &mut sol, &mut res);
+        // Predictor: only its step lengths and its Δs·Δλ are used (for σ and the corrector's
+        // second-order term), so it needs no refinement.
+        newton(&kkt, &exact, &rhs, &mut sol, &mut res, 0);
         let (mut ap, mut ad) = (1.0f64, 1.0f64);
         let (mut s_dl, mut ds_lam, mut ds_dl) = (0.0, 0.0, 0.0);
         for k in 0..m {
@@ -473,11 +520,12 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         for k in 0..m {
             let wk = (cross[k] - smu) * inv_s[k];
             cross[k] = wk;
+            let (sl, co) = (&gs[k], &gc[k]);
             for a in 0..W {
-                rhs[gs[k * W + a]] += gc[k * W + a] * wk;
+                rhs[sl[a]] += co[a] * wk;
             }
         }
-        newton(&kkt, &exact, &rhs, &mut sol, &mut res);
+        newton(&kkt, &exact, &rhs, &mut sol, &mut res, REFINE);
         let (mut ap, mut ad) = (1.0f64, 1.0f64);
         let mut bad = 0.0f64;
         for k in 0..m {

@@ -278,7 +278,7 @@ fn profile(
         let rows = node_rows(&set_topp, &nodes, &tight);
         let topp = reachability::reachability(&s, &rows).ok_or_else(|| infeasible_at(door, &s, &rows, limits))?;
         let law = TimingLaw::bang_bang(&s, &topp.x).map_err(|e| Failure::Numerical(e.message().to_string()))?;
-        let check = verify(&motion(&law), robot, &no_jerk, options.verify_rate_hz)?;
+        let check = verify(&motion(&law), robot, &no_jerk, &nodes, options.verify_rate_hz)?;
         if check.stretch_cost() <= STRETCH_ACCEPT || refinements >= options.max_refinements {
             break (topp, law, check);
         }
@@ -331,7 +331,7 @@ fn profile(
             if law.duration() > DEGENERATE * best_t {
                 return Err(Failure::Numerical(format!("a round {:.3e} s long against {best_t:.3e} s so far", law.duration())));
             }
-            let check = verify(&motion(&law), robot, limits, options.verify_rate_hz)?;
+            let check = verify(&motion(&law), robot, limits, &nodes, options.verify_rate_hz)?;
             Ok((law, check))
         });
         let (law, check) = match round {

@@ -3,11 +3,12 @@
 
 use super::constraints::{ConstraintSet, JerkRow, Node, Row};
 use super::grid::check_position;
-use super::profile::{OptimalMotion, TimingLaw};
+use super::profile::{MotionState, OptimalMotion, TimingLaw};
 use super::Failure;
 use crate::limits::{Limits, Quantity};
 use crate::robot::kinematics::{DeltaRobot, JointState};
 use crate::task::door::DoorCursor;
+use nalgebra::Vector3;
 
 /// Most samples one verification takes: a profile slower than this at the verification rate has
 /// degenerated (a limit holds the speed near zero), and sampling it would not end.
@@ -33,10 +34,37 @@ impl Check {
 /// Samples every piece of the motion at `rate_hz` (at least 4 intervals per piece, both piece
 /// ends included) and measures the use of every limit.
 ///
+/// The check steers the re-solves; the guarantee is the exact fit that follows
+/// ([`crate::planners::fit`]). So without a torque limit the joint path derivatives between two
+/// grid nodes (`nodes`, one per piece end: piece `k` runs from node `k` to node `k + 1`) are
+/// interpolated ([`JointPath`], within ~h⁴ of the inverse kinematics on a stage of length h) rather
+/// than solved per sample, a tenth of the cost; a point out of reach or a position limit broken
+/// between the nodes is then left to the fit, which refuses it with the same error. With a torque
+/// limit every sample solves the kinematics and the dynamics.
+///
 /// Failures: a point between the nodes out of reach, singular or outside the position limits
 /// (properties of the path: [`Failure::Infeasible`]); a profile so slow that it cannot be sampled
 /// ([`Failure::Numerical`]).
-pub fn verify(motion: &OptimalMotion, robot: &DeltaRobot, limits: &Limits, rate_hz: f64) -> std::result::Result<Check, Failure> {
+pub fn verify(
+    motion: &OptimalMotion,
+    robot: &DeltaRobot,
+    limits: &Limits,
+    nodes: &[Node],
+    rate_hz: f64,
+) -> std::result::Result<Check, Failure> {
+    verify_with(motion, robot, limits, nodes, rate_hz, true)
+}
+
+/// [`verify`], with the joint path derivatives interpolated between the nodes only when
+/// `interpolate` (and no torque limit); else solved at every sample.
+fn verify_with(
+    motion: &OptimalMotion,
+    robot: &DeltaRobot,
+    limits: &Limits,
+    nodes: &[Node],
+    rate_hz: f64,
+    interpolate: bool,
+) -> std::result::Result<Check, Failure> {
     let law = motion.law();
     let door = motion.path();
     if !(law.duration() * rate_hz < MAX_VERIFY_SAMPLES) {
@@ -52,49 +80,75 @@ pub fn verify(motion: &OptimalMotion, robot: &DeltaRobot, limits: &Limits, rate_
     let mut piece = vec![[0.0f64; 3]; law.pieces()];
     let mut order = [0.0f64; 3];
     let mut cur = DoorCursor::default();
+    let tcp = limits.tcp.speed.is_some() || limits.tcp.acceleration.is_some() || limits.tcp.jerk.is_some();
+    let interpolated = interpolate && torque.is_none() && nodes.len() == law.pieces() + 1;
     for k in 0..law.pieces() {
         let h = law.piece_duration(k);
         let t0 = law.breakpoints()[k];
         let m = ((h * rate_hz).ceil() as usize).max(4);
         let mut worst = [0.0f64; 3];
+        let stage = JointPath::new(&nodes[k..(k + 2).min(nodes.len())]);
         for i in 0..=m {
             let tau = h * i as f64 / m as f64;
             let st = law.on_piece(k, tau);
+            if interpolated {
+                let stage = stage.as_ref().expect("two nodes per piece");
+                let (d1, d2, d3) = stage.at(st.s);
+                let (v, a, jk) = (st.sd, st.sdd, st.sddd);
+                for q in 0..3 {
+                    let (w, al) = (d1[q] * v, d1[q] * a + d2[q] * v * v);
+                    if let Some(r) = vel {
+                        worst[0] = worst[0].max(r[q].usage(w, w >= 0.0));
+                    }
+                    if let Some(r) = acc {
+                        worst[1] = worst[1].max(r[q].usage(al, al >= 0.0));
+                    }
+                    if let Some(r) = jerk {
+                        let je = d1[q] * jk + 3.0 * d2[q] * v * a + d3[q] * v * v * v;
+                        worst[2] = worst[2].max(r[q].usage(je, je >= 0.0));
+                    }
+                }
+                if tcp {
+                    let ms = motion.state(k, st, &mut cur);
+                    tcp_use(&mut worst, &ms, limits);
+                }
+                continue;
+            }
             let ms = motion.state(k, st, &mut cur);
             let t = t0 + tau;
             let at = |e: crate::error::Error| Failure::Infeasible(e.context(format_args!("at t = {t:.6} s, s = {:.6} m", st.s)));
-            let jd = robot.joint_jerk(&ms.p, &ms.v, &ms.a, &ms.j).map_err(at)?;
+            // The joint jerk only where it is limited (it costs a third of the sample).
+            let joints = match jerk {
+                Some(r) => {
+                    let jd = robot.joint_jerk(&ms.p, &ms.v, &ms.a, &ms.j).map_err(at)?;
+                    for q in 0..3 {
+                        worst[2] = worst[2].max(r[q].usage(jd.d3[q], jd.d3[q] >= 0.0));
+                    }
+                    JointState { theta: jd.theta, omega: jd.d1, alpha: jd.d2 }
+                }
+                None => robot.joint_motion(&ms.p, &ms.v, &ms.a).map_err(at)?,
+            };
             if let Some(pos) = position {
-                check_position(pos, &jd.theta, st.s, door).map_err(Failure::Infeasible)?;
+                check_position(pos, &joints.theta, st.s, door).map_err(Failure::Infeasible)?;
             }
             for q in 0..3 {
                 if let Some(r) = vel {
-                    worst[0] = worst[0].max(r[q].usage(jd.d1[q], jd.d1[q] >= 0.0));
+                    worst[0] = worst[0].max(r[q].usage(joints.omega[q], joints.omega[q] >= 0.0));
                 }
                 if let Some(r) = acc {
-                    worst[1] = worst[1].max(r[q].usage(jd.d2[q], jd.d2[q] >= 0.0));
-                }
-                if let Some(r) = jerk {
-                    worst[2] = worst[2].max(r[q].usage(jd.d3[q], jd.d3[q] >= 0.0));
+                    worst[1] = worst[1].max(r[q].usage(joints.alpha[q], joints.alpha[q] >= 0.0));
                 }
             }
             if let Some((range, d)) = torque {
-                let joints = JointState { theta: jd.theta, omega: jd.d1, alpha: jd.d2 };
                 let tau = d.torques_with_joints(robot, &ms.p, &ms.a, &joints).map_err(at)?;
-                let rest = d.static_torques(robot, &ms.p, &jd.theta).map_err(at)?;
+                let rest = d.static_torques(robot, &ms.p, &joints.theta).map_err(at)?;
                 for q in 0..3 {
                     // The part a stretch by k divides by k²: (τ − c)/(limit − c) on τ's side of c.
                     let side = if tau[q] >= rest[q] { range[q].hi } else { range[q].lo };
                     worst[1] = worst[1].max((tau[q] - rest[q]) / (side - rest[q]));
                 }
             }
-            for (o, v, lim) in
-                [(0, ms.v.norm(), limits.tcp.speed), (1, ms.a.norm(), limits.tcp.acceleration), (2, ms.j.norm(), limits.tcp.jerk)]
-            {
-                if let Some(l) = lim {
-                    worst[o] = worst[o].max(v / l);
-                }
-            }
+            tcp_use(&mut worst, &ms, limits);
         }
         for o in 0..3 {
             piece[k][o] = worst[o];
@@ -102,6 +156,64 @@ pub fn verify(motion: &OptimalMotion, robot: &DeltaRobot, limits: &Limits, rate_
         }
     }
     Ok(Check { piece, order })
+}
+
+/// The use of the TCP limits at one sample, folded into `worst` by order.
+fn tcp_use(worst: &mut [f64; 3], ms: &MotionState, limits: &Limits) {
+    for (o, v, lim) in [(0, ms.v.norm(), limits.tcp.speed), (1, ms.a.norm(), limits.tcp.acceleration), (2, ms.j.norm(), limits.tcp.jerk)] {
+        if let Some(l) = lim {
+            worst[o] = worst[o].max(v / l);
+        }
+    }
+}
+
+/// The joint path derivatives θ', θ'', θ''' over one grid stage, interpolated from its two nodes:
+/// the quintic Hermite interpolant of θ' through `(θ', θ'', θ''')` at both ends (θ''' from the
+/// stage's side at a segment joint, where it jumps), and its first two derivatives, within
+/// O(h⁶), O(h⁵), O(h⁴) of the kinematics on a stage of length h.
+pub struct JointPath {
+    a: f64,
+    h: f64,
+    /// θ'(a + σ) = Σ c[k]·σ^k.
+    c: [Vector3<f64>; 6],
+}
+
+impl JointPath {
+    /// The stage between `nodes[0]` and `nodes[1]` (None for fewer than two nodes or a stage of
+    /// zero length).
+    pub fn new(nodes: &[Node]) -> Option<Self> {
+        let [n0, n1] = nodes else { return None };
+        let h = n1.s - n0.s;
+        if !(h > 0.0) {
+            return None;
+        }
+        let (f0, g0, k0) = (n0.joint.d1, n0.joint.d2, n0.joint.d3);
+        let (f1, g1, k1) = (n1.joint.d1, n1.joint.d2, n1.joint_d3_left);
+        let d = f1 - f0 - g0 * h - k0 * (0.5 * h * h);
+        let e = g1 - g0 - k0 * h;
+        let f = k1 - k0;
+        let (h2, h3) = (h * h, h * h * h);
+        let c = [
+            f0,
+            g0,
+            k0 * 0.5,
+            (d * 10.0 - e * (4.0 * h) + f * (0.5 * h2)) / h3,
+            (d * -15.0 + e * (7.0 * h) - f * h2) / (h3 * h),
+            (d * 6.0 - e * (3.0 * h) + f * (0.5 * h2)) / (h3 * h2),
+        ];
+        Some(JointPath { a: n0.s, h, c })
+    }
+
+    /// `(θ', θ'', θ''')` at arc length `s` of the stage.
+    #[inline]
+    pub fn at(&self, s: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        let t = (s - self.a).clamp(0.0, self.h);
+        let c = &self.c;
+        let d1 = c[0] + (c[1] + (c[2] + (c[3] + (c[4] + c[5] * t) * t) * t) * t) * t;
+        let d2 = c[1] + (c[2] * 2.0 + (c[3] * 3.0 + (c[4] * 4.0 + c[5] * (5.0 * t)) * t) * t) * t;
+        let d3 = c[2] * 2.0 + (c[3] * 6.0 + (c[4] * 12.0 + c[5] * (20.0 * t)) * t) * t;
+        (d1, d2, d3)
+    }
 }
 
 /// The uniform time stretch `t → k·t` that brings every measured use to ≤ 1 (velocity scales by
@@ -193,4 +305,65 @@ pub fn jerk_rows(set: &ConstraintSet, nodes: &[Node], tight: &Tightening) -> (Ve
         }
     }
     (right, left)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::limits::JointLimits;
+    use crate::planners::any::AnyMotion;
+    use crate::planners::optimal::{grid, plan_time_optimal, OptimalOptions};
+    use crate::task::door::DoorPath;
+    use crate::task::pick_place::PickPlace;
+
+    /// The interpolated check (the planner's) against the one that solves the kinematics at every
+    /// sample, piece by piece, on time-optimal plans of several tasks (jerk and TCP limits
+    /// included): the interpolation steers the re-solves as the kinematics would.
+    #[test]
+    fn interpolated_check_matches_the_kinematics() {
+        let h = std::f64::consts::FRAC_PI_2;
+        let t3 = 2.0 * std::f64::consts::PI / 3.0;
+        let robot = DeltaRobot::new(0.150, 0.051, 0.325, 0.800, [h, h + t3, h + 2.0 * t3]).unwrap();
+        let mut worst = 0.0f64;
+        for (k, (pick, place, up, corner)) in [
+            ([-0.14, 0.0, -0.78], [0.14, 0.0, -0.775], -0.75, 0.02),
+            ([-0.025, 0.0, -0.78], [0.025, 0.0, -0.775], -0.75, 0.03),
+            ([-0.1, 0.12, -0.8], [0.15, -0.05, -0.82], -0.74, 0.01),
+            ([0.05, -0.15, -0.85], [-0.12, 0.1, -0.79], -0.72, 0.04),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let task = PickPlace::new(pick.into(), place.into(), up, corner, 15.0, 30.0).unwrap();
+            let mut joint = JointLimits::symmetric(std::f64::consts::TAU, 4.0, 70.0).unwrap();
+            if k % 2 == 0 {
+                joint = joint.with_jerk(3000.0 + 2000.0 * k as f64).unwrap();
+            }
+            let mut limits = Limits::joint(joint).unwrap();
+            if k == 3 {
+                limits.tcp.speed = Some(2.0);
+                limits.tcp.jerk = Some(2000.0);
+            }
+            let options = OptimalOptions::default();
+            let plan = plan_time_optimal(&task, &robot, &limits, &options).unwrap();
+            let AnyMotion::Optimal(motion) = plan.motion else { panic!("task {k} plans time-optimally") };
+            let door = DoorPath::new(&task).unwrap();
+            let s = grid::grid(&door, options.nodes);
+            let nodes = grid::nodes(&door, &robot, &s, &limits).unwrap();
+            let fast = verify_with(&motion, &robot, &limits, &nodes, 10_000.0, true).unwrap();
+            let exact = verify_with(&motion, &robot, &limits, &nodes, 10_000.0, false).unwrap();
+            assert_eq!(fast.piece.len(), exact.piece.len());
+            for (p, (f, e)) in fast.piece.iter().zip(&exact.piece).enumerate() {
+                for o in 0..3 {
+                    let d = (f[o] - e[o]).abs() / e[o].max(0.1);
+                    worst = worst.max(d);
+                    assert!(d < 1e-4, "task {k} piece {p} order {o}: interpolated {} against {}", f[o], e[o]);
+                }
+            }
+            // (θ''' is interpolated to O(h⁴): 3.2e-5 at worst on these tasks.) The check is not
+            // vacuous: the fitted plan uses its limits to the full.
+            assert!(exact.order.iter().any(|&u| u > 0.999), "task {k}: {:?}", exact.order);
+        }
+        assert!(worst > 0.0, "the two checks are different computations");
+    }
 }
