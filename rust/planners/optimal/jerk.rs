@@ -69,8 +69,8 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_
     let nv = 2 * (n - 1);
     let xv = |i: usize| 2 * (i - 1);
     let uv = |i: usize| 2 * (i - 1) + 1;
-    let var_slot: Vec<usize> = (0..nv).map(|v| 3 * (v / 2) + 1 + v % 2).collect();
-    let eq_slot: Vec<usize> = (0..n).map(|k| 3 * k).collect();
+    let mut var_slot: Vec<usize> = (0..nv).map(|v| 3 * (v / 2) + 1 + v % 2).collect();
+    let mut eq_slot: Vec<usize> = (0..n).map(|k| 3 * k).collect();
     let (d_start, d_end) = (s[1] - s[0], s[n] - s[n - 1]);
     let mut eq = Vec::with_capacity(n);
     // Stage 0: u_1 = 2x_1/(3 s_1).
@@ -192,15 +192,23 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_
             }
         }
         merge_bounds(&mut ineq);
-        let lp = BandedLp { c, ineq: ineq.clone(), eq: eq.clone(), var_slot: var_slot.clone(), eq_slot: eq_slot.clone() };
+        // The rows move into the LP and back (no copy per round).
+        let lp = BandedLp {
+            c,
+            ineq: std::mem::take(&mut ineq),
+            eq: std::mem::take(&mut eq),
+            var_slot: std::mem::take(&mut var_slot),
+            eq_slot: std::mem::take(&mut eq_slot),
+        };
         // A round from a feasible iterate converges in ~20 interior-point iterations; one that
         // takes many more is badly conditioned and its point not worth the time.
         let sol = solve(&lp, &z, tol, if rounds == 0 && from_seed { 200 } else { 80 });
+        (ineq, eq, var_slot, eq_slot) = (lp.ineq, lp.eq, lp.var_slot, lp.eq_slot);
         if std::env::var("DBG").is_ok() {
             eprintln!(
                 "  lp n={} rows={} it={} conv={} from_seed={from_seed} round={rounds}",
                 nv,
-                lp.ineq.len(),
+                ineq.len(),
                 sol.iterations,
                 sol.converged
             );

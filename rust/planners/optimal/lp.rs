@@ -143,6 +143,20 @@ impl Band {
         &mut self.a[hi * (self.b + 1) + k]
     }
     fn factor(&mut self, pivot_floor: f64) {
+        match self.b {
+            1 => self.factor_w::<2>(pivot_floor),
+            2 => self.factor_w::<3>(pivot_floor),
+            3 => self.factor_w::<4>(pivot_floor),
+            4 => self.factor_w::<5>(pivot_floor),
+            5 => self.factor_w::<6>(pivot_floor),
+            6 => self.factor_w::<7>(pivot_floor),
+            7 => self.factor_w::<8>(pivot_floor),
+            _ => self.factor_w::<0>(pivot_floor),
+        }
+    }
+
+    /// [`Band::factor`] for the row width `W1 = b + 1` known at compile time (0: any width).
+    fn factor_w<const W1: usize>(&mut self, pivot_floor: f64) {
         let (b, n) = (self.b, self.n);
         let w = b + 1;
         // tmp[i − m] = L[i][m]·D[m] for the row being factorised (one multiply fewer per term).
@@ -151,6 +165,30 @@ impl Band {
             let lo = i.saturating_sub(b);
             let (done, cur) = self.a.split_at_mut(i * w);
             let row = &mut cur[..w];
+            if W1 > 0 && i >= b {
+                // The b rows above, j = i − b + jj, and this one, all of the fixed width.
+                let row: &mut [f64; W1] = row.try_into().expect("band row");
+                let prev = &done[(i - b) * w..];
+                let tmp: &mut [f64; W1] = (&mut tmp[..]).try_into().expect("band row");
+                for jj in 0..W1 - 1 {
+                    let rj: &[f64; W1] = prev[jj * w..(jj + 1) * w].try_into().expect("band row");
+                    let mut v = row[b - jj];
+                    for mm in 0..jj {
+                        v -= tmp[b - mm] * rj[jj - mm];
+                    }
+                    tmp[b - jj] = v;
+                    row[b - jj] = v / rj[0];
+                }
+                let mut d = row[0];
+                for mm in 0..W1 - 1 {
+                    d -= tmp[b - mm] * row[b - mm];
+                }
+                if d.abs() < pivot_floor {
+                    d = if d < 0.0 { -pivot_floor } else { pivot_floor };
+                }
+                row[0] = d;
+                continue;
+            }
             for j in lo..i {
                 // L[i][j] = (A[i][j] − Σ_{lo≤m<j} L[i][m] D[m] L[j][m]) / D[j]
                 let rj = &done[j * w..(j + 1) * w];
@@ -174,44 +212,101 @@ impl Band {
     /// `y = A x` for the (unfactorised) symmetric band matrix, one pass over the stored rows
     /// (each entry `(i, i − k)` used for both triangles).
     fn mul(&self, x: &[f64], y: &mut [f64]) {
-        let (b, n) = (self.b, self.n);
-        let w = b + 1;
-        for i in 0..n {
-            let row = &self.a[i * w..(i + 1) * w];
-            let kmax = b.min(i);
-            let xi = x[i];
-            let mut acc = row[0] * xi;
-            // Entries (i, i − k) for k = 1 … kmax, against x and y at i − k (reversed slices).
-            for ((r, xk), yk) in row[1..=kmax].iter().zip(x[i - kmax..i].iter().rev()).zip(y[i - kmax..i].iter_mut().rev()) {
-                acc += r * xk;
-                *yk += r * xi;
-            }
-            y[i] = acc;
+        match self.b {
+            1 => self.mul_w::<2>(x, y),
+            2 => self.mul_w::<3>(x, y),
+            3 => self.mul_w::<4>(x, y),
+            4 => self.mul_w::<5>(x, y),
+            5 => self.mul_w::<6>(x, y),
+            6 => self.mul_w::<7>(x, y),
+            7 => self.mul_w::<8>(x, y),
+            _ => self.mul_w::<0>(x, y),
         }
     }
 
     /// Solves `L D Lᵀ x = rhs` in place: forward by rows, the diagonal, backward by columns
     /// (both over the stored rows, contiguous).
     fn solve(&self, x: &mut [f64]) {
+        match self.b {
+            1 => self.solve_w::<2>(x),
+            2 => self.solve_w::<3>(x),
+            3 => self.solve_w::<4>(x),
+            4 => self.solve_w::<5>(x),
+            5 => self.solve_w::<6>(x),
+            6 => self.solve_w::<7>(x),
+            7 => self.solve_w::<8>(x),
+            _ => self.solve_w::<0>(x),
+        }
+    }
+
+    /// [`Band::mul`] for the row width `W1 = b + 1` known at compile time (0: any width). Rows
+    /// past the first `b` see a full window `x[i − b ..= i]` of fixed length: no bounds checks
+    /// inside it, and the loop unrolls.
+    fn mul_w<const W1: usize>(&self, x: &[f64], y: &mut [f64]) {
         let (b, n) = (self.b, self.n);
         let w = b + 1;
         for i in 0..n {
             let row = &self.a[i * w..(i + 1) * w];
-            let kmax = b.min(i);
-            let (done, rest) = x.split_at_mut(i);
-            let acc = row[1..=kmax].iter().zip(done[i - kmax..].iter().rev()).fold(rest[0], |acc, (r, xk)| acc - r * xk);
-            rest[0] = acc;
+            let xi = x[i];
+            if W1 > 0 && i >= b {
+                let row: &[f64; W1] = row.try_into().expect("band row");
+                let xw: &[f64; W1] = x[i - b..=i].try_into().expect("band window");
+                let yw: &mut [f64; W1] = (&mut y[i - b..=i]).try_into().expect("band window");
+                let mut acc = row[0] * xi;
+                for k in 1..W1 {
+                    acc += row[k] * xw[W1 - 1 - k];
+                    yw[W1 - 1 - k] += row[k] * xi;
+                }
+                yw[W1 - 1] = acc;
+                continue;
+            }
+            let mut acc = row[0] * xi;
+            for k in 1..=b.min(i) {
+                acc += row[k] * x[i - k];
+                y[i - k] += row[k] * xi;
+            }
+            y[i] = acc;
+        }
+    }
+
+    /// [`Band::solve`] for the row width `W1 = b + 1` known at compile time (0: any width).
+    fn solve_w<const W1: usize>(&self, x: &mut [f64]) {
+        let (b, n) = (self.b, self.n);
+        let w = b + 1;
+        for i in 0..n {
+            let row = &self.a[i * w..(i + 1) * w];
+            if W1 > 0 && i >= b {
+                let row: &[f64; W1] = row.try_into().expect("band row");
+                let xw: &mut [f64; W1] = (&mut x[i - b..=i]).try_into().expect("band window");
+                let mut acc = xw[W1 - 1];
+                for k in 1..W1 {
+                    acc -= row[k] * xw[W1 - 1 - k];
+                }
+                xw[W1 - 1] = acc;
+                continue;
+            }
+            let mut acc = x[i];
+            for k in 1..=b.min(i) {
+                acc -= row[k] * x[i - k];
+            }
+            x[i] = acc;
         }
         for (xi, row) in x.iter_mut().zip(self.a.chunks_exact(w)) {
             *xi /= row[0];
         }
         for i in (0..n).rev() {
             let row = &self.a[i * w..(i + 1) * w];
-            let kmax = b.min(i);
-            let (before, rest) = x.split_at_mut(i);
-            let xi = rest[0];
-            for (r, xk) in row[1..=kmax].iter().zip(before[i - kmax..].iter_mut().rev()) {
-                *xk -= r * xi;
+            let xi = x[i];
+            if W1 > 0 && i >= b {
+                let row: &[f64; W1] = row.try_into().expect("band row");
+                let xw: &mut [f64; W1] = (&mut x[i - b..=i]).try_into().expect("band window");
+                for k in 1..W1 {
+                    xw[W1 - 1 - k] -= row[k] * xi;
+                }
+                continue;
+            }
+            for k in 1..=b.min(i) {
+                x[i - k] -= row[k] * xi;
             }
         }
     }
@@ -305,11 +400,16 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
     let rows = Rows::new(lp, bw);
     debug_assert_eq!(rows.w, W);
     let t = W * (W + 1) / 2;
-    // Per row: its slots and coefficients as arrays of the fixed width (no bounds checks inside a
-    // row), its band positions as a chunk of `t`.
-    let gs: Vec<[usize; W]> = rows.slot.chunks_exact(W).map(|c| c.try_into().expect("width W")).collect();
-    let gc: Vec<[f64; W]> = rows.coef.chunks_exact(W).map(|c| c.try_into().expect("width W")).collect();
-    let (gh, gp) = (&rows.rhs[..], &rows.pos[..]);
+    // Per row: its slots, coefficients and right-hand side (arrays of the fixed width: no bounds
+    // checks inside a row), its band positions as a chunk of `t`.
+    let data: Vec<RowData<W>> = (0..m)
+        .map(|k| RowData {
+            slot: rows.slot[k * W..(k + 1) * W].try_into().expect("width W"),
+            coef: rows.coef[k * W..(k + 1) * W].try_into().expect("width W"),
+            h: rows.rhs[k],
+        })
+        .collect();
+    let gp = &rows.pos[..];
     let eqs: Vec<SparseRow> = lp
         .eq
         .iter()
@@ -326,20 +426,16 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
     for v in 0..n {
         zs[lp.var_slot[v]] = z0[v];
     }
-    let dot = |k: usize, z: &[f64]| {
-        let (sl, co) = (&gs[k], &gc[k]);
-        let mut acc = 0.0;
-        for a in 0..W {
-            acc += co[a] * z[sl[a]];
-        }
-        acc
-    };
-    let mut s: Vec<f64> = (0..m).map(|k| (gh[k] - dot(k, &zs)).max(1e-2 * (1.0 + gh[k].abs()))).collect();
+    // The slacks from the start, floored; the rest of each row's state follows.
+    let mut st: Vec<RowState> =
+        data.iter().map(|r| RowState { s: (r.h - r.dot(&zs)).max(1e-2 * (1.0 + r.h.abs())), ..RowState::default() }).collect();
     // A centred start: every product s·λ equal to the mean slack (the same μ as λ = 1), so the
     // rows that the warm start `z0` leaves near-active (floored s) get large λ and the first
     // steps are not cut short by them (≈ 17 iterations per jerk-stage LP instead of ≈ 24).
-    let smean = if m > 0 { s.iter().sum::<f64>() / m as f64 } else { 1.0 };
-    let mut lam: Vec<f64> = s.iter().map(|&v| smean / v).collect();
+    let smean = if m > 0 { st.iter().map(|r| r.s).sum::<f64>() / m as f64 } else { 1.0 };
+    for r in st.iter_mut() {
+        r.lam = smean / r.s;
+    }
     for k in 0..p {
         zs[lp.eq_slot[k]] = 0.0;
     }
@@ -357,9 +453,6 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         is_var[lp.var_slot[v]] = true;
     }
     let var_slots: Vec<usize> = lp.var_slot.clone();
-    // Per row: the primal residual, 1/s, λ/s, the predictor's Δs·Δλ, and the directions.
-    let (mut rp, mut inv_s, mut dd, mut cross) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-    let (mut ds, mut dl) = (vec![0.0; m], vec![0.0; m]);
     // The dual and equality residuals in slot space (rd on variable slots, re on equality slots).
     let mut r_slot = vec![0.0; slots];
     let mut kkt = Band::new(slots, bw);
@@ -405,17 +498,15 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             r_slot[lp.eq_slot[k]] = acc;
         }
         let (mut mu_sum, mut pinf) = (0.0f64, 0.0f64);
-        for k in 0..m {
+        for (r, row) in st.iter_mut().zip(&data) {
             let mut gz = 0.0;
-            let (sl, co, lk) = (&gs[k], &gc[k], lam[k]);
             for a in 0..W {
-                gz += co[a] * zs[sl[a]];
-                r_slot[sl[a]] += co[a] * lk;
+                gz += row.coef[a] * zs[row.slot[a]];
+                r_slot[row.slot[a]] += row.coef[a] * r.lam;
             }
-            let r = gz + s[k] - gh[k];
-            rp[k] = r;
-            mu_sum += s[k] * lam[k];
-            pinf = pinf.max(r.abs());
+            r.rp = gz + r.s - row.h;
+            mu_sum += r.s * r.lam;
+            pinf = pinf.max(r.rp.abs());
         }
         let mut dinf = 0.0f64;
         let mut obj = 0.0;
@@ -453,19 +544,17 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         for i in 0..slots {
             rhs[i] = -r_slot[i];
         }
-        for k in 0..m {
-            let is = 1.0 / s[k];
-            let d = lam[k] * is;
-            inv_s[k] = is;
-            dd[k] = d;
-            let wk = lam[k] - d * rp[k];
-            let (sl, co, pos) = (&gs[k], &gc[k], &gp[k * t..(k + 1) * t]);
+        for ((r, row), pos) in st.iter_mut().zip(&data).zip(gp.chunks_exact(t)) {
+            r.inv_s = 1.0 / r.s;
+            let d = r.lam * r.inv_s;
+            r.d = d;
+            let wk = r.lam - d * r.rp;
             let mut q = 0;
             for a in 0..W {
-                let ca = co[a];
-                rhs[sl[a]] += ca * wk;
+                let ca = row.coef[a];
+                rhs[row.slot[a]] += ca * wk;
                 let da = d * ca;
-                for cb in &co[..=a] {
+                for cb in &row.coef[..=a] {
                     kkt.a[pos[q]] += da * cb;
                     q += 1;
                 }
@@ -500,43 +589,42 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         newton(&kkt, &exact, &rhs, &mut sol, &mut res, 0);
         let (mut ap, mut ad) = (1.0f64, 1.0f64);
         let (mut s_dl, mut ds_lam, mut ds_dl) = (0.0, 0.0, 0.0);
-        for k in 0..m {
-            let g = dot(k, &sol);
-            let dsk = -rp[k] - g;
-            let dlk = dd[k] * (g + rp[k]) - lam[k];
-            ap = ratio(ap, s[k], dsk);
-            ad = ratio(ad, lam[k], dlk);
-            s_dl += s[k] * dlk;
-            ds_lam += dsk * lam[k];
+        for (r, row) in st.iter_mut().zip(&data) {
+            let g = row.dot(&sol);
+            let dsk = -r.rp - g;
+            let dlk = r.d * (g + r.rp) - r.lam;
+            ap = ratio(ap, r.s, dsk);
+            ad = ratio(ad, r.lam, dlk);
+            s_dl += r.s * dlk;
+            ds_lam += dsk * r.lam;
             let x = dsk * dlk;
             ds_dl += x;
-            cross[k] = x;
+            r.cross = x;
         }
         // Σ (s + αp·Δs)(λ + αd·Δλ) / m, expanded.
         let mu_aff = if m > 0 { (mu_sum + ad * s_dl + ap * ds_lam + ap * ad * ds_dl) / m as f64 } else { 0.0 };
         let sigma = if mu > 0.0 { (mu_aff / mu).clamp(0.0, 1.0).powi(3) } else { 0.0 };
         let smu = sigma * mu;
         // Corrector: the complementarity target s·λ + Δs·Δλ − σμ adds Gᵀ((Δs·Δλ − σμ)/s).
-        for k in 0..m {
-            let wk = (cross[k] - smu) * inv_s[k];
-            cross[k] = wk;
-            let (sl, co) = (&gs[k], &gc[k]);
+        for (r, row) in st.iter_mut().zip(&data) {
+            let wk = (r.cross - smu) * r.inv_s;
+            r.cross = wk;
             for a in 0..W {
-                rhs[sl[a]] += co[a] * wk;
+                rhs[row.slot[a]] += row.coef[a] * wk;
             }
         }
         newton(&kkt, &exact, &rhs, &mut sol, &mut res, REFINE);
         let (mut ap, mut ad) = (1.0f64, 1.0f64);
         let mut bad = 0.0f64;
-        for k in 0..m {
-            let g = dot(k, &sol);
-            let dsk = -rp[k] - g;
-            let dlk = dd[k] * (g + rp[k]) - lam[k] - cross[k];
-            ap = ratio(ap, s[k], dsk);
-            ad = ratio(ad, lam[k], dlk);
+        for (r, row) in st.iter_mut().zip(&data) {
+            let g = row.dot(&sol);
+            let dsk = -r.rp - g;
+            let dlk = r.d * (g + r.rp) - r.lam - r.cross;
+            ap = ratio(ap, r.s, dsk);
+            ad = ratio(ad, r.lam, dlk);
             bad += dsk * 0.0 + dlk * 0.0;
-            ds[k] = dsk;
-            dl[k] = dlk;
+            r.ds = dsk;
+            r.dl = dlk;
         }
         for v in sol.iter() {
             bad += v * 0.0;
@@ -548,13 +636,45 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         for i in 0..slots {
             zs[i] += if is_var[i] { ap } else { ad } * sol[i];
         }
-        for k in 0..m {
-            s[k] += ap * ds[k];
-            lam[k] += ad * dl[k];
+        for r in st.iter_mut() {
+            r.s += ap * r.ds;
+            r.lam += ad * r.dl;
         }
     }
     let z = lp.var_slot.iter().map(|&v| zs[v]).collect();
-    LpSolution { z, lambda: lam, iterations: it, converged }
+    LpSolution { z, lambda: st.iter().map(|r| r.lam).collect(), iterations: it, converged }
+}
+
+/// One inequality row of width `W` in slot space: `Σ coef[a]·z[slot[a]] ≤ h`.
+struct RowData<const W: usize> {
+    slot: [usize; W],
+    coef: [f64; W],
+    h: f64,
+}
+
+impl<const W: usize> RowData<W> {
+    #[inline(always)]
+    fn dot(&self, z: &[f64]) -> f64 {
+        let mut acc = 0.0;
+        for a in 0..W {
+            acc += self.coef[a] * z[self.slot[a]];
+        }
+        acc
+    }
+}
+
+/// The interior point's state of one row: slack `s`, multiplier `λ`, primal residual, `1/s`,
+/// `λ/s`, the predictor's `Δs·Δλ` (then the corrector's term), and the step's directions.
+#[derive(Debug, Clone, Copy, Default)]
+struct RowState {
+    s: f64,
+    lam: f64,
+    rp: f64,
+    inv_s: f64,
+    d: f64,
+    cross: f64,
+    ds: f64,
+    dl: f64,
 }
 
 #[cfg(test)]
