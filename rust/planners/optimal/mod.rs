@@ -16,10 +16,11 @@
 //!    acceleration, turned into a C² timing law ([`profile`]). A round whose LP does not converge
 //!    or whose profile degenerates is dropped; the best verified round is kept.
 //! 5. Each profile is verified on a dense resample ([`verify`]); where a limit is exceeded between
-//!    nodes, that node's limits are tightened and the stage re-solved, and as the last resort the
-//!    whole motion is stretched uniformly in time.
-//! 6. The exact fit ([`crate::planners::fit`]) stretches the result until every limit, joint and
-//!    TCP, holds on its exact extremes.
+//!    nodes, that node's limits are tightened and the stage re-solved. The resample also measures
+//!    the uniform stretch a profile would need, by which the rounds are compared.
+//! 6. The exact fit ([`crate::planners::fit`]) stretches the result uniformly in time until every
+//!    limit, joint and TCP, holds on its exact extremes (the last resort for what the re-solves
+//!    left, by exactly what the extremes need).
 //! 7. The paper's plan slowed to the same limits ([`fallback`]) is returned instead when it is
 //!    faster (or when the profile could not be made); a proof skips computing it when it cannot
 //!    win.
@@ -50,7 +51,7 @@ use crate::task::door::DoorPath;
 use crate::task::pick_place::PickPlace;
 use constraints::{ConstraintSet, Fit, Node, Row};
 pub use profile::{MotionState, OptimalMotion, PathTime, ProfileCursor, TimingLaw};
-use verify::{jerk_rows, node_rows, stretch_to_limits, verify, Check, Tightening};
+use verify::{jerk_rows, node_rows, verify, Check, Tightening};
 
 /// Fewest grid nodes the planner takes.
 pub const MIN_NODES: usize = 8;
@@ -153,8 +154,8 @@ pub struct OptimalPlan {
     pub lp_iterations: usize,
     /// Tighten-and-re-solve rounds after the dense verification.
     pub refinements: usize,
-    /// The uniform time stretch applied to the profile after the jerk stage (verification and
-    /// exact fit; the fallback's own stretch when it was returned).
+    /// The uniform time stretch the exact fit applied to the profile after the jerk stage (the
+    /// fallback's own stretch when it was returned).
     pub stretch: f64,
     /// True when jerk (joint or TCP) is limited.
     pub jerk_limited: bool,
@@ -183,7 +184,6 @@ struct Profile {
     iterations: usize,
     lp_iterations: usize,
     refinements: usize,
-    stretch: f64,
 }
 
 /// Plans the fastest motion of `task` along its door path under `limits` on `robot` (see the
@@ -248,7 +248,7 @@ pub fn plan_time_optimal(task: &PickPlace, robot: &DeltaRobot, limits: &Limits, 
         iterations: p.map_or(0, |p| p.iterations),
         lp_iterations: p.map_or(0, |p| p.lp_iterations),
         refinements: p.map_or(0, |p| p.refinements),
-        stretch: if planner == Planner::TimeOptimal { p.map_or(1.0, |p| p.stretch) * chosen.stretch } else { chosen.stretch },
+        stretch: chosen.stretch,
         jerk_limited,
         motion: chosen.motion,
     })
@@ -285,10 +285,12 @@ fn profile(
         tight.tighten(&check);
         refinements += 1;
     };
-    let (bound_law, _, bound_stretch) = stretch_to_limits(topp_law, &topp_check);
-    let bound = bound_law.duration();
+    // The stretch the check measures sets the bound; the law itself goes unstretched to the exact
+    // fit, which stretches it by what the exact extremes need (the check samples, so its estimate
+    // can be slightly off either way).
+    let bound = topp_law.duration() * topp_check.stretch_cost();
     if !limits.limits_jerk() {
-        return Ok(Profile { law: bound_law, bound, iterations: 0, lp_iterations, refinements, stretch: bound_stretch });
+        return Ok(Profile { law: topp_law, bound, iterations: 0, lp_iterations, refinements });
     }
 
     // The jerk stage, seeded by the TOPP-RA profile: one SLP round at a time, each followed by the
@@ -376,20 +378,20 @@ fn profile(
             break;
         }
     }
-    let Some((law, check)) = best else {
+    let Some((law, _)) = best else {
         return Err(Failure::Numerical("the jerk stage found no feasible profile".into()));
     };
-    let (law, _, stretch) = stretch_to_limits(law, &check);
-    Ok(Profile { law, bound, iterations: rounds, lp_iterations, refinements: refinements + jrefine, stretch })
+    Ok(Profile { law, bound, iterations: rounds, lp_iterations, refinements: refinements + jrefine })
 }
 
 /// A jerk-stage round this many times slower than the best round so far is degenerate (module
 /// docs, step 4): it is dropped unverified.
 const DEGENERATE: f64 = 2.0;
 
-/// A verified TOPP-RA motion whose limits need at most this uniform stretch (0.1% of the cycle
-/// time) is stretched rather than re-solved (the jerk stage accepts the same).
-const STRETCH_ACCEPT: f64 = 1.001;
+/// A verified TOPP-RA motion whose limits need at most this uniform stretch (0.01% of the cycle
+/// time) is stretched rather than re-solved (a re-solve costs a reachability pass and a check,
+/// ~0.3 ms; the jerk stage, whose re-solves are LPs, accepts 0.1%: `JERK_ACCEPT`).
+const STRETCH_ACCEPT: f64 = 1.0001;
 
 /// The failure for a TOPP-RA pass that found no feasible profile: a row broken at rest (a torque
 /// limit that gravity reaches: no timing fixes it), else numerical.

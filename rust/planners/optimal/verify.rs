@@ -1,9 +1,10 @@
 //! The dense verification of a profile between the grid nodes, and what it answers: tightened
-//! node limits for a re-solve, or a uniform time stretch.
+//! node limits for a re-solve, and the uniform time stretch the profile would need (its cost; the
+//! exact fit applies the stretch).
 
 use super::constraints::{ConstraintSet, JerkRow, Node, Row};
 use super::grid::check_position;
-use super::profile::{MotionState, OptimalMotion, TimingLaw};
+use super::profile::{MotionState, OptimalMotion};
 use super::Failure;
 use crate::limits::{Limits, Quantity};
 use crate::robot::kinematics::{DeltaRobot, JointState};
@@ -214,24 +215,6 @@ impl JointPath {
         let d3 = c[2] * 2.0 + (c[3] * 6.0 + (c[4] * 12.0 + c[5] * (20.0 * t)) * t) * t;
         (d1, d2, d3)
     }
-}
-
-/// The uniform time stretch `t → k·t` that brings every measured use to ≤ 1 (velocity scales by
-/// 1/k, acceleration and torque beyond its gravity part by 1/k², jerk by 1/k³), with the check of
-/// the stretched law.
-pub fn stretch_to_limits(law: TimingLaw, check: &Check) -> (TimingLaw, Check, f64) {
-    let k = check.stretch_cost();
-    if k <= 1.0 {
-        return (law, check.clone(), 1.0);
-    }
-    let mut out = check.clone();
-    for o in 0..3 {
-        out.order[o] /= k.powi(o as i32 + 1);
-        for p in out.piece.iter_mut() {
-            p[o] /= k.powi(o as i32 + 1);
-        }
-    }
-    (law.stretched(k), out, k)
 }
 
 /// Per-node factors (≤ 1) on the limits of each order (velocity, acceleration, jerk).
