@@ -278,8 +278,10 @@ impl Band {
             if W1 > 0 && i >= b {
                 let row: &[f64; W1] = row.try_into().expect("band row");
                 let xw: &mut [f64; W1] = (&mut x[i - b..=i]).try_into().expect("band window");
+                // Farthest entries first: only the last term waits on x[i − 1], just computed
+                // (the substitution is a chain through the rows, and its latency sets the pace).
                 let mut acc = xw[W1 - 1];
-                for k in 1..W1 {
+                for k in (1..W1).rev() {
                     acc -= row[k] * xw[W1 - 1 - k];
                 }
                 xw[W1 - 1] = acc;
@@ -364,21 +366,33 @@ pub fn solve(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize) -> LpSolution
     }
 }
 
-/// The largest step in `(0, 1]` along `dv` that keeps `v + α·dv ≥ 0`, folded one entry at a time.
+/// The step bound of one entry, folded: `max(m, −dv/v)` from `1/v` (so no division). The largest
+/// step in `(0, 1]` that keeps every `v + α·dv ≥ 0` is then [`step`]`(m)`, `m` from 0.
 #[inline(always)]
-fn ratio(a: f64, v: f64, dv: f64) -> f64 {
-    if dv < 0.0 {
-        a.min(-v / dv)
+fn ratio(m: f64, inv_v: f64, dv: f64) -> f64 {
+    let t = -dv * inv_v;
+    if t > m {
+        t
     } else {
-        a
+        m
+    }
+}
+
+/// The step `min(1, 1/m)` for the folded bound `m` of [`ratio`].
+#[inline(always)]
+fn step(m: f64) -> f64 {
+    if m > 1.0 {
+        1.0 / m
+    } else {
+        1.0
     }
 }
 
 /// [`solve`] for inequality rows of width `W` (in slot space: primal variables and equality
-/// multipliers share one vector, so a Newton solution is the direction without a gather). Every
-/// pass over the rows is fused: residuals; KKT assembly with the predictor's right-hand side;
-/// the predictor's steps with the sums of its complementarity; the corrector's right-hand side;
-/// the corrector's steps.
+/// multipliers share one vector, so a Newton solution is the direction without a gather). Three
+/// passes over the rows per iteration: residuals with the KKT assembly and the predictor's
+/// right-hand side; the predictor's steps with the sums of its complementarity and the parts of
+/// the corrector's right-hand side; the corrector's steps.
 fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize) -> LpSolution {
     let n = lp.c.len();
     let (m, p) = (lp.ineq.len(), lp.eq.len());
@@ -458,6 +472,7 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
     let mut kkt = Band::new(slots, bw);
     let mut exact = Band::new(slots, bw);
     let (mut rhs, mut sol, mut res) = (vec![0.0; slots], vec![0.0; slots], vec![0.0; slots]);
+    let (mut cross_s, mut inv_s_g) = (vec![0.0; slots], vec![0.0; slots]);
     let mut converged = false;
     let mut it = 0;
     // Solves with the regularised factors, then refines against the exact matrix.
@@ -497,8 +512,17 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             }
             r_slot[lp.eq_slot[k]] = acc;
         }
+        // One pass over the rows: their residuals (rp, and Gᵀλ into rd) and, ahead of the
+        // convergence test (wasted only on the last iteration), the KKT matrix
+        // [GᵀDG + δ, Aᵀ; A, −δ] with D = diag(λ/s) and the predictor's right-hand side
+        // −r + Gᵀ(λ − D rp) = −(c + Aᵀy, re) − Gᵀ(D rp) (its complementarity target is s·λ, so
+        // rc/s = λ).
+        kkt.a.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..slots {
+            rhs[i] = -r_slot[i];
+        }
         let (mut mu_sum, mut pinf) = (0.0f64, 0.0f64);
-        for (r, row) in st.iter_mut().zip(&data) {
+        for ((r, row), pos) in st.iter_mut().zip(&data).zip(gp.chunks_exact(t)) {
             let mut gz = 0.0;
             for a in 0..W {
                 gz += row.coef[a] * zs[row.slot[a]];
@@ -507,6 +531,21 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             r.rp = gz + r.s - row.h;
             mu_sum += r.s * r.lam;
             pinf = pinf.max(r.rp.abs());
+            r.inv_s = 1.0 / r.s;
+            r.inv_lam = 1.0 / r.lam;
+            let d = r.lam * r.inv_s;
+            r.d = d;
+            let wk = -d * r.rp;
+            let mut q = 0;
+            for a in 0..W {
+                let ca = row.coef[a];
+                rhs[row.slot[a]] += ca * wk;
+                let da = d * ca;
+                for cb in &row.coef[..=a] {
+                    kkt.a[pos[q]] += da * cb;
+                    q += 1;
+                }
+            }
         }
         let mut dinf = 0.0f64;
         let mut obj = 0.0;
@@ -538,28 +577,6 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             break;
         }
         it += 1;
-        // KKT matrix [GᵀDG + δ, Aᵀ; A, −δ] with D = diag(λ/s), and the predictor's right-hand
-        // side −r + Gᵀ(λ − D rp) (its complementarity target is s·λ, so rc/s = λ).
-        kkt.a.iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..slots {
-            rhs[i] = -r_slot[i];
-        }
-        for ((r, row), pos) in st.iter_mut().zip(&data).zip(gp.chunks_exact(t)) {
-            r.inv_s = 1.0 / r.s;
-            let d = r.lam * r.inv_s;
-            r.d = d;
-            let wk = r.lam - d * r.rp;
-            let mut q = 0;
-            for a in 0..W {
-                let ca = row.coef[a];
-                rhs[row.slot[a]] += ca * wk;
-                let da = d * ca;
-                for cb in &row.coef[..=a] {
-                    kkt.a[pos[q]] += da * cb;
-                    q += 1;
-                }
-            }
-        }
         let mut dmax = 0.0f64;
         for &v in &var_slots {
             dmax = dmax.max(*kkt.at(v, v));
@@ -587,41 +604,48 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         // Predictor: only its step lengths and its Δs·Δλ are used (for σ and the corrector's
         // second-order term), so it needs no refinement.
         newton(&kkt, &exact, &rhs, &mut sol, &mut res, 0);
-        let (mut ap, mut ad) = (1.0f64, 1.0f64);
+        let (mut ap, mut ad) = (0.0f64, 0.0f64);
         let (mut s_dl, mut ds_lam, mut ds_dl) = (0.0, 0.0, 0.0);
+        // The corrector's right-hand side adds Gᵀ((Δs·Δλ − σμ)/s) (its complementarity target is
+        // s·λ + Δs·Δλ − σμ): gathered in this pass as Gᵀ(Δs·Δλ/s) and Gᵀ(1/s), combined once σμ
+        // is known.
+        cross_s.iter_mut().for_each(|v| *v = 0.0);
+        inv_s_g.iter_mut().for_each(|v| *v = 0.0);
         for (r, row) in st.iter_mut().zip(&data) {
             let g = row.dot(&sol);
             let dsk = -r.rp - g;
             let dlk = r.d * (g + r.rp) - r.lam;
-            ap = ratio(ap, r.s, dsk);
-            ad = ratio(ad, r.lam, dlk);
+            ap = ratio(ap, r.inv_s, dsk);
+            ad = ratio(ad, r.inv_lam, dlk);
             s_dl += r.s * dlk;
             ds_lam += dsk * r.lam;
             let x = dsk * dlk;
             ds_dl += x;
             r.cross = x;
+            let xs = x * r.inv_s;
+            for a in 0..W {
+                cross_s[row.slot[a]] += row.coef[a] * xs;
+                inv_s_g[row.slot[a]] += row.coef[a] * r.inv_s;
+            }
         }
+        let (ap, ad) = (step(ap), step(ad));
         // Σ (s + αp·Δs)(λ + αd·Δλ) / m, expanded.
         let mu_aff = if m > 0 { (mu_sum + ad * s_dl + ap * ds_lam + ap * ad * ds_dl) / m as f64 } else { 0.0 };
         let sigma = if mu > 0.0 { (mu_aff / mu).clamp(0.0, 1.0).powi(3) } else { 0.0 };
         let smu = sigma * mu;
-        // Corrector: the complementarity target s·λ + Δs·Δλ − σμ adds Gᵀ((Δs·Δλ − σμ)/s).
-        for (r, row) in st.iter_mut().zip(&data) {
-            let wk = (r.cross - smu) * r.inv_s;
-            r.cross = wk;
-            for a in 0..W {
-                rhs[row.slot[a]] += row.coef[a] * wk;
-            }
+        // Corrector.
+        for i in 0..slots {
+            rhs[i] += cross_s[i] - smu * inv_s_g[i];
         }
         newton(&kkt, &exact, &rhs, &mut sol, &mut res, REFINE);
-        let (mut ap, mut ad) = (1.0f64, 1.0f64);
+        let (mut ap, mut ad) = (0.0f64, 0.0f64);
         let mut bad = 0.0f64;
         for (r, row) in st.iter_mut().zip(&data) {
             let g = row.dot(&sol);
             let dsk = -r.rp - g;
-            let dlk = r.d * (g + r.rp) - r.lam - r.cross;
-            ap = ratio(ap, r.s, dsk);
-            ad = ratio(ad, r.lam, dlk);
+            let dlk = r.d * (g + r.rp) - r.lam - (r.cross - smu) * r.inv_s;
+            ap = ratio(ap, r.inv_s, dsk);
+            ad = ratio(ad, r.inv_lam, dlk);
             bad += dsk * 0.0 + dlk * 0.0;
             r.ds = dsk;
             r.dl = dlk;
@@ -632,7 +656,7 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         if bad != 0.0 || bad.is_nan() {
             break; // a numerical breakdown: keep the last iterate, unconverged
         }
-        let (ap, ad) = ((0.99 * ap).min(1.0), (0.99 * ad).min(1.0));
+        let (ap, ad) = ((0.99 * step(ap)).min(1.0), (0.99 * step(ad)).min(1.0));
         for i in 0..slots {
             zs[i] += if is_var[i] { ap } else { ad } * sol[i];
         }
@@ -664,13 +688,14 @@ impl<const W: usize> RowData<W> {
 }
 
 /// The interior point's state of one row: slack `s`, multiplier `λ`, primal residual, `1/s`,
-/// `λ/s`, the predictor's `Δs·Δλ` (then the corrector's term), and the step's directions.
+/// `1/λ`, `λ/s`, the predictor's `Δs·Δλ`, and the step's directions.
 #[derive(Debug, Clone, Copy, Default)]
 struct RowState {
     s: f64,
     lam: f64,
     rp: f64,
     inv_s: f64,
+    inv_lam: f64,
     d: f64,
     cross: f64,
     ds: f64,
