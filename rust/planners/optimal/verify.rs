@@ -88,12 +88,12 @@ fn verify_with(
         let t0 = law.breakpoints()[k];
         let m = ((h * rate_hz).ceil() as usize).max(4);
         let mut worst = [0.0f64; 3];
-        let stage = JointPath::new(&nodes[k..(k + 2).min(nodes.len())]);
+        // The stage's interpolant (None: solve every sample).
+        let stage = if interpolated { JointPath::new(&nodes[k..k + 2]) } else { None };
         for i in 0..=m {
             let tau = h * i as f64 / m as f64;
             let st = law.on_piece(k, tau);
-            if interpolated {
-                let stage = stage.as_ref().expect("two nodes per piece");
+            if let Some(stage) = &stage {
                 let (d1, d2, d3) = stage.at(st.s);
                 let (v, a, jk) = (st.sd, st.sdd, st.sddd);
                 for q in 0..3 {
