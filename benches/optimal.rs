@@ -4,36 +4,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use deltaph::planners::optimal::{lower_bound, plan_time_optimal, OptimalOptions, ProfileCursor};
-use deltaph::{AnyMotion, Cursor, DeltaRobot, JointLimits, Limits, Motion, PickPlace, Trajectory};
-use nalgebra::Vector3;
+use deltaph::{AnyMotion, Cursor, Motion, Trajectory};
 use std::hint::black_box;
 
-/// The paper's Case 1 cell with arm 1 along +y (examples/case1.toml, eq. 49).
-fn case1() -> (PickPlace, DeltaRobot) {
-    let h = std::f64::consts::FRAC_PI_2;
-    let angles = [h, h + 2.0 * std::f64::consts::PI / 3.0, h + 4.0 * std::f64::consts::PI / 3.0];
-    let robot = DeltaRobot::new(0.150, 0.051, 0.325, 0.800, angles).unwrap();
-    let task = PickPlace::new(Vector3::new(-0.14, 0.0, -0.78), Vector3::new(0.14, 0.0, -0.775), -0.75, 0.02, 15.0, 30.0).unwrap();
-    (task, robot)
-}
-
-/// The paper's Case 2 cell (examples/case2.toml, eq. 50: velocity 3, acceleration 70; eq. 2's
-/// mounting, arm 1 along +x).
-fn case2() -> (PickPlace, DeltaRobot) {
-    let t = 2.0 * std::f64::consts::PI / 3.0;
-    let robot = DeltaRobot::new(0.150, 0.051, 0.325, 0.800, [0.0, t, 2.0 * t]).unwrap();
-    let task = PickPlace::new(Vector3::new(-0.025, 0.0, -0.78), Vector3::new(0.025, 0.0, -0.775), -0.75, 0.03, 15.0, 30.0).unwrap();
-    (task, robot)
-}
-
-/// Symmetric joint limits without a position limit that binds (10 rad), as the paper's cases.
-fn lim(v: f64, a: f64, jerk: Option<f64>) -> Limits {
-    let mut j = JointLimits::symmetric(std::f64::consts::TAU, v, a).unwrap();
-    if let Some(x) = jerk {
-        j = j.with_jerk(x).unwrap();
-    }
-    Limits::joint(j).unwrap()
-}
+mod cases;
+use cases::{case1, case2, lim};
 
 fn bench(c: &mut Criterion) {
     let (task, robot) = case1();

@@ -13,29 +13,12 @@
 //! `NODES`, `ROUNDS`, `RATE` and `TOL` in the environment override the options.
 
 use deltaph::planners::optimal::{plan_time_optimal, OptimalOptions};
-use deltaph::{DeltaRobot, JointLimits, Limits, PickPlace};
+use deltaph::{DeltaRobot, Limits, PickPlace};
 use nalgebra::Vector3;
 use std::time::Instant;
-fn case1() -> (PickPlace, DeltaRobot) {
-    let h = std::f64::consts::FRAC_PI_2;
-    let angles = [h, h + 2.0 * std::f64::consts::PI / 3.0, h + 4.0 * std::f64::consts::PI / 3.0];
-    let robot = DeltaRobot::new(0.150, 0.051, 0.325, 0.800, angles).unwrap();
-    let task = PickPlace::new(Vector3::new(-0.14, 0.0, -0.78), Vector3::new(0.14, 0.0, -0.775), -0.75, 0.02, 15.0, 30.0).unwrap();
-    (task, robot)
-}
-fn case2() -> (PickPlace, DeltaRobot) {
-    let t = 2.0 * std::f64::consts::PI / 3.0;
-    let robot = DeltaRobot::new(0.150, 0.051, 0.325, 0.800, [0.0, t, 2.0 * t]).unwrap();
-    let task = PickPlace::new(Vector3::new(-0.025, 0.0, -0.78), Vector3::new(0.025, 0.0, -0.775), -0.75, 0.03, 15.0, 30.0).unwrap();
-    (task, robot)
-}
-fn lim(v: f64, a: f64, jerk: Option<f64>) -> Limits {
-    let mut j = JointLimits::symmetric(std::f64::consts::TAU, v, a).unwrap();
-    if let Some(x) = jerk {
-        j = j.with_jerk(x).unwrap();
-    }
-    Limits::joint(j).unwrap()
-}
+mod cases;
+use cases::{case1, case2, lim};
+
 fn rand_mode(n: usize) {
     let mut seed = 987654321u64;
     let mut rnd = move || {
