@@ -39,9 +39,10 @@ impl Check {
 /// ([`crate::planners::fit`]). So without a torque limit the joint path derivatives between two
 /// grid nodes (`nodes`, one per piece end: piece `k` runs from node `k` to node `k + 1`) are
 /// interpolated ([`JointPath`], within ~h⁴ of the inverse kinematics on a stage of length h) rather
-/// than solved per sample, a tenth of the cost; a point out of reach or a position limit broken
-/// between the nodes is then left to the fit, which refuses it with the same error. With a torque
-/// limit every sample solves the kinematics and the dynamics.
+/// than solved per sample, a tenth of the cost. A point out of reach or a position limit broken
+/// between the nodes is then left to the fit's exact extremes (at least 8 samples per piece and
+/// their refinement), which refuse it with the same kind of error. With a torque limit every
+/// sample solves the kinematics and the dynamics.
 ///
 /// Failures: a point between the nodes out of reach, singular or outside the position limits
 /// (properties of the path: [`Failure::Infeasible`]); a profile so slow that it cannot be sampled
