@@ -62,6 +62,9 @@ pub struct Node {
     pub joint_d3_left: Vector3<f64>,
     /// The torque rows `τ = a·u + b·x + c` at the node, when the limits include torque.
     pub torque: Option<TorqueRows>,
+    /// θ', θ'', θ''' halfway along the stage after the node (None at the last node, and when the
+    /// limits include torque): the dense check's test of its interpolant on that stage.
+    pub joint_mid: Option<JointDerivatives>,
 }
 
 /// One row `lo ≤ a·u + b·x ≤ hi` at a node (`x = ṡ²`, `u = s̈`); either side may be infinite.

@@ -61,7 +61,8 @@ pub fn grid(door: &DoorPath, nodes: usize) -> Vec<f64> {
 }
 
 /// The rows' data at every grid node `s`: the path point and the joint path derivatives (from
-/// both sides at a segment joint, where θ''' jumps), the torque rows when torque is limited.
+/// both sides at a segment joint, where θ''' jumps, and halfway to the next node without a torque
+/// limit), the torque rows when torque is limited.
 ///
 /// Errors (each a property of the path, which no timing can fix): a point out of reach or
 /// singular, and a joint position limit broken by the path itself.
@@ -113,7 +114,17 @@ pub fn nodes(door: &DoorPath, robot: &DeltaRobot, s: &[f64], limits: &Limits) ->
             Some(d) => Some(d.torque_rows(robot, &q.p, &q.d1, &q.d2).map_err(place)?),
             None => None,
         };
-        out.push(Node { s: si, point: q, joint: jd, d3_left: d3l, joint_d3_left: jd3l, torque });
+        out.push(Node { s: si, point: q, joint: jd, d3_left: d3l, joint_d3_left: jd3l, torque, joint_mid: None });
+    }
+    if dynamics.is_none() {
+        // A cursor of its own: it follows the path forward from its start.
+        let mut cur = DoorCursor::default();
+        for i in 0..out.len().saturating_sub(1) {
+            let mid = 0.5 * (s[i] + s[i + 1]);
+            let place = |e: Error| e.context(format_args!("at s = {mid:.6} m (segment {})", door.name_at(mid)));
+            let q = door.eval(mid, &mut cur);
+            out[i].joint_mid = Some(robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).map_err(place)?);
+        }
     }
     Ok(out)
 }

@@ -38,11 +38,12 @@ impl Check {
 /// The check steers the re-solves; the guarantee is the exact fit that follows
 /// ([`crate::planners::fit`]). So without a torque limit the joint path derivatives between two
 /// grid nodes (`nodes`, one per piece end: piece `k` runs from node `k` to node `k + 1`) are
-/// interpolated ([`JointPath`], within ~h⁴ of the inverse kinematics on a stage of length h) rather
-/// than solved per sample, a tenth of the cost. A point out of reach or a position limit broken
-/// between the nodes is then left to the fit's exact extremes (at least 8 samples per piece and
-/// their refinement), which refuse it with the same kind of error. With a torque limit every
-/// sample solves the kinematics and the dynamics.
+/// interpolated ([`JointPath`], within ~h⁴ of the inverse kinematics on a stage of length h, and
+/// tested against them halfway along each stage) rather than solved per sample, a tenth of the
+/// cost; a stage where the test fails is solved per sample. A point out of reach or a position
+/// limit broken between the nodes is then left to the fit's exact extremes (at least 8 samples
+/// per piece and their refinement), which refuse it with the same kind of error. With a torque
+/// limit every sample solves the kinematics and the dynamics.
 ///
 /// Failures: a point between the nodes out of reach, singular or outside the position limits
 /// (properties of the path: [`Failure::Infeasible`]); a profile so slow that it cannot be sampled
@@ -169,6 +170,10 @@ fn tcp_use(worst: &mut [f64; 3], ms: &MotionState, limits: &Limits) {
     }
 }
 
+/// How far the interpolant may be from the kinematics halfway along a stage (θ', θ'', θ''', of the
+/// largest magnitude of each on the stage) for the check to use it there.
+const MID_TOL: [f64; 3] = [1e-6, 1e-5, 1e-4];
+
 /// The joint path derivatives θ', θ'', θ''' over one grid stage, interpolated from its two nodes:
 /// the quintic Hermite interpolant of θ' through `(θ', θ'', θ''')` at both ends (θ''' from the
 /// stage's side at a segment joint, where it jumps), and its first two derivatives, within
@@ -181,8 +186,9 @@ pub struct JointPath {
 }
 
 impl JointPath {
-    /// The stage between `nodes[0]` and `nodes[1]` (None for fewer than two nodes or a stage of
-    /// zero length).
+    /// The stage between `nodes[0]` and `nodes[1]`; None for fewer than two nodes, a stage of zero
+    /// length, a first node without its midpoint data, or an interpolant off the kinematics by
+    /// more than [`MID_TOL`] at the midpoint.
     pub fn new(nodes: &[Node]) -> Option<Self> {
         let [n0, n1] = nodes else { return None };
         let h = n1.s - n0.s;
@@ -203,7 +209,21 @@ impl JointPath {
             (d * -15.0 + e * (7.0 * h) - f * h2) / (h3 * h),
             (d * 6.0 - e * (3.0 * h) + f * (0.5 * h2)) / (h3 * h2),
         ];
-        Some(JointPath { a: n0.s, h, c })
+        let path = JointPath { a: n0.s, h, c };
+        // The interpolant against the kinematics halfway along the stage: where the path turns
+        // too sharply for it (θ''' changing sign within a stage of a tight corner puts θ'' 0.04 %
+        // off there), the stage is solved per sample.
+        let mid = n0.joint_mid.as_ref()?;
+        let (m1, m2, m3) = path.at(n0.s + 0.5 * h);
+        for (got, want, ends, tol) in
+            [(m1, mid.d1, [f0, f1], MID_TOL[0]), (m2, mid.d2, [g0, g1], MID_TOL[1]), (m3, mid.d3, [k0, k1], MID_TOL[2])]
+        {
+            let scale = want.amax().max(ends[0].amax()).max(ends[1].amax());
+            if !((got - want).amax() <= tol * scale) {
+                return None;
+            }
+        }
+        Some(path)
     }
 
     /// `(θ', θ'', θ''')` at arc length `s` of the stage.
@@ -314,6 +334,10 @@ mod tests {
             ([-0.025, 0.0, -0.78], [0.025, 0.0, -0.775], -0.75, 0.03),
             ([-0.1, 0.12, -0.8], [0.15, -0.05, -0.82], -0.74, 0.01),
             ([0.05, -0.15, -0.85], [-0.12, 0.1, -0.79], -0.72, 0.04),
+            // A 5 mm corner, where θ''' changes sign within a stage: its midpoint test sends
+            // those stages to the kinematics.
+            ([0.12, 0.08, -0.83], [-0.1, -0.12, -0.8], -0.76, 0.005),
+            ([0.1, -0.05, -0.8], [-0.15, 0.02, -0.78], -0.75, 0.003),
         ]
         .into_iter()
         .enumerate()
@@ -335,6 +359,11 @@ mod tests {
             let s = grid::grid(&door, options.nodes);
             let nodes = grid::nodes(&door, &robot, &s, &limits).unwrap();
             let fast = verify_with(&motion, &robot, &limits, &nodes, 10_000.0, true).unwrap();
+            // Most stages are interpolated (the comparison is not of the kinematics with itself);
+            // the tight corners' stages are not all.
+            let interpolated = (0..nodes.len() - 1).filter(|&i| JointPath::new(&nodes[i..i + 2]).is_some()).count();
+            let share = interpolated as f64 / (nodes.len() - 1) as f64;
+            assert!(share > if corner < 0.01 { 0.8 } else { 0.9 }, "task {k}: {interpolated} of {} stages interpolated", nodes.len() - 1);
             let exact = verify_with(&motion, &robot, &limits, &nodes, 10_000.0, false).unwrap();
             assert_eq!(fast.piece.len(), exact.piece.len());
             for (p, (f, e)) in fast.piece.iter().zip(&exact.piece).enumerate() {
