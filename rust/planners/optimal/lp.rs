@@ -763,6 +763,43 @@ mod tests {
         }
     }
 
+    /// Folding the single-variable rows into bounds keeps the feasible set: the same optimum on
+    /// random LPs with several bounds per variable (the tightest wins), one upper and one lower
+    /// row per bounded variable left.
+    #[test]
+    fn merged_bounds_keep_the_optimum() {
+        let mut seed = 777u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for _ in 0..100 {
+            let mut rows = Vec::new();
+            for _ in 0..6 {
+                rows.push(SparseRow::new(&[(0, rnd()), (1, rnd())], 0.5 + rnd().abs()));
+            }
+            for v in 0..2 {
+                for _ in 0..3 {
+                    let (up, scale) = (rnd() > 0.0, 0.5 + rnd().abs());
+                    // scale·z_v ≤ b or −scale·z_v ≤ b, b in (0.2, 3.2) / scale.
+                    let rhs = 0.2 + 3.0 * rnd().abs();
+                    rows.push(SparseRow::new(&[(v, if up { scale } else { -scale })], rhs));
+                }
+                rows.push(SparseRow::new(&[(v, 1.0)], 10.0));
+                rows.push(SparseRow::new(&[(v, -1.0)], 10.0));
+            }
+            let c = [rnd(), rnd()];
+            let mut merged = rows.clone();
+            merge_bounds(&mut merged);
+            assert_eq!(merged.iter().filter(|r| r.len == 1).count(), 4);
+            let a = solve(&ineq_only(c.to_vec(), rows.clone()), &[0.0, 0.0], 1e-10, 100);
+            let b = solve(&ineq_only(c.to_vec(), merged), &[0.0, 0.0], 1e-10, 100);
+            let (fa, fb) = (c[0] * a.z[0] + c[1] * a.z[1], c[0] * b.z[0] + c[1] * b.z[1]);
+            assert!(a.converged && b.converged && (fa - fb).abs() < 1e-7 * (1.0 + fa.abs()), "{fa} vs {fb}");
+            assert!((fa - brute_2d(&c, &rows)).abs() < 1e-7 * (1.0 + fa.abs()));
+        }
+    }
+
     /// max Σ x_i over a chain with |u_i| ≤ 1 and x_{i+1} − x_i = u_i + u_{i+1}, x ≤ cap, x_0 = 0:
     /// the equalities make the band; the answer is checked by its KKT certificate.
     #[test]
