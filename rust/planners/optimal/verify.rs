@@ -6,7 +6,7 @@ use super::constraints::{ConstraintSet, JerkRow, Node, Row};
 use super::grid::check_position;
 use super::profile::{MotionState, OptimalMotion};
 use super::Failure;
-use crate::limits::{Limits, Quantity};
+use crate::limits::{Limits, Quantity, Range};
 use crate::robot::kinematics::{DeltaRobot, JointState};
 use crate::task::door::DoorCursor;
 use nalgebra::Vector3;
@@ -98,19 +98,9 @@ fn verify_with(
             if let Some(stage) = &stage {
                 let (d1, d2, d3) = stage.at(st.s);
                 let (v, a, jk) = (st.sd, st.sdd, st.sddd);
-                for q in 0..3 {
-                    let (w, al) = (d1[q] * v, d1[q] * a + d2[q] * v * v);
-                    if let Some(r) = vel {
-                        worst[0] = worst[0].max(r[q].usage(w, w >= 0.0));
-                    }
-                    if let Some(r) = acc {
-                        worst[1] = worst[1].max(r[q].usage(al, al >= 0.0));
-                    }
-                    if let Some(r) = jerk {
-                        let je = d1[q] * jk + 3.0 * d2[q] * v * a + d3[q] * v * v * v;
-                        worst[2] = worst[2].max(r[q].usage(je, je >= 0.0));
-                    }
-                }
+                let alpha = Vector3::from_fn(|q, _| d1[q] * a + d2[q] * v * v);
+                let joint_jerk = jerk.map(|_| Vector3::from_fn(|q, _| d1[q] * jk + 3.0 * d2[q] * v * a + d3[q] * v * v * v));
+                joint_use(&mut worst, [vel, acc, jerk], &(d1 * v), &alpha, joint_jerk.as_ref());
                 if tcp {
                     let ms = motion.state(k, st, &mut cur);
                     tcp_use(&mut worst, &ms, limits);
@@ -121,27 +111,17 @@ fn verify_with(
             let t = t0 + tau;
             let at = |e: crate::error::Error| Failure::Infeasible(e.context(format_args!("at t = {t:.6} s, s = {:.6} m", st.s)));
             // The joint jerk only where it is limited (it costs a third of the sample).
-            let joints = match jerk {
-                Some(r) => {
+            let (joints, joint_jerk) = match jerk {
+                Some(_) => {
                     let jd = robot.joint_jerk(&ms.p, &ms.v, &ms.a, &ms.j).map_err(at)?;
-                    for q in 0..3 {
-                        worst[2] = worst[2].max(r[q].usage(jd.d3[q], jd.d3[q] >= 0.0));
-                    }
-                    JointState { theta: jd.theta, omega: jd.d1, alpha: jd.d2 }
+                    (JointState { theta: jd.theta, omega: jd.d1, alpha: jd.d2 }, Some(jd.d3))
                 }
-                None => robot.joint_motion(&ms.p, &ms.v, &ms.a).map_err(at)?,
+                None => (robot.joint_motion(&ms.p, &ms.v, &ms.a).map_err(at)?, None),
             };
             if let Some(pos) = position {
                 check_position(pos, &joints.theta, st.s, door).map_err(Failure::Infeasible)?;
             }
-            for q in 0..3 {
-                if let Some(r) = vel {
-                    worst[0] = worst[0].max(r[q].usage(joints.omega[q], joints.omega[q] >= 0.0));
-                }
-                if let Some(r) = acc {
-                    worst[1] = worst[1].max(r[q].usage(joints.alpha[q], joints.alpha[q] >= 0.0));
-                }
-            }
+            joint_use(&mut worst, [vel, acc, jerk], &joints.omega, &joints.alpha, joint_jerk.as_ref());
             if let Some((range, d)) = torque {
                 let tau = d.torques_with_joints(robot, &ms.p, &ms.a, &joints).map_err(at)?;
                 let rest = d.static_torques(robot, &ms.p, &joints.theta).map_err(at)?;
@@ -159,6 +139,24 @@ fn verify_with(
         }
     }
     Ok(Check { piece, order })
+}
+
+/// The use of the joint velocity, acceleration and jerk limits (`ranges`, each when limited) at
+/// one sample, folded into `worst` by order (the jerk when given).
+fn joint_use(
+    worst: &mut [f64; 3],
+    ranges: [Option<&[Range; 3]>; 3],
+    omega: &Vector3<f64>,
+    alpha: &Vector3<f64>,
+    jerk: Option<&Vector3<f64>>,
+) {
+    for (o, value) in [(0, Some(omega)), (1, Some(alpha)), (2, jerk)] {
+        if let (Some(r), Some(x)) = (ranges[o], value) {
+            for q in 0..3 {
+                worst[o] = worst[o].max(r[q].usage(x[q], x[q] >= 0.0));
+            }
+        }
+    }
 }
 
 /// The use of the TCP limits at one sample, folded into `worst` by order.
