@@ -5,9 +5,11 @@
 //!     cargo bench --bench planner_ab -- 15            # per case: median and best of 15 plans
 //!     cargo bench --bench planner_ab -- 1 "c1 8000"   # one case (for callgrind)
 //!     cargo bench --bench planner_ab -- rand 300      # 300 random tasks: duration, ms, planner
+//!     cargo bench --bench planner_ab -- rand 100 torque  # the same with a torque limit on each
 //!
 //! The cases are benches/optimal.rs's: the paper's Case 1 (velocity 4, acceleration 70) and Case 2
-//! (velocity 3, acceleration 70) without jerk and at 8000 and 2000 rad/s³. `rand` draws tasks on
+//! (velocity 3, acceleration 70) without jerk and at 8000 and 2000 rad/s³, and Case 1 with a torque
+//! limit of 4 N·m on a light arm. `rand` draws tasks on
 //! the Case 1 robot (picks and places within ±0.2 m, corners 3-33 mm, jerk 2000-12000 rad/s³ in
 //! 70 % of them, a TCP speed limit in 20 %) from a fixed seed, so two builds plan the same tasks.
 //! `NODES`, `ROUNDS`, `RATE` and `TOL` in the environment override the options.
@@ -17,9 +19,9 @@ use deltaph::{DeltaRobot, Limits, PickPlace};
 use nalgebra::Vector3;
 use std::time::Instant;
 mod cases;
-use cases::{case1, case2, lim};
+use cases::{case1, case2, lim, torque};
 
-fn rand_mode(n: usize) {
+fn rand_mode(n: usize, with_torque: bool) {
     let mut seed = 987654321u64;
     let mut rnd = move || {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -44,6 +46,10 @@ fn rand_mode(n: usize) {
         let mut l = lim(v, a, jk);
         if tcp {
             l.tcp.speed = Some(1.5 + rnd());
+        }
+        if with_torque {
+            // A light arm (gravity takes about 1.7 N·m): limits from 2.5 to 8 N·m.
+            l = torque(l, 2.5 + 5.5 * rnd());
         }
         let s = Instant::now();
         let r = plan_time_optimal(&task, &robot, &l, &o);
@@ -71,7 +77,8 @@ fn main() {
     // `cargo bench` appends `--bench`: only the plain arguments count.
     let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
     if args.first().map(String::as_str) == Some("rand") {
-        rand_mode(args.get(1).map(|s| s.parse().expect("rand N: a count")).unwrap_or(200));
+        let with_torque = args.get(2).map(String::as_str) == Some("torque");
+        rand_mode(args.get(1).map(|s| s.parse().expect("rand N: a count")).unwrap_or(200), with_torque);
         return;
     }
     let reps: usize = args.first().map(|s| s.parse().expect("a repeat count")).unwrap_or(20);
@@ -98,6 +105,8 @@ fn main() {
         ("c2 none", &t2, &r2, lim(3.0, 70.0, None)),
         ("c2 8000", &t2, &r2, lim(3.0, 70.0, Some(8000.0))),
         ("c2 2000", &t2, &r2, lim(3.0, 70.0, Some(2000.0))),
+        ("c1 torque none", &t1, &r1, torque(lim(4.0, 70.0, None), 4.0)),
+        ("c1 torque 8000", &t1, &r1, torque(lim(4.0, 70.0, Some(8000.0)), 4.0)),
     ];
     for (name, t, r, l) in &cases {
         if let Some(f) = &only {

@@ -11,6 +11,7 @@
 //! - the duration is at least the lower bound, and at most the paper's plan slowed uniformly to the
 //!   same limits (the paper optimiser's p1 without jerk, each stretch computed here from the exact
 //!   extremes);
+//! - the floor under which the planner skips the slowed paper plan's search is at most that plan;
 //! - the batch returns the same duration as one call.
 //!
 //! About 45 % of the generated cases are valid tasks in the robot's reach; CI runs 400 (about 180
@@ -18,6 +19,7 @@
 
 use deltaph::batch::{plan_batch, BatchPlanner, BatchTasks, Broadcast, Evaluation};
 use deltaph::limits::extremes::{extremes, ExtremesRequest};
+use deltaph::planners::optimal::fallback::floor;
 use deltaph::planners::optimal::{plan_time_optimal, OptimalOptions};
 use deltaph::planners::paper::optimize::{optimize_p1, DEFAULT_BOUNDS};
 use deltaph::task::door::{DoorCursor, DoorPath};
@@ -224,6 +226,10 @@ proptest! {
         if let Some(paper) = slowed_paper(&c) {
             prop_assert!(plan.duration <= paper * (1.0 + 1e-6), "{} slower than the slowed paper plan {paper} ({c:?})", plan.duration);
             prop_assert!(paper >= plan.lower_bound, "the slowed paper plan {paper} beats the lower bound {} ({c:?})", plan.lower_bound);
+            // The floor that lets the planner skip the fallback's search bounds it (torque included).
+            if let Some(fl) = floor(&c.task, &c.robot, &c.limits) {
+                prop_assert!(fl <= paper * (1.0 + 1e-9), "the fallback's floor {fl} above the slowed paper plan {paper} ({c:?})");
+            }
         }
         prop_assert_eq!(batch_duration(&c), plan.duration, "the batch differs from one call");
     }

@@ -66,13 +66,25 @@ def check_accounted(res: deltaph.types.LineResult, parts: list[deltaph.Part], n_
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("seed", "n"), [(1, 1), (2, 2), (3, 3)])
-def test_every_part_is_picked_once_or_missed_with_a_reason(seed: int, n: int) -> None:
-    conveyor = belt()
-    parts = parts_of(seed, 160.0, 3.0, conveyor)
-    res = deltaph.Line(infeed=conveyor, stations=stations(n)).simulate(parts, duration=3.0)
+@pytest.mark.parametrize(
+    ("seed", "n", "spacing", "speed", "rate", "duration"),
+    # The 4-station line is loaded beyond what it can take (900 parts a minute on a 0.5 m/s belt),
+    # with its stations close enough that parts reach the last one within the run: every station
+    # picks, and some parts are missed by all four.
+    [(1, 1, 0.6, 0.25, 160.0, 3.0), (2, 2, 0.6, 0.25, 160.0, 3.0), (3, 3, 0.6, 0.25, 160.0, 3.0), (4, 4, 0.45, 0.5, 900.0, 3.5)],
+)
+def test_every_part_is_picked_once_or_missed_with_a_reason(
+    seed: int, n: int, spacing: float, speed: float, rate: float, duration: float
+) -> None:
+    conveyor = belt(speed)
+    parts = parts_of(seed, rate, duration, conveyor)
+    res = deltaph.Line(infeed=conveyor, stations=stations(n, spacing)).simulate(parts, duration=duration)
     check_accounted(res, parts, n)
-    again = deltaph.Line(infeed=conveyor, stations=stations(n)).simulate(parts_of(seed, 160.0, 3.0, conveyor), duration=3.0)
+    if n == 4:
+        assert all(s.jobs for s in res.stations) and res.missed > 0, [len(s.jobs) for s in res.stations]
+    again = deltaph.Line(infeed=conveyor, stations=stations(n, spacing)).simulate(
+        parts_of(seed, rate, duration, conveyor), duration=duration
+    )
     assert [(r.picked_by, r.pick_time) for r in again.parts] == [(r.picked_by, r.pick_time) for r in res.parts]
 
 

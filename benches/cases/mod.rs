@@ -1,5 +1,7 @@
 //! The paper's cells for the planner benches (`optimal.rs`, `planner_ab.rs`), in one place.
 
+use deltaph::limits::{Quantity, Range};
+use deltaph::robot::dynamics::{DeltaDynamics, CODOUREY_SPLIT};
 use deltaph::{DeltaRobot, JointLimits, Limits, PickPlace};
 use nalgebra::Vector3;
 
@@ -28,4 +30,14 @@ pub fn lim(v: f64, a: f64, jerk: Option<f64>) -> Limits {
         j = j.with_jerk(x).unwrap();
     }
     Limits::joint(j).unwrap()
+}
+
+/// `limits` with a symmetric torque limit `tau` (N·m) on a light arm (0.02 kg·m² inertia, 0.3 kg
+/// platform, 0.1 kg payload: gravity takes about 1.7 N·m on the paper's cases).
+#[allow(dead_code)]
+pub fn torque(limits: Limits, tau: f64) -> Limits {
+    let d = DeltaDynamics::new(0.02, 0.4, 0.12, 0.05, 0.2, 0.3, 0.1, CODOUREY_SPLIT, 9.81).unwrap();
+    let mut j = limits.joint;
+    j.set(Quantity::Torque, Some([Range::symmetric("torque", tau).unwrap(); 3])).unwrap();
+    Limits::new(j, limits.tcp, Some(d)).unwrap()
 }

@@ -96,6 +96,16 @@ impl TorqueRows {
     }
 }
 
+/// The position-only parts of the torque at one point ([`DeltaDynamics::torque_frame`]):
+/// `τ = I_b·θ̈ + platform·p̈ + rest`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorqueFrame {
+    /// `m·J_pᵀ`: the torque per unit of platform acceleration (N·m per m/s²).
+    pub platform: Matrix3<f64>,
+    /// The gravity torque at rest, `∂U_arms/∂θ − m·J_pᵀ·g` (N·m), which a time stretch leaves.
+    pub rest: Vector3<f64>,
+}
+
 /// `Ok(x)` when `x` is finite and ≥ 0, else `InvalidInput` naming `what`.
 fn non_negative(what: &str, x: f64) -> Result<f64> {
     if x.is_finite() && x >= 0.0 {
@@ -263,8 +273,17 @@ impl DeltaDynamics {
     /// the gravity part `∂U_arms/∂θ − J_pᵀ·m·g` of [`torques`](Self::torques), which a uniform time
     /// stretch of a motion leaves unchanged (the rest scales with the acceleration). Allocation-free.
     pub fn static_torques(&self, robot: &DeltaRobot, p: &Vector3<f64>, theta: &Vector3<f64>) -> Result<Vector3<f64>> {
+        Ok(self.torque_frame(robot, p, theta)?.rest)
+    }
+
+    /// The parts of the torque that depend on the platform position `p` alone (joint angles
+    /// `theta = robot.inverse(p)`): `τ = I_b·θ̈ + platform·p̈ + rest` equals
+    /// [`torques`](Self::torques). They change slowly along a path, so a dense check can
+    /// interpolate them between a few exact points. Allocation-free.
+    pub fn torque_frame(&self, robot: &DeltaRobot, p: &Vector3<f64>, theta: &Vector3<f64>) -> Result<TorqueFrame> {
         let jpt = Self::jp_transpose(robot, p)?;
-        Ok(self.arm_gravity(robot, theta) - jpt * (self.g_vec() * self.moving_mass()))
+        let m = self.moving_mass();
+        Ok(TorqueFrame { platform: jpt * m, rest: self.arm_gravity(robot, theta) - jpt * (self.g_vec() * m) })
     }
 
     /// Kinetic and potential energy of the lumped model at platform position `p` and velocity `v`:

@@ -25,7 +25,7 @@
 #![allow(missing_docs)]
 
 use crate::limits::{Limits, Quantity, Range};
-use crate::robot::dynamics::TorqueRows;
+use crate::robot::dynamics::{TorqueFrame, TorqueRows};
 use crate::robot::kinematics::JointDerivatives;
 use crate::task::door::PathPoint;
 use nalgebra::Vector3;
@@ -62,9 +62,14 @@ pub struct Node {
     pub joint_d3_left: Vector3<f64>,
     /// The torque rows `τ = a·u + b·x + c` at the node, when the limits include torque.
     pub torque: Option<TorqueRows>,
-    /// θ', θ'', θ''' halfway along the stage after the node (None at the last node, and when the
-    /// limits include torque): the dense check's test of its interpolant on that stage.
+    /// θ', θ'', θ''' halfway along the stage after the node (None at the last node): the dense
+    /// check's test of its interpolant on that stage.
     pub joint_mid: Option<JointDerivatives>,
+    /// The torque's position-only parts at the node, when the limits include torque.
+    pub frame: Option<TorqueFrame>,
+    /// The same at a quarter, a half and three quarters of the stage after the node (None at the
+    /// last node): the points of the dense check's interpolant of them and its test.
+    pub stage_frames: Option<[TorqueFrame; 3]>,
 }
 
 /// One row `lo ≤ a·u + b·x ≤ hi` at a node (`x = ṡ²`, `u = s̈`); either side may be infinite.

@@ -16,10 +16,13 @@
 //! path acceleration zero (eq. 37/39), so the joint rate is `θ'·p1·V`, the joint acceleration
 //! `θ''·(p1·V)²` and the TCP speed and acceleration alike. With `T_all(p1)` falling in p1 (eq. 44 /
 //! 47), every slowed plan lasts at least `min_i T_all(p_{i+1})·max(k_lines, c·p_i)` over a grid
-//! `p_i` of the bounds.
+//! `p_i` of the bounds. A torque limit enters alike: under a stretch `k` the torque is
+//! `c + (τ − c)/k²` (`c` the gravity torque, [`crate::planners::fit`]), so a sample needs
+//! `k² ≥ (τ − c)/(limit − c)`, and the middle of a corner, where `τ − c = b·ṡ²` (the `ṡ²` row of
+//! [`crate::robot::dynamics::TorqueRows`], `s̈ = 0`), `k ≥ p1·V·√(b/(limit − c))`.
 
 use crate::error::Result;
-use crate::limits::{Limits, Quantity};
+use crate::limits::{Limits, Quantity, Range};
 use crate::motion::{Cursor, Motion};
 use crate::planners::any::AnyMotion;
 use crate::planners::fit::{fit, Fitted};
@@ -59,6 +62,10 @@ pub fn floor(task: &PickPlace, robot: &DeltaRobot, limits: &Limits) -> Option<f6
     let mut corners: Vec<(f64, f64)> = Vec::new();
     let stretch_of =
         |q: Quantity, ch: usize, v: f64| -> f64 { limits.range(q, ch).map_or(0.0, |r| r.usage(v, v >= 0.0).powf(1.0 / q.order() as f64)) };
+    let torque = match (limits.joint.get(Quantity::Torque), limits.dynamics) {
+        (Some(r), Some(d)) => Some((r, d)),
+        _ => None,
+    };
     for ph in top.phases() {
         if door.is_curved(ph.segment) {
             t_lines -= ph.duration();
@@ -73,6 +80,12 @@ pub fn floor(task: &PickPlace, robot: &DeltaRobot, limits: &Limits) -> Option<f6
                 unit = unit.max(stretch_of(Quantity::Velocity, j, d.d1[j])).max(stretch_of(Quantity::Acceleration, j, d.d2[j]));
             }
             unit = unit.max(stretch_of(Quantity::TcpSpeed, 0, 1.0)).max(stretch_of(Quantity::TcpAcceleration, 0, q.d2.norm()));
+            if let Some((range, dynamics)) = torque {
+                let rows = dynamics.torque_rows(robot, &q.p, &q.d1, &q.d2).ok()?;
+                for j in 0..3 {
+                    unit = unit.max(torque_stretch(rows.b[j], rows.c[j], range[j])?.sqrt());
+                }
+            }
             c = c.max(v_end * unit);
             continue;
         }
@@ -93,11 +106,29 @@ pub fn floor(task: &PickPlace, robot: &DeltaRobot, limits: &Limits) -> Option<f6
             take(Quantity::TcpSpeed, [st.v.norm(), 0.0, 0.0]);
             take(Quantity::TcpAcceleration, [st.a.norm(), 0.0, 0.0]);
             take(Quantity::TcpJerk, [j.norm(), 0.0, 0.0]);
+            if let Some((range, dynamics)) = torque {
+                let tau = dynamics.torques(robot, &st.p, &st.v, &st.a).ok()?;
+                let rest = dynamics.static_torques(robot, &st.p, &d.theta).ok()?;
+                for j in 0..3 {
+                    k_lines = k_lines.max(torque_stretch(tau[j] - rest[j], rest[j], range[j])?.sqrt());
+                }
+            }
         }
     }
     let t_all = |p1: f64| t_lines.max(0.0) + corners.iter().map(|&(l, v)| l / ((7.0 + 8.0 * p1) / 15.0 * v)).sum::<f64>();
     let grid = |i: usize| lo + (hi - lo) * i as f64 / FLOOR_GRID as f64;
     Some((0..FLOOR_GRID).map(|i| t_all(grid(i + 1)) * k_lines.max(c * grid(i))).fold(f64::INFINITY, f64::min))
+}
+
+/// The least `k²` that brings a torque `rest + inertial` inside `range` when the motion is `k`
+/// times slower (the torque is then `rest + inertial/k²`); `None` when gravity alone breaks the
+/// limit (no stretch helps: the floor is then unknown, and the fallback reports the error).
+fn torque_stretch(inertial: f64, rest: f64, range: Range) -> Option<f64> {
+    let room = if inertial >= 0.0 { range.hi - rest } else { range.lo - rest };
+    if !(inertial * room >= 0.0 && room != 0.0) {
+        return None;
+    }
+    Some(inertial / room)
 }
 
 /// The best slowed paper plan (see the module docs); `None` when the paper's plan cannot be made
@@ -155,3 +186,53 @@ pub fn paper_fallback(task: &PickPlace, robot: &DeltaRobot, limits: &Limits) -> 
 
 /// The controller rate of the optimiser's limit checks (Hz).
 const FIT_RATE: f64 = crate::planners::fit::FIT_RATE_HZ;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::limits::JointLimits;
+    use crate::robot::dynamics::{DeltaDynamics, CODOUREY_SPLIT};
+    use nalgebra::Vector3;
+
+    /// The paper's Case 1 cell under joint limits and, when `torque` is given, a symmetric torque
+    /// limit on a light arm.
+    fn cell(torque: Option<f64>) -> (PickPlace, DeltaRobot, Limits) {
+        let h = std::f64::consts::FRAC_PI_2;
+        let t = std::f64::consts::TAU / 3.0;
+        let robot = DeltaRobot::new(0.150, 0.051, 0.325, 0.800, [h, h + t, h + 2.0 * t]).unwrap();
+        let task = PickPlace::new(Vector3::new(-0.14, 0.0, -0.78), Vector3::new(0.14, 0.0, -0.775), -0.75, 0.02, 15.0, 30.0).unwrap();
+        let mut j = JointLimits::symmetric(std::f64::consts::TAU, 4.0, 70.0).unwrap();
+        let dynamics = torque.map(|tau| {
+            j.set(Quantity::Torque, Some([Range { lo: -tau, hi: tau }; 3])).unwrap();
+            DeltaDynamics::new(0.02, 0.4, 0.12, 0.05, 0.2, 0.3, 0.1, CODOUREY_SPLIT, 9.81).unwrap()
+        });
+        let limits = Limits::new(j, crate::limits::CartesianLimits::default(), dynamics).unwrap();
+        (task, robot, limits)
+    }
+
+    /// The floor stays below every slowed paper plan, and a torque limit that binds raises it (so
+    /// the time-optimal plans of torque-limited tasks skip the fallback's search): without the
+    /// torque term the floor would stay at the kinematic one.
+    #[test]
+    fn the_floor_bounds_the_fallback_with_torque() {
+        let (task, robot, free) = cell(None);
+        let kinematic = floor(&task, &robot, &free).unwrap();
+        for tau in [3.0, 4.0, 6.0] {
+            let (_, _, limits) = cell(Some(tau));
+            let fl = floor(&task, &robot, &limits).unwrap();
+            let fb = paper_fallback(&task, &robot, &limits).unwrap().unwrap();
+            let best = fb.fitted.motion.duration();
+            // Every p1 of the bounds, slowed to the limits, lasts at least the floor.
+            for p1 in [0.0, 0.25, 0.5, 0.75, 1.0].map(|f| DEFAULT_BOUNDS.0 + f * (DEFAULT_BOUNDS.1 - DEFAULT_BOUNDS.0)) {
+                let slowed = fit(AnyMotion::Paper(Trajectory::plan(&task, p1, p1).unwrap()), &robot, &limits).unwrap();
+                assert!(fl <= slowed.motion.duration() * (1.0 + 1e-9), "tau {tau}, p1 {p1}: floor {fl} above {}", slowed.motion.duration());
+            }
+            assert!(fl <= best * (1.0 + 1e-9), "tau {tau}: floor {fl} above the fallback {best}");
+            assert!(fl > 1.05 * kinematic, "tau {tau}: the torque limit does not raise the floor ({fl} against {kinematic})");
+            assert!(fl > 0.7 * best, "tau {tau}: floor {fl} far below the fallback {best}");
+        }
+        // Gravity alone breaking the limit leaves the floor unknown (the fallback reports it).
+        let (_, _, weak) = cell(Some(1.0));
+        assert!(floor(&task, &robot, &weak).is_none());
+    }
+}

@@ -61,8 +61,9 @@ pub fn grid(door: &DoorPath, nodes: usize) -> Vec<f64> {
 }
 
 /// The rows' data at every grid node `s`: the path point and the joint path derivatives (from
-/// both sides at a segment joint, where θ''' jumps, and halfway to the next node without a torque
-/// limit), the torque rows when torque is limited.
+/// both sides at a segment joint, where θ''' jumps, and halfway to the next node), the torque rows
+/// and the torque's position-only parts (at the node and at the quarter points of the stage after
+/// it) when torque is limited.
 ///
 /// Errors (each a property of the path, which no timing can fix): a point out of reach or
 /// singular, and a joint position limit broken by the path itself.
@@ -110,20 +111,44 @@ pub fn nodes(door: &DoorPath, robot: &DeltaRobot, s: &[f64], limits: &Limits) ->
         if let Some(pos) = position {
             check_position(pos, &jd.theta, si, door)?;
         }
-        let torque = match dynamics {
-            Some(d) => Some(d.torque_rows(robot, &q.p, &q.d1, &q.d2).map_err(place)?),
+        let (torque, frame) = match dynamics {
+            Some(d) => (
+                Some(d.torque_rows(robot, &q.p, &q.d1, &q.d2).map_err(place)?),
+                Some(d.torque_frame(robot, &q.p, &jd.theta).map_err(place)?),
+            ),
+            None => (None, None),
+        };
+        out.push(Node {
+            s: si,
+            point: q,
+            joint: jd,
+            d3_left: d3l,
+            joint_d3_left: jd3l,
+            torque,
+            joint_mid: None,
+            frame,
+            stage_frames: None,
+        });
+    }
+    // A cursor of its own: it follows the path forward from its start.
+    let mut cur = DoorCursor::default();
+    for i in 0..out.len().saturating_sub(1) {
+        let at = |f: f64| s[i] + f * (s[i + 1] - s[i]);
+        let place = |e: Error, s: f64| e.context(format_args!("at s = {s:.6} m (segment {})", door.name_at(s)));
+        let frame_at = |d: &crate::robot::dynamics::DeltaDynamics, f: f64, cur: &mut DoorCursor| {
+            let p = door.eval(at(f), cur).p;
+            robot.inverse(&p).and_then(|theta| d.torque_frame(robot, &p, &theta)).map_err(|e| place(e, at(f)))
+        };
+        let quarter = match dynamics {
+            Some(d) => Some(frame_at(&d, 0.25, &mut cur)?),
             None => None,
         };
-        out.push(Node { s: si, point: q, joint: jd, d3_left: d3l, joint_d3_left: jd3l, torque, joint_mid: None });
-    }
-    if dynamics.is_none() {
-        // A cursor of its own: it follows the path forward from its start.
-        let mut cur = DoorCursor::default();
-        for i in 0..out.len().saturating_sub(1) {
-            let mid = 0.5 * (s[i] + s[i + 1]);
-            let place = |e: Error| e.context(format_args!("at s = {mid:.6} m (segment {})", door.name_at(mid)));
-            let q = door.eval(mid, &mut cur);
-            out[i].joint_mid = Some(robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).map_err(place)?);
+        let q = door.eval(at(0.5), &mut cur);
+        let mid = robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).map_err(|e| place(e, at(0.5)))?;
+        out[i].joint_mid = Some(mid);
+        if let (Some(d), Some(quarter)) = (dynamics, quarter) {
+            let half = d.torque_frame(robot, &q.p, &mid.theta).map_err(|e| place(e, at(0.5)))?;
+            out[i].stage_frames = Some([quarter, half, frame_at(&d, 0.75, &mut cur)?]);
         }
     }
     Ok(out)

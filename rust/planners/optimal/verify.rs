@@ -7,6 +7,7 @@ use super::grid::check_position;
 use super::profile::{MotionState, OptimalMotion};
 use super::Failure;
 use crate::limits::{Limits, Quantity, Range};
+use crate::robot::dynamics::TorqueFrame;
 use crate::robot::kinematics::{DeltaRobot, JointState};
 use crate::task::door::DoorCursor;
 use nalgebra::Vector3;
@@ -43,7 +44,9 @@ impl Check {
 /// cost; a stage where the test fails is solved per sample. A point out of reach or a position
 /// limit broken between the nodes is then left to the fit's exact extremes (at least 8 samples
 /// per piece and their refinement), which refuse it with the same kind of error. With a torque
-/// limit every sample solves the kinematics and the dynamics.
+/// limit the torque's position-only parts (`m·J_pᵀ` and the gravity torque) are interpolated
+/// too ([`FramePath`], tested at the quarter points of each stage), and the platform
+/// acceleration is taken from the path: `τ = I_b·θ̈ + m·J_pᵀ·p̈ + c`.
 ///
 /// Failures: a point between the nodes out of reach, singular or outside the position limits
 /// (properties of the path: [`Failure::Infeasible`]); a profile so slow that it cannot be sampled
@@ -84,14 +87,17 @@ fn verify_with(
     let mut order = [0.0f64; 3];
     let mut cur = DoorCursor::default();
     let tcp = limits.tcp.speed.is_some() || limits.tcp.acceleration.is_some() || limits.tcp.jerk.is_some();
-    let interpolated = interpolate && torque.is_none() && nodes.len() == law.pieces() + 1;
+    let ib = torque.map_or(0.0, |(_, d)| d.arm_lumped_inertia(robot));
+    let interpolated = interpolate && nodes.len() == law.pieces() + 1;
     for k in 0..law.pieces() {
         let h = law.piece_duration(k);
         let t0 = law.breakpoints()[k];
         let m = ((h * rate_hz).ceil() as usize).max(4);
         let mut worst = [0.0f64; 3];
-        // The stage's interpolant (None: solve every sample).
+        // The stage's interpolants (None: solve every sample).
         let stage = if interpolated { JointPath::new(&nodes[k..k + 2]) } else { None };
+        let frames = if stage.is_some() && torque.is_some() { FramePath::new(&nodes[k..k + 2]) } else { None };
+        let stage = stage.filter(|_| torque.is_none() || frames.is_some());
         for i in 0..=m {
             let tau = h * i as f64 / m as f64;
             let st = law.on_piece(k, tau);
@@ -101,8 +107,12 @@ fn verify_with(
                 let alpha = Vector3::from_fn(|q, _| d1[q] * a + d2[q] * v * v);
                 let joint_jerk = jerk.map(|_| Vector3::from_fn(|q, _| d1[q] * jk + 3.0 * d2[q] * v * a + d3[q] * v * v * v));
                 joint_use(&mut worst, [vel, acc, jerk], &(d1 * v), &alpha, joint_jerk.as_ref());
-                if tcp {
+                if tcp || torque.is_some() {
                     let ms = motion.state(k, st, &mut cur);
+                    if let (Some((range, _)), Some(frames)) = (torque, &frames) {
+                        let f = frames.at(st.s);
+                        torque_use(&mut worst, range, &(alpha * ib + f.platform * ms.a), &f.rest);
+                    }
                     tcp_use(&mut worst, &ms, limits);
                 }
                 continue;
@@ -123,13 +133,8 @@ fn verify_with(
             }
             joint_use(&mut worst, [vel, acc, jerk], &joints.omega, &joints.alpha, joint_jerk.as_ref());
             if let Some((range, d)) = torque {
-                let tau = d.torques_with_joints(robot, &ms.p, &ms.a, &joints).map_err(at)?;
-                let rest = d.static_torques(robot, &ms.p, &joints.theta).map_err(at)?;
-                for q in 0..3 {
-                    // The part a stretch by k divides by k²: (τ − c)/(limit − c) on τ's side of c.
-                    let side = if tau[q] >= rest[q] { range[q].hi } else { range[q].lo };
-                    worst[1] = worst[1].max((tau[q] - rest[q]) / (side - rest[q]));
-                }
+                let f = d.torque_frame(robot, &ms.p, &joints.theta).map_err(at)?;
+                torque_use(&mut worst, range, &(joints.alpha * ib + f.platform * ms.a), &f.rest);
             }
             tcp_use(&mut worst, &ms, limits);
         }
@@ -156,6 +161,16 @@ fn joint_use(
                 worst[o] = worst[o].max(r[q].usage(x[q], x[q] >= 0.0));
             }
         }
+    }
+}
+
+/// The use of the torque limits `range` at one sample whose torque is `rest + inertial`, folded
+/// into the acceleration order of `worst`: the part a stretch by `k` divides by `k²`,
+/// `(τ − c)/(limit − c)` on τ's side of the gravity torque `c`.
+fn torque_use(worst: &mut [f64; 3], range: &[Range; 3], inertial: &Vector3<f64>, rest: &Vector3<f64>) {
+    for q in 0..3 {
+        let side = if inertial[q] >= 0.0 { range[q].hi } else { range[q].lo };
+        worst[1] = worst[1].max(inertial[q] / (side - rest[q]));
     }
 }
 
@@ -233,6 +248,57 @@ impl JointPath {
         let d2 = c[1] + (c[2] * 2.0 + (c[3] * 3.0 + (c[4] * 4.0 + c[5] * (5.0 * t)) * t) * t) * t;
         let d3 = c[2] * 2.0 + (c[3] * 6.0 + (c[4] * 12.0 + c[5] * (20.0 * t)) * t) * t;
         (d1, d2, d3)
+    }
+}
+
+/// How far the quadratic interpolant of the torque's position-only parts may be from them at the
+/// quarter points of a stage (of the largest magnitude of each over the stage's five points).
+const FRAME_TOL: f64 = 1e-6;
+
+/// The torque's position-only parts `m·J_pᵀ` and the gravity torque
+/// ([`crate::robot::dynamics::TorqueFrame`]) over one grid stage: the quadratic through its ends
+/// and its middle. They depend on the platform position alone, which moves little over a stage
+/// (the path's curvature enters the torque through `p̈`, which the check takes from the path).
+pub struct FramePath {
+    a: f64,
+    h: f64,
+    /// Frame at `a + σ·h`: `c[0] + c[1]·σ + c[2]·σ²`.
+    c: [TorqueFrame; 3],
+}
+
+impl FramePath {
+    /// The stage between `nodes[0]` and `nodes[1]`; None without their frames or when the
+    /// interpolant misses the exact frames at the stage's quarter points by more than
+    /// [`FRAME_TOL`].
+    pub fn new(nodes: &[Node]) -> Option<Self> {
+        let [n0, n1] = nodes else { return None };
+        let (f0, f1, [q1, fm, q3]) = (n0.frame?, n1.frame?, n0.stage_frames?);
+        let h = n1.s - n0.s;
+        if !(h > 0.0) {
+            return None;
+        }
+        let mix = |w: [f64; 3]| TorqueFrame {
+            platform: f0.platform * w[0] + fm.platform * w[1] + f1.platform * w[2],
+            rest: f0.rest * w[0] + fm.rest * w[1] + f1.rest * w[2],
+        };
+        let path = FramePath { a: n0.s, h, c: [f0, mix([-3.0, 4.0, -1.0]), mix([2.0, -4.0, 2.0])] };
+        let all = [f0, q1, fm, q3, f1];
+        let (pscale, rscale) = all.iter().fold((0.0f64, 0.0f64), |(p, r), f| (p.max(f.platform.amax()), r.max(f.rest.amax())));
+        for (sigma, want) in [(0.25, q1), (0.75, q3)] {
+            let got = path.at(n0.s + sigma * h);
+            if !((got.platform - want.platform).amax() <= FRAME_TOL * pscale && (got.rest - want.rest).amax() <= FRAME_TOL * rscale) {
+                return None;
+            }
+        }
+        Some(path)
+    }
+
+    /// The frame at arc length `s` of the stage.
+    #[inline]
+    pub fn at(&self, s: f64) -> TorqueFrame {
+        let u = ((s - self.a) / self.h).clamp(0.0, 1.0);
+        let c = &self.c;
+        TorqueFrame { platform: c[0].platform + (c[1].platform + c[2].platform * u) * u, rest: c[0].rest + (c[1].rest + c[2].rest * u) * u }
     }
 }
 
@@ -315,12 +381,14 @@ mod tests {
     use crate::limits::JointLimits;
     use crate::planners::any::AnyMotion;
     use crate::planners::optimal::{grid, plan_time_optimal, OptimalOptions};
+    use crate::robot::dynamics::{DeltaDynamics, CODOUREY_SPLIT};
     use crate::task::door::DoorPath;
     use crate::task::pick_place::PickPlace;
 
-    /// The interpolated check (the planner's) against the one that solves the kinematics at every
-    /// sample, piece by piece, on time-optimal plans of several tasks (jerk and TCP limits
-    /// included): the interpolation steers the re-solves as the kinematics would.
+    /// The interpolated check (the planner's) against the one that solves the kinematics (and the
+    /// dynamics) at every sample, piece by piece, on time-optimal plans of several tasks (jerk,
+    /// TCP and torque limits included): the interpolation steers the re-solves as the kinematics
+    /// would.
     #[test]
     fn interpolated_check_matches_the_kinematics() {
         let h = std::f64::consts::FRAC_PI_2;
@@ -350,6 +418,13 @@ mod tests {
                 limits.tcp.speed = Some(2.0);
                 limits.tcp.jerk = Some(2000.0);
             }
+            if k == 1 || k == 4 {
+                // A torque limit that binds (gravity takes about 1.7 N·m of it).
+                let mut j = limits.joint;
+                j.set(Quantity::Torque, Some([Range { lo: -4.0, hi: 4.0 }; 3])).unwrap();
+                let d = DeltaDynamics::new(0.02, 0.4, 0.12, 0.05, 0.2, 0.3, 0.1, CODOUREY_SPLIT, 9.81).unwrap();
+                limits = Limits::new(j, limits.tcp, Some(d)).unwrap();
+            }
             let options = OptimalOptions::default();
             let plan = plan_time_optimal(&task, &robot, &limits, &options).unwrap();
             let AnyMotion::Optimal(motion) = plan.motion else { panic!("task {k} plans time-optimally") };
@@ -359,7 +434,10 @@ mod tests {
             let fast = verify_with(&motion, &robot, &limits, &nodes, 10_000.0, true).unwrap();
             // Most stages are interpolated (the comparison is not of the kinematics with itself);
             // the tight corners' stages are not all.
-            let interpolated = (0..nodes.len() - 1).filter(|&i| JointPath::new(&nodes[i..i + 2]).is_some()).count();
+            let torque = limits.dynamics.is_some();
+            let interpolated = (0..nodes.len() - 1)
+                .filter(|&i| JointPath::new(&nodes[i..i + 2]).is_some() && (!torque || FramePath::new(&nodes[i..i + 2]).is_some()))
+                .count();
             let share = interpolated as f64 / (nodes.len() - 1) as f64;
             assert!(share > if corner < 0.01 { 0.8 } else { 0.9 }, "task {k}: {interpolated} of {} stages interpolated", nodes.len() - 1);
             let exact = verify_with(&motion, &robot, &limits, &nodes, 10_000.0, false).unwrap();
