@@ -1,7 +1,7 @@
 """Sizing a line: how many stations keep the misses under 0.5 % at a given arrival rate and belt
 speed, and what a simulated minute costs.
 
-    python benches/line_sizing.py [--duration S] [--rates R,R] [--speeds V,V] [--stations N]
+    python benches/line_sizing.py [--duration S] [--rates R,R] [--speeds V,V] [--stations N] [--method M]
 
 Stations are the paper's robot (joint limits 8 rad/s, 300 rad/s², 8000 rad/s³) every 0.6 m along
 a belt in +x, each placing at (origin + 0.15, -0.12, -0.78); parts are seen at x = -0.6 m with
@@ -10,7 +10,8 @@ station's choices do not depend on the stations downstream of it, so one simulat
 stations gives the misses of every line of 1..N stations: the parts that none of the first n
 picked. The table gives the fewest stations with misses under 0.5 % of the parts (">N" when N do
 not suffice) and, for that line, the misses; the cost is the wall time of the N-station simulation
-per simulated minute and per station-minute. With a short ``--duration`` few parts arrive: a line
+per simulated minute and per station-minute. ``--method paper`` times each move with the paper's
+laws (p1 0.5, 100 and 200 m/s²) slowed to the limits instead. With a short ``--duration`` few parts arrive: a line
 with no miss among 30 parts is not yet shown to miss under 0.5 %; the part count is in the table.
 """
 
@@ -35,8 +36,10 @@ def main() -> None:
     ap.add_argument("--rates", type=floats, default=[100.0, 200.0, 300.0, 400.0], help="parts a minute")
     ap.add_argument("--speeds", type=floats, default=[0.1, 0.3, 0.5], help="belt speeds (m/s)")
     ap.add_argument("--stations", type=int, default=4, help="most stations (default 4)")
+    ap.add_argument("--method", choices=["time-optimal", "paper"], default="time-optimal", help="each move's planner")
     args = ap.parse_args()
     n = args.stations
+    paper = {"p1": 0.5, "vertical_accel": 100.0, "horizontal_accel": 200.0} if args.method == "paper" else {}
     head = f"| belt (m/s) | parts/min | parts | stations for < 0.5 % | missed then | misses with 1..{n} "
     print(head + "| wall s / simulated min | s / station-min |")
     print("|---|---|---|---|---|---|---|---|")
@@ -50,6 +53,8 @@ def main() -> None:
                 place=(0.6 * i + 0.15, -0.12, -0.78),
                 clearance_z=-0.75,
                 transition=0.02,
+                method=args.method,
+                **paper,
             )
             for i in range(n)
         ]
@@ -67,7 +72,7 @@ def main() -> None:
             per_min = wall / (args.duration / 60.0)
             print(
                 f"| {v:.1f} | {r:.0f} | {len(res.parts)} | {need if need else f'>{n}'} | "
-                f"{misses[need - 1] if need else misses[-1]} | {', '.join(map(str, misses))} | {per_min:.0f} | {per_min / n:.0f} |",
+                f"{misses[need - 1] if need else misses[-1]} | {', '.join(map(str, misses))} | {per_min:.1f} | {per_min / n:.2f} |",
                 flush=True,
             )
 

@@ -164,3 +164,19 @@ def test_the_paper_planner_tracks_too() -> None:
     p, _ = sample(job.trajectory, ts - job.start_time)
     assert np.abs(p - np.array([part.at(t) for t in ts])).max() <= 1e-4
     assert job.binding.used <= 1 + 1e-6
+
+
+def test_the_paper_planner_is_slowed_to_the_limits() -> None:
+    """Accelerations the joints cannot follow and a jerk limit the paper's laws know nothing of:
+    each door move is slowed uniformly until the superposed motion keeps every limit."""
+    part = deltaph.Part(position=(-0.25, 0.0, -0.8), conveyor=belt(0.2))
+    lim = deltaph.JointLimits(position=1.5, velocity=8.0, acceleration=300.0, jerk=8000.0)
+    fast = {"method": "paper", "p1": 0.5, "vertical_accel": 100.0, "horizontal_accel": 200.0}
+    job = deltaph.plan_intercept(ROBOT, part, place=PLACE, limits=lim, **fast, **DOOR)  # type: ignore[arg-type]
+    assert job.binding.used <= 1 + 1e-6 and job.binding.used > 0.99
+    ms = deltaph.margins(job.trajectory, ROBOT, lim, 1000.0)
+    assert max(m.used for m in ms) <= 1 + 1e-6
+    # The same laws with no limit to meet are faster: the fit did slow them.
+    free = deltaph.JointLimits(position=1.5, velocity=1e3, acceleration=1e6)
+    quick = deltaph.plan_intercept(ROBOT, part, place=PLACE, limits=free, **fast, **DOOR)  # type: ignore[arg-type]
+    assert quick.end_time < job.end_time

@@ -77,7 +77,10 @@ class Station:
     places (a point in line coordinates, or a moving ``Part`` such as a tray slot on an outfeed
     belt, also in line coordinates) and its door path (``clearance_z``, ``transition`` in the
     robot's base frame, as for every plan). ``start`` is where it waits at time 0 (line
-    coordinates; default over its place). The rest as :func:`deltaph.plan_intercept`."""
+    coordinates; default over its place). ``method="paper"`` times each move with the paper's
+    phase laws and needs ``vertical_accel`` and ``horizontal_accel`` (m/s², and ``p1``, default
+    0.5); ``nodes`` is the time-optimal planner's grid. The rest as
+    :func:`deltaph.plan_intercept`."""
 
     robot: DeltaRobot
     limits: JointLimits
@@ -89,6 +92,10 @@ class Station:
     release: float = 0.0
     start: Sequence[float] | None = None
     method: str = "time-optimal"
+    p1: float | None = None
+    vertical_accel: float | None = None
+    horizontal_accel: float | None = None
+    nodes: int = 300
     tcp: CartesianLimits | None = None
     dynamics: DeltaDynamics | None = None
     cell: Cell | None = None
@@ -104,6 +111,14 @@ class Station:
             _point(self.place, "place")
         if self.start is not None:
             _point(self.start, "start")
+        if self.method not in ("time-optimal", "paper"):
+            raise InvalidInputError(f'method must be "time-optimal" or "paper", got {self.method!r}')
+        if self.method == "paper" and (self.vertical_accel is None or self.horizontal_accel is None):
+            # Else every pick would fail alike and every part be reported missed.
+            raise InvalidInputError(
+                'method="paper" times each move with the paper\'s phase laws: give the station vertical_accel and '
+                "horizontal_accel (m/s²), as for plan()"
+            )
 
     def local(self, p: Sequence[float]) -> Point:
         """A point of the line in the robot's base frame."""
@@ -290,6 +305,10 @@ class Line:
                 grip=s.grip,
                 release=s.release,
                 method=s.method,
+                p1=s.p1,
+                vertical_accel=s.vertical_accel,
+                horizontal_accel=s.horizontal_accel,
+                nodes=s.nodes,
                 window=s.window,
                 cell=s.cell,
                 dynamics=s.dynamics,

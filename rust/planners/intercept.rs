@@ -36,6 +36,7 @@ use crate::motion::cycle::{Cycle, DwellAt, Role};
 use crate::motion::frame::{FrameBlend, Superposed};
 use crate::motion::Motion;
 use crate::planners::any::AnyMotion;
+use crate::planners::fit::fit;
 use crate::planners::optimal::{plan_time_optimal, OptimalOptions};
 use crate::planners::paper::Trajectory;
 use crate::robot::kinematics::DeltaRobot;
@@ -64,7 +65,8 @@ const TIGHTEN_TARGET: f64 = 0.998;
 pub enum MovePlanner {
     /// The time-optimal planner with these options.
     TimeOptimal(OptimalOptions),
-    /// The paper's plan at this p1 (= p2), with the task's accelerations.
+    /// The paper's plan at this p1 (= p2), with the task's accelerations, slowed uniformly to
+    /// the limits where it breaks one.
     Paper {
         /// The mid-curve speed ratio.
         p1: f64,
@@ -256,7 +258,9 @@ fn time_at_arc(m: &AnyMotion, s: f64) -> f64 {
 fn door_move(task: &PickPlace, robot: &DeltaRobot, limits: &Limits, planner: &MovePlanner) -> Result<AnyMotion> {
     match planner {
         MovePlanner::TimeOptimal(o) => Ok(plan_time_optimal(task, robot, limits, o)?.motion),
-        MovePlanner::Paper { p1 } => Ok(AnyMotion::Paper(Trajectory::plan(task, *p1, *p1)?)),
+        // Slowed uniformly where it breaks a limit (the paper's plan knows none of them): the
+        // tightening of a carried move then slows it further.
+        MovePlanner::Paper { p1 } => Ok(fit(AnyMotion::Paper(Trajectory::plan(task, *p1, *p1)?), robot, limits)?.motion),
     }
 }
 

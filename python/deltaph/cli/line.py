@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from deltaph.cli.common import EXIT_INVALID, EXIT_OK, CliError
+from deltaph.cli.intercept import intercept_kwargs
 from deltaph.cli.outputs import Outputs, check_outputs
 from deltaph.io.config import Config, load_config
 from deltaph.line import Line, LineResult, Station, arrivals
@@ -21,25 +22,20 @@ def line_of(cfg: Config) -> Line:
         raise CliError(f"{cfg.path}: `deltaph line` needs [conveyor] and [line] with [[line.stations]]", EXIT_INVALID)
     if cfg.limits is None:
         raise CliError(f"{cfg.path}: `deltaph line` needs [limits]: every pick is planned to them", EXIT_INVALID)
-    t, c = cfg.task, cfg.conveyor
+    t = cfg.task
+    # The door, limits, grip, release, planner (with the paper planner's p1 and accelerations),
+    # cell, dynamics and TCP limits as `deltaph intercept` plans them.
+    kw = intercept_kwargs(cfg)
     stations = [
         Station(
             robot=cfg.robot,
-            limits=cfg.limits,
             origin=s.origin,
             place=s.place if s.place is not None else tuple(a + b for a, b in zip(t.place, s.origin, strict=True)),
-            clearance_z=t.clearance_z,
-            transition=t.transition,
-            grip=c.grip,
-            release=c.release,
-            method=c.method,
-            tcp=cfg.tcp,
-            dynamics=cfg.dynamics,
-            cell=cfg.cell,
+            **kw,  # type: ignore[arg-type]
         )
         for s in cfg.line.stations
     ]
-    return Line(infeed=c.belt, stations=stations, strategy=cfg.line.strategy, shares=cfg.line.shares)
+    return Line(infeed=cfg.conveyor.belt, stations=stations, strategy=cfg.line.strategy, shares=cfg.line.shares)
 
 
 def _duration(cfg: Config) -> float:

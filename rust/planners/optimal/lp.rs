@@ -415,7 +415,7 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
     debug_assert_eq!(rows.w, W);
     let t = W * (W + 1) / 2;
     // Per row: its slots, coefficients and right-hand side (arrays of the fixed width: no bounds
-    // checks inside a row), its band positions as a chunk of `t`.
+    // checks inside a row).
     let data: Vec<RowData<W>> = (0..m)
         .map(|k| RowData {
             slot: rows.slot[k * W..(k + 1) * W].try_into().expect("width W"),
@@ -423,7 +423,22 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             h: rows.rhs[k],
         })
         .collect();
-    let gp = &rows.pos[..];
+    // Consecutive rows on the same slots form a group (the jerk stage's rows come in groups of
+    // six: both sides of three joints' limits at one place): a group gathers its slots' values
+    // once, sums its rows' parts of the KKT matrix and of the right-hand sides in registers, and
+    // scatters them once. `groups[g]` is (its first row, its end); its band positions are the
+    // chunk `g` of `t` in `gp`.
+    let mut groups: Vec<(usize, usize)> = Vec::with_capacity(m);
+    let mut gp: Vec<usize> = Vec::with_capacity(m * t);
+    for k in 0..m {
+        match groups.last_mut() {
+            Some(g) if data[g.0].slot == data[k].slot => g.1 = k + 1,
+            _ => {
+                groups.push((k, k + 1));
+                gp.extend_from_slice(&rows.pos[k * t..(k + 1) * t]);
+            }
+        }
+    }
     let eqs: Vec<SparseRow> = lp
         .eq
         .iter()
@@ -522,29 +537,42 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             rhs[i] = -r_slot[i];
         }
         let (mut mu_sum, mut pinf) = (0.0f64, 0.0f64);
-        for ((r, row), pos) in st.iter_mut().zip(&data).zip(gp.chunks_exact(t)) {
-            let mut gz = 0.0;
-            for a in 0..W {
-                gz += row.coef[a] * zs[row.slot[a]];
-                r_slot[row.slot[a]] += row.coef[a] * r.lam;
-            }
-            r.rp = gz + r.s - row.h;
-            mu_sum += r.s * r.lam;
-            pinf = pinf.max(r.rp.abs());
-            r.inv_s = 1.0 / r.s;
-            r.inv_lam = 1.0 / r.lam;
-            let d = r.lam * r.inv_s;
-            r.d = d;
-            let wk = -d * r.rp;
-            let mut q = 0;
-            for a in 0..W {
-                let ca = row.coef[a];
-                rhs[row.slot[a]] += ca * wk;
-                let da = d * ca;
-                for cb in &row.coef[..=a] {
-                    kkt.a[pos[q]] += da * cb;
-                    q += 1;
+        for (&(g0, g1), pos) in groups.iter().zip(gp.chunks_exact(t)) {
+            let slot = &data[g0].slot;
+            let zg: [f64; W] = std::array::from_fn(|a| zs[slot[a]]);
+            let (mut lam_g, mut rhs_g) = ([0.0f64; W], [0.0f64; W]);
+            let mut blk = [0.0f64; 28];
+            for (r, row) in st[g0..g1].iter_mut().zip(&data[g0..g1]) {
+                let mut gz = 0.0;
+                for a in 0..W {
+                    gz += row.coef[a] * zg[a];
+                    lam_g[a] += row.coef[a] * r.lam;
                 }
+                r.rp = gz + r.s - row.h;
+                mu_sum += r.s * r.lam;
+                pinf = pinf.max(r.rp.abs());
+                r.inv_s = 1.0 / r.s;
+                r.inv_lam = 1.0 / r.lam;
+                let d = r.lam * r.inv_s;
+                r.d = d;
+                let wk = -d * r.rp;
+                let mut q = 0;
+                for a in 0..W {
+                    let ca = row.coef[a];
+                    rhs_g[a] += ca * wk;
+                    let da = d * ca;
+                    for cb in &row.coef[..=a] {
+                        blk[q] += da * cb;
+                        q += 1;
+                    }
+                }
+            }
+            for a in 0..W {
+                r_slot[slot[a]] += lam_g[a];
+                rhs[slot[a]] += rhs_g[a];
+            }
+            for q in 0..t {
+                kkt.a[pos[q]] += blk[q];
             }
         }
         let mut dinf = 0.0f64;
@@ -611,21 +639,30 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         // is known.
         cross_s.iter_mut().for_each(|v| *v = 0.0);
         inv_s_g.iter_mut().for_each(|v| *v = 0.0);
-        for (r, row) in st.iter_mut().zip(&data) {
-            let g = row.dot(&sol);
-            let dsk = -r.rp - g;
-            let dlk = r.d * (g + r.rp) - r.lam;
-            ap = ratio(ap, r.inv_s, dsk);
-            ad = ratio(ad, r.inv_lam, dlk);
-            s_dl += r.s * dlk;
-            ds_lam += dsk * r.lam;
-            let x = dsk * dlk;
-            ds_dl += x;
-            r.cross = x;
-            let xs = x * r.inv_s;
+        for &(g0, g1) in &groups {
+            let slot = &data[g0].slot;
+            let dz: [f64; W] = std::array::from_fn(|a| sol[slot[a]]);
+            let (mut cross_g, mut inv_g) = ([0.0f64; W], [0.0f64; W]);
+            for (r, row) in st[g0..g1].iter_mut().zip(&data[g0..g1]) {
+                let g = row.dot_local(&dz);
+                let dsk = -r.rp - g;
+                let dlk = r.d * (g + r.rp) - r.lam;
+                ap = ratio(ap, r.inv_s, dsk);
+                ad = ratio(ad, r.inv_lam, dlk);
+                s_dl += r.s * dlk;
+                ds_lam += dsk * r.lam;
+                let x = dsk * dlk;
+                ds_dl += x;
+                r.cross = x;
+                let xs = x * r.inv_s;
+                for a in 0..W {
+                    cross_g[a] += row.coef[a] * xs;
+                    inv_g[a] += row.coef[a] * r.inv_s;
+                }
+            }
             for a in 0..W {
-                cross_s[row.slot[a]] += row.coef[a] * xs;
-                inv_s_g[row.slot[a]] += row.coef[a] * r.inv_s;
+                cross_s[slot[a]] += cross_g[a];
+                inv_s_g[slot[a]] += inv_g[a];
             }
         }
         let (ap, ad) = (step(ap), step(ad));
@@ -640,15 +677,19 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         newton(&kkt, &exact, &rhs, &mut sol, &mut res, REFINE);
         let (mut ap, mut ad) = (0.0f64, 0.0f64);
         let mut bad = 0.0f64;
-        for (r, row) in st.iter_mut().zip(&data) {
-            let g = row.dot(&sol);
-            let dsk = -r.rp - g;
-            let dlk = r.d * (g + r.rp) - r.lam - (r.cross - smu) * r.inv_s;
-            ap = ratio(ap, r.inv_s, dsk);
-            ad = ratio(ad, r.inv_lam, dlk);
-            bad += dsk * 0.0 + dlk * 0.0;
-            r.ds = dsk;
-            r.dl = dlk;
+        for &(g0, g1) in &groups {
+            let slot = &data[g0].slot;
+            let dz: [f64; W] = std::array::from_fn(|a| sol[slot[a]]);
+            for (r, row) in st[g0..g1].iter_mut().zip(&data[g0..g1]) {
+                let g = row.dot_local(&dz);
+                let dsk = -r.rp - g;
+                let dlk = r.d * (g + r.rp) - r.lam - (r.cross - smu) * r.inv_s;
+                ap = ratio(ap, r.inv_s, dsk);
+                ad = ratio(ad, r.inv_lam, dlk);
+                bad += dsk * 0.0 + dlk * 0.0;
+                r.ds = dsk;
+                r.dl = dlk;
+            }
         }
         for v in sol.iter() {
             bad += v * 0.0;
@@ -682,6 +723,15 @@ impl<const W: usize> RowData<W> {
         let mut acc = 0.0;
         for a in 0..W {
             acc += self.coef[a] * z[self.slot[a]];
+        }
+        acc
+    }
+    /// The row times the values `z` of its own slots, gathered.
+    #[inline(always)]
+    fn dot_local(&self, z: &[f64; W]) -> f64 {
+        let mut acc = 0.0;
+        for a in 0..W {
+            acc += self.coef[a] * z[a];
         }
         acc
     }
