@@ -22,6 +22,10 @@ const REFINE_TOL: f64 = 1e-12;
 /// A refinement pass must shrink the residual by this factor for the next one to run.
 const REFINE_STALL: f64 = 0.5;
 
+/// Entry pairs `(a, b ≤ a)` of a row of the widest kind (6 entries): the size of a group's block
+/// of the KKT matrix in [`solve`].
+const MAX_PAIRS: usize = 21;
+
 /// A sparse row with up to 6 entries: `Σ c[k]·z[idx[k]]` (≤ or = `rhs`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SparseRow {
@@ -414,6 +418,7 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
     let rows = Rows::new(lp, bw);
     debug_assert_eq!(rows.w, W);
     let t = W * (W + 1) / 2;
+    debug_assert!(t <= MAX_PAIRS);
     // Per row: its slots, coefficients and right-hand side (arrays of the fixed width: no bounds
     // checks inside a row).
     let data: Vec<RowData<W>> = (0..m)
@@ -541,7 +546,7 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             let slot = &data[g0].slot;
             let zg: [f64; W] = std::array::from_fn(|a| zs[slot[a]]);
             let (mut lam_g, mut rhs_g) = ([0.0f64; W], [0.0f64; W]);
-            let mut blk = [0.0f64; 28];
+            let mut blk = [0.0f64; MAX_PAIRS];
             for (r, row) in st[g0..g1].iter_mut().zip(&data[g0..g1]) {
                 let mut gz = 0.0;
                 for a in 0..W {

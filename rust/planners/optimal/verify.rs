@@ -37,7 +37,7 @@ impl Check {
 /// ends included) and measures the use of every limit.
 ///
 /// The check steers the re-solves; the guarantee is the exact fit that follows
-/// ([`crate::planners::fit`]). So without a torque limit the joint path derivatives between two
+/// ([`crate::planners::fit`]). So the joint path derivatives between two
 /// grid nodes (`nodes`, one per piece end: piece `k` runs from node `k` to node `k + 1`) are
 /// interpolated ([`JointPath`], within ~h⁴ of the inverse kinematics on a stage of length h, and
 /// tested against them halfway along each stage) rather than solved per sample, a tenth of the
@@ -61,8 +61,8 @@ pub fn verify(
     verify_with(motion, robot, limits, nodes, rate_hz, true)
 }
 
-/// [`verify`], with the joint path derivatives interpolated between the nodes only when
-/// `interpolate` (and no torque limit); else solved at every sample.
+/// [`verify`], with the joint path derivatives (and the torque's position-only parts)
+/// interpolated between the nodes only when `interpolate`; else solved at every sample.
 fn verify_with(
     motion: &OptimalMotion,
     robot: &DeltaRobot,
