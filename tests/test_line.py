@@ -174,6 +174,16 @@ def test_bad_lines_are_named(make, match) -> None:  # type: ignore[no-untyped-de
         make()
 
 
+def test_a_bad_station_argument_is_raised_not_missed() -> None:
+    """An argument every pick refuses (a grid too coarse for the planner) is the caller's error,
+    raised naming the station, not every part reported missed with it."""
+    conveyor = belt()
+    bad = [*stations(1), deltaph.Station(robot=ROBOT, limits=LIMITS, place=(0.75, -0.12, -0.78), origin=(0.6, 0, 0), nodes=5, **DOOR)]
+    parts = parts_of(1, 400.0, 2.0, conveyor)
+    with pytest.raises(deltaph.InvalidInputError, match="station 1: .*nodes"):
+        deltaph.Line(infeed=conveyor, stations=bad).simulate(parts, duration=2.0)
+
+
 @pytest.mark.slow
 def test_a_sweep_on_dask_equals_the_local_sweep() -> None:
     distributed = pytest.importorskip("distributed")

@@ -39,6 +39,7 @@ from deltaph._core import (
     DeltaphError,
     DeltaRobot,
     InvalidInputError,
+    InvalidTaskError,
     JointLimits,
     Part,
     Trajectory,
@@ -314,6 +315,12 @@ class Line:
                 dynamics=s.dynamics,
                 tcp=s.tcp,
             )
+        except InvalidTaskError as e:
+            reasons.append(f"station {k}: {e}")
+            return None
+        except InvalidInputError as e:
+            # A bad argument of the station, not of this part: every part would fail alike.
+            raise InvalidInputError(f"station {k}: {e}") from e
         except DeltaphError as e:
             reasons.append(f"station {k}: {e}")
             return None
