@@ -318,44 +318,6 @@ impl Band {
     }
 }
 
-/// The inequality rows in struct-of-arrays form over the slots: row `k`'s entries are
-/// `slot[k*w + a]`, `coef[k*w + a]` for `a < w` (shorter rows padded with zero coefficients on a
-/// row's first slot, which adds nothing), and `pos[k*t + q]` is where the pair `q` of its
-/// entries lands in the band (`t = w(w+1)/2`, pairs `(a, b ≤ a)` in order).
-struct Rows {
-    w: usize,
-    slot: Vec<usize>,
-    coef: Vec<f64>,
-    rhs: Vec<f64>,
-    pos: Vec<usize>,
-}
-
-impl Rows {
-    fn new(lp: &BandedLp, bw: usize) -> Self {
-        let w = lp.ineq.iter().map(|r| r.len).max().unwrap_or(1).max(1);
-        let t = w * (w + 1) / 2;
-        let m = lp.ineq.len();
-        let (mut slot, mut coef, mut pos) = (vec![0usize; m * w], vec![0.0; m * w], vec![0usize; m * t]);
-        for (k, r) in lp.ineq.iter().enumerate() {
-            let pad = if r.len > 0 { lp.var_slot[r.idx[0]] } else { lp.var_slot.first().copied().unwrap_or(0) };
-            for a in 0..w {
-                slot[k * w + a] = if a < r.len { lp.var_slot[r.idx[a]] } else { pad };
-                coef[k * w + a] = if a < r.len { r.c[a] } else { 0.0 };
-            }
-            let mut q = 0;
-            for a in 0..w {
-                for b in 0..=a {
-                    let (i, j) = (slot[k * w + a], slot[k * w + b]);
-                    let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
-                    pos[k * t + q] = hi * (bw + 1) + (hi - lo);
-                    q += 1;
-                }
-            }
-        }
-        Rows { w, slot, coef, rhs: lp.ineq.iter().map(|r| r.rhs).collect(), pos }
-    }
-}
-
 /// Solves `lp` from the primal start `z0`; `tol` is the relative stopping tolerance.
 pub fn solve(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize) -> LpSolution {
     // The row passes are the hot loops: a fixed row width lets the compiler unroll them.
@@ -415,24 +377,29 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             bw = bw.max(lp.var_slot[r.idx[a]].abs_diff(lp.eq_slot[k]));
         }
     }
-    let rows = Rows::new(lp, bw);
-    debug_assert_eq!(rows.w, W);
     let t = W * (W + 1) / 2;
     debug_assert!(t <= MAX_PAIRS);
-    // Per row: its slots, coefficients and right-hand side (arrays of the fixed width: no bounds
-    // checks inside a row).
-    let data: Vec<RowData<W>> = (0..m)
-        .map(|k| RowData {
-            slot: rows.slot[k * W..(k + 1) * W].try_into().expect("width W"),
-            coef: rows.coef[k * W..(k + 1) * W].try_into().expect("width W"),
-            h: rows.rhs[k],
+    // Per row: its slots, coefficients and right-hand side, padded to the fixed width (no bounds
+    // checks inside a row; a shorter row is padded with zero coefficients on its first slot,
+    // which adds nothing).
+    let pad0 = lp.var_slot.first().copied().unwrap_or(0);
+    let data: Vec<RowData<W>> = lp
+        .ineq
+        .iter()
+        .map(|r| {
+            let pad = if r.len > 0 { lp.var_slot[r.idx[0]] } else { pad0 };
+            RowData {
+                slot: std::array::from_fn(|a| if a < r.len { lp.var_slot[r.idx[a]] } else { pad }),
+                coef: std::array::from_fn(|a| if a < r.len { r.c[a] } else { 0.0 }),
+                h: r.rhs,
+            }
         })
         .collect();
     // Consecutive rows on the same slots form a group (the jerk stage's rows come in groups of
     // six: both sides of three joints' limits at one place): a group gathers its slots' values
     // once, sums its rows' parts of the KKT matrix and of the right-hand sides in registers, and
-    // scatters them once. `groups[g]` is (its first row, its end); its band positions are the
-    // chunk `g` of `t` in `gp`.
+    // scatters them once. `groups[g]` is (its first row, its end); chunk `g` of `t` in `gp` is
+    // where each pair `(a, b ≤ a)` of its entries lands in the band, pairs in order.
     let mut groups: Vec<(usize, usize)> = Vec::with_capacity(m);
     let mut gp: Vec<usize> = Vec::with_capacity(m * t);
     for k in 0..m {
@@ -440,7 +407,13 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
             Some(g) if data[g.0].slot == data[k].slot => g.1 = k + 1,
             _ => {
                 groups.push((k, k + 1));
-                gp.extend_from_slice(&rows.pos[k * t..(k + 1) * t]);
+                let slot = &data[k].slot;
+                for a in 0..W {
+                    for b in 0..=a {
+                        let (hi, lo) = if slot[a] >= slot[b] { (slot[a], slot[b]) } else { (slot[b], slot[a]) };
+                        gp.push(hi * (bw + 1) + (hi - lo));
+                    }
+                }
             }
         }
     }
@@ -766,6 +739,14 @@ mod tests {
         BandedLp { c, ineq: rows, eq: vec![], var_slot: (0..n).collect(), eq_slot: vec![] }
     }
 
+    /// Uniform numbers in [−1, 1) from a 64-bit LCG seeded by `seed` (repeatable, no dependency).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
     /// Brute force for two variables: the best vertex over all pairs of rows.
     fn brute_2d(c: &[f64; 2], rows: &[SparseRow]) -> f64 {
         let mut best = f64::INFINITY;
@@ -796,11 +777,7 @@ mod tests {
 
     #[test]
     fn matches_vertex_enumeration_on_small_lps() {
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rnd = uniform(12345);
         for _ in 0..200 {
             let mut rows = Vec::new();
             for _ in 0..8 {
@@ -823,11 +800,7 @@ mod tests {
     /// row per bounded variable left.
     #[test]
     fn merged_bounds_keep_the_optimum() {
-        let mut seed = 777u64;
-        let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rnd = uniform(777);
         for _ in 0..100 {
             let mut rows = Vec::new();
             for _ in 0..6 {
