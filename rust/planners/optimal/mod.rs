@@ -51,7 +51,7 @@ use crate::task::door::DoorPath;
 use crate::task::pick_place::PickPlace;
 use constraints::{ConstraintSet, Fit, Node, Row};
 pub use profile::{MotionState, OptimalMotion, PathTime, ProfileCursor, TimingLaw};
-use verify::{jerk_rows, node_rows, verify, Check, Tightening};
+use verify::{jerk_rows, node_rows, verify, Tightening};
 
 /// Fewest grid nodes the planner takes.
 pub const MIN_NODES: usize = 8;
@@ -307,7 +307,8 @@ fn profile(
     let mut tight = Tightening::new(n + 1);
     let (mut rounds, mut jrefine) = (0, 0);
     let mut seed = start_seed(&s, &topp.x, &nodes, limits);
-    let mut best: Option<(TimingLaw, Check)> = None;
+    // The best round so far and its duration after its stretch.
+    let mut best: Option<(TimingLaw, f64)> = None;
     // The duration (after its stretch) of the best round that needed at most JERK_ACCEPT.
     let mut best_ok = f64::INFINITY;
     loop {
@@ -328,7 +329,7 @@ fn profile(
         // The best round so far after its stretch: a round more than `DEGENERATE` times slower
         // can never replace it, and verifying it would cost that many times more samples (a
         // near-stop round of 500 s is 5·10⁶ samples at 10 kHz): it is a degenerate round.
-        let best_t = best.as_ref().map_or(f64::INFINITY, |(bl, bc)| bl.duration() * bc.stretch_cost());
+        let best_t = best.as_ref().map_or(f64::INFINITY, |&(_, t)| t);
         let round = TimingLaw::hermite(&s, &sol.x, &sol.u).map_err(|e| Failure::Numerical(e.message().to_string())).and_then(|law| {
             if law.duration() > DEGENERATE * best_t {
                 return Err(Failure::Numerical(format!("a round {:.3e} s long against {best_t:.3e} s so far", law.duration())));
@@ -349,7 +350,7 @@ fn profile(
         let improved = t < best_ok * (1.0 - 5e-4);
         // Keep the fastest profile after its stretch (a tightened round may be slower).
         if best.is_none() || t < best_t {
-            best = Some((law, check.clone()));
+            best = Some((law, t));
         }
         if ok {
             best_ok = best_ok.min(t);
