@@ -315,13 +315,10 @@ class Line:
                 dynamics=s.dynamics,
                 tcp=s.tcp,
             )
-        except InvalidTaskError as e:
-            reasons.append(f"station {k}: {e}")
-            return None
-        except InvalidInputError as e:
-            # A bad argument of the station, not of this part: every part would fail alike.
-            raise InvalidInputError(f"station {k}: {e}") from e
         except DeltaphError as e:
+            if isinstance(e, InvalidInputError) and not isinstance(e, InvalidTaskError):
+                # A bad argument of the station, not of this part: every part would fail alike.
+                raise InvalidInputError(f"station {k}: {e}") from e
             reasons.append(f"station {k}: {e}")
             return None
 
