@@ -101,15 +101,20 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
 
-    /// Without jerk, the duration agrees with the brute-force TOPP within 1%.
+    /// Without jerk, the duration agrees with the brute-force TOPP. The brute force (constant
+    /// acceleration per stage on a uniform grid) is first order in its stage length, so its time
+    /// comes down by about half from 400 to 800 stages of what is left: the plan is no slower than
+    /// its 800 stages, and within 0.5 % of the extrapolation `2·T(800) − T(400)`.
     #[test]
     fn bang_bang_matches_brute_force(task in task(), v in 2.0f64..5.0, a in 30.0f64..120.0, asym in 0.7f64..1.0) {
         let robot = DeltaRobot::paper();
         let lim = with_range(limits(v, a, None), Quantity::Velocity, [Range { lo: -v, hi: v }, Range { lo: -v * asym, hi: v }, Range { lo: -v, hi: v }]);
         let lim = with_range(lim, Quantity::Acceleration, [Range { lo: -a, hi: a }, Range { lo: -a, hi: a }, Range { lo: -a, hi: a * asym }]);
         let plan = plan_time_optimal(&task, &robot, &lim, &options(300)).unwrap();
-        let bf = brute_force_topp(&task, &robot, &lim, 400);
-        prop_assert!((plan.duration / bf - 1.0).abs() < 0.01, "{} vs brute force {bf}", plan.duration);
+        let (coarse, fine) = (brute_force_topp(&task, &robot, &lim, 400), brute_force_topp(&task, &robot, &lim, 800));
+        let converged = 2.0 * fine - coarse;
+        prop_assert!(plan.duration <= fine * 1.001, "{} vs brute force {fine} at 800 stages", plan.duration);
+        prop_assert!((plan.duration / converged - 1.0).abs() < 0.005, "{} vs brute force extrapolated {converged}", plan.duration);
     }
 }
 

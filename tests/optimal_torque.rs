@@ -101,7 +101,9 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
 
     /// Without jerk the torque-limited duration agrees with the brute-force TOPP within 0.3% (the
-    /// target was 1%; rows that drop the gravity term miss by 0.5-5% here).
+    /// target was 1%; rows that drop the gravity term miss by 0.5-5% here). The brute force is
+    /// first order in its stage length (constant acceleration per stage), so the reference is its
+    /// extrapolation `2·T(600) − T(300)`, and the plan is no slower than its 600 stages.
     #[test]
     fn torque_limited_matches_brute_force(task in task(), frac in 0.3f64..0.85, payload in 0.5f64..4.0) {
         let robot = DeltaRobot::paper();
@@ -113,8 +115,10 @@ proptest! {
         prop_assume!(tau > 1.05 * rest);
         let lim = with_torque(base, tau, dynamics);
         let plan = plan_time_optimal(&task, &robot, &lim, &OptimalOptions { nodes: 300, ..Default::default() }).unwrap();
-        let reference = brute_force_topp(&task, &robot, &lim, 600);
-        prop_assert!((plan.duration / reference - 1.0).abs() < 3e-3, "planner {} s, brute force {} s", plan.duration, reference);
+        let (coarse, fine) = (brute_force_topp(&task, &robot, &lim, 300), brute_force_topp(&task, &robot, &lim, 600));
+        let reference = 2.0 * fine - coarse;
+        prop_assert!(plan.duration <= fine * 1.001, "planner {} s, brute force {fine} s at 600 stages", plan.duration);
+        prop_assert!((plan.duration / reference - 1.0).abs() < 3e-3, "planner {} s, brute force extrapolated {} s", plan.duration, reference);
     }
 }
 

@@ -3,6 +3,7 @@
 use super::constraints::Node;
 use crate::error::{Error, Result};
 use crate::limits::{Limits, Quantity, Range};
+use crate::robot::dynamics::DeltaDynamics;
 use crate::robot::kinematics::DeltaRobot;
 use crate::task::door::{DoorCursor, DoorPath};
 
@@ -68,11 +69,7 @@ pub fn grid(door: &DoorPath, nodes: usize) -> Vec<f64> {
 /// Errors (each a property of the path, which no timing can fix): a point out of reach or
 /// singular, and a joint position limit broken by the path itself.
 pub fn nodes(door: &DoorPath, robot: &DeltaRobot, s: &[f64], limits: &Limits) -> Result<Vec<Node>> {
-    let mut cur = DoorCursor::default();
-    let joints = door.joints();
-    let eps = 1e-12 * door.length();
     let position = limits.joint.get(Quantity::Position);
-    let dynamics = limits.dynamics.filter(|_| limits.has(Quantity::Torque));
     // The pick and place points first: out of reach or beyond a position limit there is the
     // task's fault, and says more than the first path point the search would meet.
     for (name, at) in [("pick point", 0.0), ("place point", door.length())] {
@@ -96,62 +93,100 @@ pub fn nodes(door: &DoorPath, robot: &DeltaRobot, s: &[f64], limits: &Limits) ->
             }
         }
     }
-    let mut out = Vec::with_capacity(s.len());
-    for &si in s {
-        let place = |e: Error| e.context(format_args!("at s = {si:.6} m (segment {})", door.name_at(si)));
-        let q = door.eval(si, &mut cur);
-        let jd = robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).map_err(place)?;
-        let (mut d3l, mut jd3l) = (q.d3, jd.d3);
-        if joints[1..joints.len() - 1].iter().any(|&j| (j - si).abs() <= eps) {
-            let mut c = DoorCursor::default();
-            let ql = door.eval(si - 1e-12 * door.length(), &mut c);
-            d3l = ql.d3;
-            jd3l = robot.joint_path_derivatives(&ql.p, &ql.d1, &ql.d2, &ql.d3).map_err(place)?.d3;
-        }
-        if let Some(pos) = position {
-            check_position(pos, &jd.theta, si, door)?;
-        }
-        let (torque, frame) = match dynamics {
-            Some(d) => (
-                Some(d.torque_rows(robot, &q.p, &q.d1, &q.d2).map_err(place)?),
-                Some(d.torque_frame(robot, &q.p, &jd.theta).map_err(place)?),
-            ),
-            None => (None, None),
-        };
-        out.push(Node {
-            s: si,
-            point: q,
-            joint: jd,
-            d3_left: d3l,
-            joint_d3_left: jd3l,
-            torque,
-            joint_mid: None,
-            frame,
-            stage_frames: None,
-        });
-    }
+    let mut cur = DoorCursor::default();
+    let mut out = s.iter().map(|&si| node_at(door, robot, si, limits, &mut cur)).collect::<Result<Vec<_>>>()?;
     // A cursor of its own: it follows the path forward from its start.
     let mut cur = DoorCursor::default();
     for i in 0..out.len().saturating_sub(1) {
-        let at = |f: f64| s[i] + f * (s[i + 1] - s[i]);
-        let place = |e: Error, s: f64| e.context(format_args!("at s = {s:.6} m (segment {})", door.name_at(s)));
-        let frame_at = |d: &crate::robot::dynamics::DeltaDynamics, f: f64, cur: &mut DoorCursor| {
-            let p = door.eval(at(f), cur).p;
-            robot.inverse(&p).and_then(|theta| d.torque_frame(robot, &p, &theta)).map_err(|e| place(e, at(f)))
-        };
-        let quarter = match dynamics {
-            Some(d) => Some(frame_at(&d, 0.25, &mut cur)?),
-            None => None,
-        };
-        let q = door.eval(at(0.5), &mut cur);
-        let mid = robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).map_err(|e| place(e, at(0.5)))?;
-        out[i].joint_mid = Some(mid);
-        if let (Some(d), Some(quarter)) = (dynamics, quarter) {
-            let half = d.torque_frame(robot, &q.p, &mid.theta).map_err(|e| place(e, at(0.5)))?;
-            out[i].stage_frames = Some([quarter, half, frame_at(&d, 0.75, &mut cur)?]);
-        }
+        fill_stage(door, robot, &mut out[i], s[i + 1], limits, &mut cur)?;
     }
     Ok(out)
+}
+
+/// The nodes of a grid `law` that holds every node of the grid `s` (whose nodes are `nodes`) and
+/// a few more, into `out`: the nodes of `s` are reused, with their stage data recomputed where a
+/// node of `law` splits their stage.
+pub fn refined_nodes(
+    door: &DoorPath,
+    robot: &DeltaRobot,
+    limits: &Limits,
+    s: &[f64],
+    nodes: &[Node],
+    law: &[f64],
+    out: &mut Vec<Node>,
+) -> Result<()> {
+    let (mut cur, mut stage_cur) = (DoorCursor::default(), DoorCursor::default());
+    out.clear();
+    let mut i = 0;
+    for (k, &sk) in law.iter().enumerate() {
+        while i + 1 < s.len() && s[i] < sk {
+            i += 1;
+        }
+        let mut node = if s[i] == sk { nodes[i] } else { node_at(door, robot, sk, limits, &mut cur)? };
+        if let Some(&next) = law.get(k + 1) {
+            if !(s[i] == sk && s.get(i + 1) == Some(&next)) {
+                fill_stage(door, robot, &mut node, next, limits, &mut stage_cur)?;
+            }
+        }
+        out.push(node);
+    }
+    Ok(())
+}
+
+/// The node at `si`, without the data of the stage after it ([`fill_stage`]).
+fn node_at(door: &DoorPath, robot: &DeltaRobot, si: f64, limits: &Limits, cur: &mut DoorCursor) -> Result<Node> {
+    let joints = door.joints();
+    let eps = 1e-12 * door.length();
+    let place = |e: Error| e.context(format_args!("at s = {si:.6} m (segment {})", door.name_at(si)));
+    let q = door.eval(si, cur);
+    let jd = robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).map_err(place)?;
+    let (mut d3l, mut jd3l) = (q.d3, jd.d3);
+    if joints[1..joints.len() - 1].iter().any(|&j| (j - si).abs() <= eps) {
+        let mut c = DoorCursor::default();
+        let ql = door.eval(si - 1e-12 * door.length(), &mut c);
+        d3l = ql.d3;
+        jd3l = robot.joint_path_derivatives(&ql.p, &ql.d1, &ql.d2, &ql.d3).map_err(place)?.d3;
+    }
+    if let Some(pos) = limits.joint.get(Quantity::Position) {
+        check_position(pos, &jd.theta, si, door)?;
+    }
+    let (torque, frame) = match torque_dynamics(limits) {
+        Some(d) => {
+            (Some(d.torque_rows(robot, &q.p, &q.d1, &q.d2).map_err(place)?), Some(d.torque_frame(robot, &q.p, &jd.theta).map_err(place)?))
+        }
+        None => (None, None),
+    };
+    Ok(Node { s: si, point: q, joint: jd, d3_left: d3l, joint_d3_left: jd3l, torque, joint_mid: None, frame, stage_frames: None })
+}
+
+/// The dynamics whose torque the limits limit.
+pub fn torque_dynamics(limits: &Limits) -> Option<DeltaDynamics> {
+    limits.dynamics.filter(|_| limits.has(Quantity::Torque))
+}
+
+/// Sets the data of the stage from `node` to the node at `next`: the joint path derivatives at
+/// its middle and, when torque is limited, the torque's position-only parts at its quarter points.
+fn fill_stage(door: &DoorPath, robot: &DeltaRobot, node: &mut Node, next: f64, limits: &Limits, cur: &mut DoorCursor) -> Result<()> {
+    let a = node.s;
+    let at = |f: f64| a + f * (next - a);
+    let place = |e: Error, s: f64| e.context(format_args!("at s = {s:.6} m (segment {})", door.name_at(s)));
+    let dynamics = torque_dynamics(limits);
+    let frame_at = |d: &DeltaDynamics, f: f64, cur: &mut DoorCursor| {
+        let p = door.eval(at(f), cur).p;
+        robot.inverse(&p).and_then(|theta| d.torque_frame(robot, &p, &theta)).map_err(|e| place(e, at(f)))
+    };
+    let quarter = match dynamics {
+        Some(d) => Some(frame_at(&d, 0.25, cur)?),
+        None => None,
+    };
+    let q = door.eval(at(0.5), cur);
+    let mid = robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).map_err(|e| place(e, at(0.5)))?;
+    node.joint_mid = Some(mid);
+    if let (Some(d), Some(quarter)) = (dynamics, quarter) {
+        let half = d.torque_frame(robot, &q.p, &mid.theta).map_err(|e| place(e, at(0.5)))?;
+        node.stage_frames = Some([quarter, half, frame_at(&d, 0.75, cur)?]);
+    }
+    Ok(())
 }
 
 /// The error for a joint position limit that the path itself breaks at `s`.

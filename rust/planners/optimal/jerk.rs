@@ -119,7 +119,9 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_
     let mut best = f64::INFINITY;
     let (mut rounds, mut lp_iterations) = (0, 0);
     let (mut accepted, mut retries) = (0, 0);
-    let mut ineq: Vec<SparseRow> = Vec::with_capacity(n * 24);
+    // The rows of a round: kept for the next round ([`super::workspace`]).
+    let mut ineq: Vec<SparseRow> = super::workspace::take();
+    ineq.reserve(n * 24);
     // A normalised row (largest coefficient 1) whose right-hand side exceeds this cannot bind for
     // any plausible x, u (e.g. the velocity row of a joint with θ' ≈ 1e-16 on a plane of symmetry);
     // left in, its slack of 1e30 would ruin the interior point's scaling.
@@ -263,6 +265,7 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_
         }
         z = sol.z;
     }
+    super::workspace::give(ineq);
     x[0] = 0.0;
     x[n] = 0.0;
     u[0] = 0.0;

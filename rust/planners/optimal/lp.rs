@@ -13,6 +13,8 @@
 // Solver internals: every type is documented, its plain numeric fields (rows, coefficients) are not.
 #![allow(missing_docs)]
 
+use super::workspace;
+
 /// Most iterative-refinement passes per Newton solve (against the unregularised matrix); a pass
 /// runs only while the residual exceeds `REFINE_TOL` of the right-hand side and the previous pass
 /// shrank it by `REFINE_STALL` (near the optimum the primal regularisation, 1e-9·√max(λ/s), is
@@ -382,26 +384,24 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
     // Per row: its slots, coefficients and right-hand side, padded to the fixed width (no bounds
     // checks inside a row; a shorter row is padded with zero coefficients on its first slot,
     // which adds nothing).
+    // The rows' data, their groups and their interior-point state (a megabyte in all on the jerk
+    // stage) are kept for the next LP ([`super::workspace`]).
     let pad0 = lp.var_slot.first().copied().unwrap_or(0);
-    let data: Vec<RowData<W>> = lp
-        .ineq
-        .iter()
-        .map(|r| {
-            let pad = if r.len > 0 { lp.var_slot[r.idx[0]] } else { pad0 };
-            RowData {
-                slot: std::array::from_fn(|a| if a < r.len { lp.var_slot[r.idx[a]] } else { pad }),
-                coef: std::array::from_fn(|a| if a < r.len { r.c[a] } else { 0.0 }),
-                h: r.rhs,
-            }
-        })
-        .collect();
+    let mut data: Vec<RowData<W>> = workspace::take();
+    data.extend(lp.ineq.iter().map(|r| {
+        let pad = if r.len > 0 { lp.var_slot[r.idx[0]] } else { pad0 };
+        RowData {
+            slot: std::array::from_fn(|a| if a < r.len { lp.var_slot[r.idx[a]] } else { pad }),
+            coef: std::array::from_fn(|a| if a < r.len { r.c[a] } else { 0.0 }),
+            h: r.rhs,
+        }
+    }));
     // Consecutive rows on the same slots form a group (the jerk stage's rows come in groups of
     // six: both sides of three joints' limits at one place): a group gathers its slots' values
     // once, sums its rows' parts of the KKT matrix and of the right-hand sides in registers, and
     // scatters them once. `groups[g]` is (its first row, its end); chunk `g` of `t` in `gp` is
     // where each pair `(a, b ≤ a)` of its entries lands in the band, pairs in order.
-    let mut groups: Vec<(usize, usize)> = Vec::with_capacity(m);
-    let mut gp: Vec<usize> = Vec::with_capacity(m * t);
+    let (mut groups, mut gp): (Vec<(usize, usize)>, Vec<usize>) = (workspace::take(), workspace::take());
     for k in 0..m {
         match groups.last_mut() {
             Some(g) if data[g.0].slot == data[k].slot => g.1 = k + 1,
@@ -434,8 +434,8 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         zs[lp.var_slot[v]] = z0[v];
     }
     // The slacks from the start, floored; the rest of each row's state follows.
-    let mut st: Vec<RowState> =
-        data.iter().map(|r| RowState { s: (r.h - r.dot(&zs)).max(1e-2 * (1.0 + r.h.abs())), ..RowState::default() }).collect();
+    let mut st: Vec<RowState> = workspace::take();
+    st.extend(data.iter().map(|r| RowState { s: (r.h - r.dot(&zs)).max(1e-2 * (1.0 + r.h.abs())), ..RowState::default() }));
     // A centred start: every product s·λ equal to the mean slack (the same μ as λ = 1), so the
     // rows that the warm start `z0` leaves near-active (floored s) get large λ and the first
     // steps are not cut short by them (≈ 17 iterations per jerk-stage LP instead of ≈ 24).
@@ -685,7 +685,12 @@ fn solve_w<const W: usize>(lp: &BandedLp, z0: &[f64], tol: f64, max_iter: usize)
         }
     }
     let z = lp.var_slot.iter().map(|&v| zs[v]).collect();
-    LpSolution { z, lambda: st.iter().map(|r| r.lam).collect(), iterations: it, converged }
+    let lambda = st.iter().map(|r| r.lam).collect();
+    workspace::give(data);
+    workspace::give(groups);
+    workspace::give(gp);
+    workspace::give(st);
+    LpSolution { z, lambda, iterations: it, converged }
 }
 
 /// One inequality row of width `W` in slot space: `Σ coef[a]·z[slot[a]] ≤ h`.

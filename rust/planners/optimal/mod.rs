@@ -9,8 +9,10 @@
 //!    ([`DeltaRobot::joint_path_derivatives`]).
 //! 2. The limits become rows linear in `x = ṡ²` and `u = s̈` ([`constraints`]), asymmetric ranges
 //!    as they are.
-//! 3. TOPP-RA ([`reachability`]) gives the time-optimal bang-bang profile without jerk: its
-//!    duration is the plan's `bound`, and it seeds the jerk stage.
+//! 3. TOPP-RA ([`reachability`]) gives the time-optimal profile without jerk: its duration is the
+//!    plan's `bound`. Without a jerk limit it is the plan, solved on a grid up to 8 times finer
+//!    and made a law on the nodes ([`topp`]); with one, it seeds the jerk stage as solved on the
+//!    nodes themselves.
 //! 4. With a jerk limit, sequential LPs over `x` with the jerk rows linearised conservatively
 //!    ([`jerk`], solved by the banded interior point of [`lp`]) give a profile with continuous
 //!    acceleration, turned into a C² timing law ([`profile`]). A round whose LP does not converge
@@ -38,7 +40,9 @@ pub mod jerk;
 pub mod lp;
 pub mod profile;
 pub mod reachability;
+pub mod topp;
 pub mod verify;
+pub mod workspace;
 
 use crate::error::{Error, Result};
 use crate::limits::extremes::Extremes;
@@ -136,8 +140,9 @@ pub struct OptimalPlan {
     pub planner: Planner,
     /// Cycle time (s).
     pub duration: f64,
-    /// The time-optimal duration without the jerk limit (the TOPP-RA profile on the planner's
-    /// grid, fitted to the limits; NaN when the profile could not be made).
+    /// The time-optimal duration without the jerk limit (the TOPP-RA profile, fitted to the
+    /// limits: on the finer grid of [`topp`] without a jerk limit, on the planner's grid with one;
+    /// NaN when the profile could not be made).
     pub bound: f64,
     /// No motion along this path within these limits, jerk included, is shorter than this
     /// ([`bound::lower_bound`]); NaN unless [`OptimalOptions::lower_bound`] asked for it.
@@ -269,28 +274,20 @@ fn profile(
     let mut lp_iterations = 0;
     let motion = |law: &TimingLaw| OptimalMotion::new(*task, *door, law.clone());
 
-    // TOPP-RA, verified and tightened where the limits break between nodes.
+    // TOPP-RA, verified and tightened where the limits break between nodes: on the finer grid
+    // when it is the plan; on the planner's grid when it seeds the jerk stage (a seed from the
+    // finer grid moves the jerk stage's result by −4 to +0.6 % per task, −0.01 % on average, for
+    // ~1.3 ms more: BENCHMARKS.md).
     let no_jerk = limits.without_jerk();
-    let set_topp = ConstraintSet::new(&no_jerk, Fit::Inside, false);
-    let mut tight = Tightening::new(n + 1);
-    let mut refinements = 0;
-    let (topp, topp_law, topp_check) = loop {
-        let rows = node_rows(&set_topp, &nodes, &tight);
-        let topp = reachability::reachability(&s, &rows).ok_or_else(|| infeasible_at(door, &s, &rows, limits))?;
-        let law = TimingLaw::bang_bang(&s, &topp.x).map_err(|e| Failure::Numerical(e.message().to_string()))?;
-        let check = verify(&motion(&law), robot, &no_jerk, &nodes, options.verify_rate_hz)?;
-        if check.stretch_cost() <= STRETCH_ACCEPT || refinements >= options.max_refinements {
-            break (topp, law, check);
-        }
-        tight.tighten(&check);
-        refinements += 1;
-    };
+    let split = if limits.limits_jerk() { 1 } else { topp::split(n) };
+    let topp = topp::topp(task, door, robot, &no_jerk, &s, &nodes, split, options.verify_rate_hz, options.max_refinements)?;
+    let refinements = topp.refinements;
     // The stretch the check measures sets the bound; the law itself goes unstretched to the exact
     // fit, which stretches it by what the exact extremes need (the check samples, so its estimate
     // can be slightly off either way).
-    let bound = topp_law.duration() * topp_check.stretch_cost();
+    let bound = topp.law.duration() * topp.check.stretch_cost();
     if !limits.limits_jerk() {
-        return Ok(Profile { law: topp_law, bound, iterations: 0, lp_iterations, refinements });
+        return Ok(Profile { law: topp.law, bound, iterations: 0, lp_iterations, refinements });
     }
 
     // The jerk stage, seeded by the TOPP-RA profile: one SLP round at a time, each followed by the
@@ -389,16 +386,17 @@ fn profile(
 /// docs, step 4): it is dropped unverified.
 const DEGENERATE: f64 = 2.0;
 
-/// A verified TOPP-RA motion whose limits need at most this uniform stretch (0.01% of the cycle
-/// time) is stretched rather than re-solved (a re-solve costs a reachability pass and a check,
-/// ~0.3 ms; the jerk stage, whose re-solves are LPs, accepts 0.1%: `JERK_ACCEPT`).
-const STRETCH_ACCEPT: f64 = 1.0001;
+/// A verified TOPP-RA motion whose limits need at most this uniform stretch (0.03% of the cycle
+/// time) is stretched rather than re-solved (a re-solve on the finer grid of [`topp`] costs a
+/// reachability pass over ~2400 stages and a check, ~0.7 ms; the jerk stage, whose re-solves are
+/// LPs, accepts 0.1%: `JERK_ACCEPT`).
+const STRETCH_ACCEPT: f64 = 1.0005;
 
 /// The failure for a TOPP-RA pass that found no feasible profile: a row broken at rest (a torque
 /// limit that gravity reaches: no timing fixes it), else numerical.
-fn infeasible_at(door: &DoorPath, s: &[f64], rows: &[Vec<Row>], limits: &Limits) -> Failure {
+fn infeasible_at<R: AsRef<[Row]>>(door: &DoorPath, s: &[f64], rows: &[R], limits: &Limits) -> Failure {
     for (i, rs) in rows.iter().enumerate() {
-        for r in rs {
+        for r in rs.as_ref() {
             if !(r.lo <= 0.0 && r.hi >= 0.0) {
                 let at = format!("s = {:.6} m (segment {})", s[i], door.name_at(s[i]));
                 if let (Quantity::Torque, Some(j), Some(d), Some(range)) =

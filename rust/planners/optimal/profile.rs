@@ -129,6 +129,24 @@ impl TimingLaw {
         Ok(TimingLaw { times, coeffs })
     }
 
+    /// The law of quintic pieces through the path states `ends[k]` (start) and `ends[k + 1]`
+    /// (end) of each piece, with piece durations `h`; `left[k]` is the acceleration at the end of
+    /// piece `k - 1` where it differs from the start of piece `k` (a switch of a bang-bang arc).
+    pub fn quintics(ends: &[PathTime], left: &[f64], h: &[f64]) -> Result<Self> {
+        let n = h.len();
+        let mut times = Vec::with_capacity(n + 1);
+        let mut coeffs = Vec::with_capacity(n);
+        let mut t = 0.0;
+        for i in 0..n {
+            check_stage(i, h[i])?;
+            times.push(t);
+            coeffs.push(hermite(ends[i], PathTime { sdd: left[i + 1], ..ends[i + 1] }, h[i]));
+            t += h[i];
+        }
+        times.push(t);
+        Ok(TimingLaw { times, coeffs })
+    }
+
     /// The same law run `k` times slower: `s_k(t) = s(t/k)` (velocity /k, acceleration /k²,
     /// jerk /k³).
     pub fn stretched(&self, k: f64) -> Self {

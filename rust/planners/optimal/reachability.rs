@@ -18,6 +18,7 @@
 #![allow(missing_docs)]
 
 use super::constraints::Row;
+use super::workspace;
 
 /// The TOPP-RA result on a grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,42 +78,34 @@ impl Stage {
     }
 
     /// The rows of a node at `x + shift·u` (shift = 0 at the stage's own node, `2Δ` for the
-    /// next node, where the stage ends with `x_{i+1} = x_i + 2Δu_i`).
+    /// next node, where the stage ends with `x_{i+1} = x_i + 2Δu_i`). Both sides of a row bound
+    /// `u` with the same slope, computed once.
     fn add_rows(&mut self, rows: &[Row], shift: f64) {
         for r in rows {
             let a = r.a + shift * r.b;
-            if r.hi.is_finite() {
-                self.push(Half { alpha: a, beta: r.b, gamma: r.hi });
+            if a.abs() <= 1e-12 * (1.0 + r.b.abs()) {
+                if r.hi != f64::INFINITY {
+                    self.push(Half { alpha: a, beta: r.b, gamma: r.hi });
+                }
+                if r.lo != f64::NEG_INFINITY {
+                    self.push(Half { alpha: -a, beta: -r.b, gamma: -r.lo });
+                }
+                continue;
             }
-            if r.lo.is_finite() {
-                self.push(Half { alpha: -a, beta: -r.b, gamma: -r.lo });
+            // a·u + b·x ≤ hi and ≥ lo: u ≤ or ≥ (side − b·x)/a, by the sign of a.
+            let slope = -r.b / a;
+            if r.hi != f64::INFINITY {
+                if a > 0.0 { &mut self.upper } else { &mut self.lower }.push((r.hi / a, slope));
+            }
+            if r.lo != f64::NEG_INFINITY {
+                if a > 0.0 { &mut self.lower } else { &mut self.upper }.push((r.lo / a, slope));
             }
         }
     }
 
     /// `(min upper, its left slope)` and `(max lower, its left slope)` at `x`.
     fn bounds(&self, x: f64) -> ((f64, f64), (f64, f64)) {
-        let mut up = (f64::INFINITY, f64::NEG_INFINITY);
-        for &(c0, c1) in &self.upper {
-            let v = c0 + c1 * x;
-            let tol = 1e-13 * (1.0 + v.abs());
-            if v < up.0 - tol {
-                up = (v, c1);
-            } else if v <= up.0 + tol {
-                up = (up.0.min(v), up.1.max(c1));
-            }
-        }
-        let mut lo = (f64::NEG_INFINITY, f64::INFINITY);
-        for &(c0, c1) in &self.lower {
-            let v = c0 + c1 * x;
-            let tol = 1e-13 * (1.0 + v.abs());
-            if v > lo.0 + tol {
-                lo = (v, c1);
-            } else if v >= lo.0 - tol {
-                lo = (lo.0.max(v), lo.1.min(c1));
-            }
-        }
-        (up, lo)
+        bounds(&self.upper, &self.lower, x)
     }
 
     /// The largest feasible `x`, or `None` when the stage is infeasible.
@@ -148,46 +141,90 @@ impl Stage {
     }
 }
 
+/// `(min upper, its left slope)` and `(max lower, its left slope)` at `x` of the bounds
+/// `u ≤ c0 + c1·x` (`upper`) and `u ≥ c0 + c1·x` (`lower`).
+fn bounds(upper: &[(f64, f64)], lower: &[(f64, f64)], x: f64) -> ((f64, f64), (f64, f64)) {
+    let mut up = (f64::INFINITY, f64::NEG_INFINITY);
+    for &(c0, c1) in upper {
+        let v = c0 + c1 * x;
+        let tol = 1e-13 * (1.0 + v.abs());
+        if v < up.0 - tol {
+            up = (v, c1);
+        } else if v <= up.0 + tol {
+            up = (up.0.min(v), up.1.max(c1));
+        }
+    }
+    let mut lo = (f64::NEG_INFINITY, f64::INFINITY);
+    for &(c0, c1) in lower {
+        let v = c0 + c1 * x;
+        let tol = 1e-13 * (1.0 + v.abs());
+        if v > lo.0 + tol {
+            lo = (v, c1);
+        } else if v >= lo.0 - tol {
+            lo = (lo.0.max(v), lo.1.min(c1));
+        }
+    }
+    (up, lo)
+}
+
 /// TOPP-RA on the grid `s` (N + 1 nodes) with the rows of each node (`rows[i]`).
-pub fn reachability(s: &[f64], rows: &[Vec<Row>]) -> Option<Reachability> {
+pub fn reachability<R: AsRef<[Row]>>(s: &[f64], rows: &[R]) -> Option<Reachability> {
     reachability_with(s, rows, true)
 }
 
 /// TOPP-RA with the rows of each stage at its own node only (the "collocation" discretisation):
 /// a relaxation of the limits between the nodes, so on a fine grid a time just below the
 /// continuous optimum (what [`super::bound`] needs), where [`reachability`] stays just above it.
-pub fn reachability_collocated(s: &[f64], rows: &[Vec<Row>]) -> Option<Reachability> {
+pub fn reachability_collocated<R: AsRef<[Row]>>(s: &[f64], rows: &[R]) -> Option<Reachability> {
     reachability_with(s, rows, false)
 }
 
-fn reachability_with(s: &[f64], rows: &[Vec<Row>], both_ends: bool) -> Option<Reachability> {
+fn reachability_with<R: AsRef<[Row]>>(s: &[f64], rows: &[R], both_ends: bool) -> Option<Reachability> {
+    // A megabyte on a fine grid: kept for the next pass ([`super::workspace`]).
+    let (mut upper, mut lower) = (workspace::take(), workspace::take());
+    let out = passes(s, rows, both_ends, &mut upper, &mut lower);
+    workspace::give(upper);
+    workspace::give(lower);
+    out
+}
+
+/// The backward and forward passes of [`reachability_with`], with the stages' bounds on u kept
+/// in `upper` and `lower` for the forward pass.
+fn passes<R: AsRef<[Row]>>(
+    s: &[f64],
+    rows: &[R],
+    both_ends: bool,
+    upper: &mut Vec<(f64, f64)>,
+    lower: &mut Vec<(f64, f64)>,
+) -> Option<Reachability> {
     let n = s.len() - 1;
     let mut kmax = vec![0.0; n + 1];
     let mut st = Stage { upper: Vec::with_capacity(64), lower: Vec::with_capacity(64), xlo: 0.0, xhi: f64::INFINITY };
-    // Backward pass: K_N = {0}; K_i = {x : ∃u, rows_i(x, u), x + 2Δu ∈ K_{i+1}}.
+    // Backward pass: K_N = {0}; K_i = {x : ∃u, rows_i(x, u), x + 2Δu ∈ K_{i+1}}. Each stage's
+    // bounds on u are kept for the forward pass (`upper[up[i].0..up[i].1]`).
+    let (mut up, mut lo) = (vec![(0, 0); n], vec![(0, 0); n]);
     for i in (0..n).rev() {
         let d = s[i + 1] - s[i];
         st.clear();
-        st.add_rows(&rows[i], 0.0);
+        st.add_rows(rows[i].as_ref(), 0.0);
         if both_ends {
-            st.add_rows(&rows[i + 1], 2.0 * d);
+            st.add_rows(rows[i + 1].as_ref(), 2.0 * d);
         }
         st.push(Half { alpha: 2.0 * d, beta: 1.0, gamma: kmax[i + 1] });
         st.push(Half { alpha: -2.0 * d, beta: -1.0, gamma: 0.0 });
         kmax[i] = st.max_x()?.max(0.0);
+        up[i] = (upper.len(), upper.len() + st.upper.len());
+        lo[i] = (lower.len(), lower.len() + st.lower.len());
+        upper.extend_from_slice(&st.upper);
+        lower.extend_from_slice(&st.lower);
     }
-    // Forward greedy pass from rest: the largest u that keeps x_{i+1} in K_{i+1}.
+    // Forward greedy pass from rest: the largest u that keeps x_{i+1} in K_{i+1} (each stage's
+    // bounds on u are the backward pass's, whose last one is x_i + 2Δu ≥ 0).
     let mut x = vec![0.0; n + 1];
     let mut u = vec![0.0; n];
     for i in 0..n {
         let d = s[i + 1] - s[i];
-        st.clear();
-        st.add_rows(&rows[i], 0.0);
-        if both_ends {
-            st.add_rows(&rows[i + 1], 2.0 * d);
-        }
-        st.push(Half { alpha: 2.0 * d, beta: 1.0, gamma: kmax[i + 1] });
-        let ((hi, _), (lo, _)) = st.bounds(x[i]);
+        let ((hi, _), (lo, _)) = bounds(&upper[up[i].0..up[i].1], &lower[lo[i].0..lo[i].1], x[i]);
         let mut ui = if hi.is_finite() { hi } else { lo.max(0.0) };
         let floor = -x[i] / (2.0 * d);
         if ui < floor {

@@ -341,20 +341,20 @@ pub fn node_rows(set: &ConstraintSet, nodes: &[Node], tight: &Tightening) -> Vec
     for (i, node) in nodes.iter().enumerate() {
         set.rows(node, &mut buf);
         let f = tight.f[i];
-        out.push(
-            buf.iter()
-                .map(|r| {
-                    let k = match r.limit.quantity.order() {
-                        1 => f[0] * f[0], // velocity rows bound x = ṡ²
-                        2 => f[1],
-                        _ => f[2],
-                    };
-                    Row { lo: r.lo * k, hi: r.hi * k, ..*r }
-                })
-                .collect(),
-        );
+        out.push(buf.iter().map(|r| scaled(r, f)).collect());
     }
     out
+}
+
+/// `row` with its limit scaled by the tightening `f` of its order (by `f²` for a velocity row,
+/// which bounds `x = ṡ²`).
+pub fn scaled(row: &Row, f: [f64; 3]) -> Row {
+    let k = match row.limit.quantity.order() {
+        1 => f[0] * f[0],
+        2 => f[1],
+        _ => f[2],
+    };
+    Row { lo: row.lo * k, hi: row.hi * k, ..*row }
 }
 
 /// The jerk rows of every node on the stage after it (`right`) and before it (`left`), scaled by
@@ -431,6 +431,12 @@ mod tests {
             let door = DoorPath::new(&task).unwrap();
             let s = grid::grid(&door, options.nodes);
             let nodes = grid::nodes(&door, &robot, &s, &limits).unwrap();
+            // Without jerk the law's nodes are the grid's and the switches of the finer profile.
+            let law = motion.law();
+            let at: Vec<f64> = (0..law.pieces()).map(|k| law.on_piece(k, 0.0).s).chain([door.length()]).collect();
+            let mut law_nodes = Vec::new();
+            grid::refined_nodes(&door, &robot, &limits, &s, &nodes, &at, &mut law_nodes).unwrap();
+            let nodes = law_nodes;
             let fast = verify_with(&motion, &robot, &limits, &nodes, 10_000.0, true).unwrap();
             // Most stages are interpolated (the comparison is not of the kinematics with itself);
             // the tight corners' stages are not all.

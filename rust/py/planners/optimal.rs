@@ -132,8 +132,9 @@ impl PyTimeOptimalResult {
 
 /// The fastest motion along the task's door path under the joint velocity, acceleration and
 /// (optional) jerk, position and torque limits of `limits` and the TCP limits of `tcp`. Without
-/// jerk the profile is TOPP-RA's bang-bang one; with a jerk limit it has continuous acceleration and
-/// starts and ends at rest with zero acceleration. Asymmetric ranges are used as they are.
+/// jerk the profile is TOPP-RA's, solved on a grid finer than `nodes` (continuous velocity, the
+/// acceleration jumping only where the profile switches); with a jerk limit it has continuous
+/// acceleration and starts and ends at rest with zero acceleration. Asymmetric ranges are used as they are.
 ///
 /// Every limit (joint and TCP) holds on the exact extremes of the result (within 1e-6), and it is
 /// never slower than the paper's plan slowed uniformly to the same limits (returned instead when
@@ -146,7 +147,8 @@ impl PyTimeOptimalResult {
 ///     limits: the `JointLimits`; torque limits need `dynamics`.
 ///     tcp: a `CartesianLimits`, or None.
 ///     dynamics: a `DeltaDynamics` (payload included), required by `limits.torque`.
-///     nodes: grid nodes along the path (8 to 100 000).
+///     nodes: grid nodes along the path (8 to 100 000). Without jerk, TOPP-RA runs on a grid of
+///         about 2400 nodes between them (at most 8 per stage).
 ///
 /// Returns:
 ///     A `TimeOptimalResult`.
