@@ -199,6 +199,14 @@ impl Range {
             u
         }
     }
+    /// **The stretch rule of a quantity with a part at rest**: a motion run `k` times slower turns
+    /// `rest + scaled` into `rest + scaled/k²` (the joint torque: gravity stays, the inertial part
+    /// falls with the acceleration). The `k²` that brings it onto the limit on the side `scaled`
+    /// points to is `scaled/(side − rest)`; it is not finite, or negative, when `rest` alone is on
+    /// or beyond that side (no stretch helps).
+    pub fn stretch_squared(&self, scaled: f64, rest: f64) -> f64 {
+        scaled / (self.side(scaled >= 0.0) - rest)
+    }
     /// The smaller magnitude of the two sides: a symmetric limit that this range contains (when it
     /// holds zero).
     pub fn inner_magnitude(&self) -> f64 {
@@ -507,6 +515,21 @@ mod tests {
         assert_eq!(s.usage(-1.0, false), 0.5);
         assert_eq!(s.usage(3.0, true), 1.5);
         assert!(s.usage(f64::NAN, true).is_nan());
+    }
+
+    /// Slowed by `k = √stretch_squared`, `rest + scaled/k²` lands on the limit `scaled` points to,
+    /// on either side and for an asymmetric range; with `rest` on or beyond that side no stretch
+    /// helps, and the rule says so (not finite or negative).
+    #[test]
+    fn the_stretch_squared_brings_a_quantity_with_a_rest_part_onto_its_limit() {
+        let r = Range::new("torque", -3.0, 5.0).unwrap();
+        for (scaled, rest, limit) in [(8.0, 1.0, 5.0), (-9.0, 1.5, -3.0), (2.0, -2.0, 5.0), (-0.5, -2.0, -3.0)] {
+            let k2 = r.stretch_squared(scaled, rest);
+            assert!(k2 > 0.0);
+            assert!((rest + scaled / k2 - limit).abs() < 1e-12, "{scaled} {rest}: {}", rest + scaled / k2);
+        }
+        assert!(!r.stretch_squared(1.0, 5.0).is_finite(), "gravity on the limit");
+        assert!(r.stretch_squared(1.0, 6.0) < 0.0, "gravity beyond the limit");
     }
 
     #[test]

@@ -97,7 +97,8 @@ fn needed_stretch<M: Motion>(m: &Margin, motion: &M, robot: &DeltaRobot, limits:
             let j = m.joint - 1;
             let p = motion.at_time(m.time)?.p;
             let rest = d.static_torques(robot, &p, &robot.inverse(&p)?)?[j];
-            let need = (m.value - rest) / (m.limit - rest);
+            let range = limits.range(Quantity::Torque, j).unwrap_or(crate::limits::Range { lo: m.limit, hi: m.limit });
+            let need = range.stretch_squared(m.value - rest, rest);
             if !(need.is_finite() && need > 0.0) || (m.upper && rest > m.limit) || (!m.upper && rest < m.limit) {
                 return Err(torque_at_rest(j, rest, m.limit, m.upper, &format!("t = {:.6} s (segment {})", m.time, m.segment), d));
             }

@@ -120,15 +120,12 @@ pub fn floor(task: &PickPlace, robot: &DeltaRobot, limits: &Limits) -> Option<f6
     Some((0..FLOOR_GRID).map(|i| t_all(grid(i + 1)) * k_lines.max(c * grid(i))).fold(f64::INFINITY, f64::min))
 }
 
-/// The least `k²` that brings a torque `rest + inertial` inside `range` when the motion is `k`
-/// times slower (the torque is then `rest + inertial/k²`); `None` when gravity alone breaks the
-/// limit (no stretch helps: the floor is then unknown, and the fallback reports the error).
+/// The least `k²` that brings a torque `rest + inertial` inside `range` ([`Range::stretch_squared`]);
+/// `None` when gravity alone breaks the limit (no stretch helps: the floor is then unknown, and
+/// the fallback reports the error).
 fn torque_stretch(inertial: f64, rest: f64, range: Range) -> Option<f64> {
-    let room = if inertial >= 0.0 { range.hi - rest } else { range.lo - rest };
-    if !(inertial * room >= 0.0 && room != 0.0) {
-        return None;
-    }
-    Some(inertial / room)
+    let k2 = range.stretch_squared(inertial, rest);
+    (k2.is_finite() && k2 >= 0.0).then_some(k2)
 }
 
 /// The best slowed paper plan (see the module docs); `None` when the paper's plan cannot be made

@@ -165,12 +165,11 @@ fn joint_use(
 }
 
 /// The use of the torque limits `range` at one sample whose torque is `rest + inertial`, folded
-/// into the acceleration order of `worst`: the part a stretch by `k` divides by `k²`,
-/// `(τ − c)/(limit − c)` on τ's side of the gravity torque `c`.
+/// into the acceleration order of `worst`: the part a stretch by `k` divides by `k²`
+/// ([`Range::stretch_squared`]).
 fn torque_use(worst: &mut [f64; 3], range: &[Range; 3], inertial: &Vector3<f64>, rest: &Vector3<f64>) {
     for q in 0..3 {
-        let side = if inertial[q] >= 0.0 { range[q].hi } else { range[q].lo };
-        worst[1] = worst[1].max(inertial[q] / (side - rest[q]));
+        worst[1] = worst[1].max(range[q].stretch_squared(inertial[q], rest[q]));
     }
 }
 
