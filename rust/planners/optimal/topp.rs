@@ -86,37 +86,15 @@ pub fn topp(
     rate_hz: f64,
     max_refinements: usize,
 ) -> Result<Topp, Failure> {
-    // Up to a megabyte each: kept for the next plan ([`super::workspace`]).
+    // Up to a megabyte each: kept for the next plan ([`super::workspace`]; a plan that fails
+    // drops them).
     let (rows, mut flat, mut law_nodes) = (workspace::take(), workspace::take(), workspace::take());
     let fine = fine_grid(door, robot, limits, s, nodes, split, rows).map_err(Failure::Infeasible)?;
     flat.clear();
     flat.extend_from_slice(&fine.rows);
-    let out = solve(task, door, robot, limits, s, nodes, &fine, &mut flat, &mut law_nodes, rate_hz, max_refinements);
-    workspace::give(fine.rows);
-    workspace::give(flat);
-    workspace::give(law_nodes);
-    out
-}
-
-/// The rounds of [`topp`] on the fine grid, its rows tightened into `flat`, the law's nodes in
-/// `law_nodes`.
-#[allow(clippy::too_many_arguments)]
-fn solve(
-    task: &PickPlace,
-    door: &DoorPath,
-    robot: &DeltaRobot,
-    limits: &Limits,
-    s: &[f64],
-    nodes: &[Node],
-    fine: &Fine,
-    flat: &mut [Row],
-    law_nodes: &mut Vec<Node>,
-    rate_hz: f64,
-    max_refinements: usize,
-) -> Result<Topp, Failure> {
     let mut tight = vec![[1.0f64; 3]; fine.s.len()];
     let mut refinements = 0;
-    loop {
+    let (law, check, x) = loop {
         for (i, f) in tight.iter().enumerate() {
             for k in fine.at[i]..fine.at[i + 1] {
                 flat[k] = scaled(&fine.rows[k], *f);
@@ -125,14 +103,13 @@ fn solve(
         let rows: Vec<&[Row]> = fine.at.windows(2).map(|w| &flat[w[0]..w[1]]).collect();
         let profile = reachability(&fine.s, &rows).ok_or_else(|| infeasible_at(door, &fine.s, &rows, limits))?;
         let (law, at) =
-            if fine.split == 1 { (TimingLaw::bang_bang(&fine.s, &profile.x), (0..fine.s.len()).collect()) } else { law(fine, &profile) };
+            if fine.split == 1 { (TimingLaw::bang_bang(&fine.s, &profile.x), (0..fine.s.len()).collect()) } else { law(&fine, &profile) };
         let law = law.map_err(|e| Failure::Numerical(e.message().to_string()))?;
         let law_s: Vec<f64> = at.iter().map(|&j| fine.s[j]).collect();
-        grid::refined_nodes(door, robot, limits, s, nodes, &law_s, law_nodes).map_err(Failure::Infeasible)?;
-        let check = verify(&OptimalMotion::new(*task, *door, law.clone()), robot, limits, law_nodes, rate_hz)?;
+        grid::refined_nodes(door, robot, limits, s, nodes, &law_s, &mut law_nodes).map_err(Failure::Infeasible)?;
+        let check = verify(&OptimalMotion::new(*task, *door, law.clone()), robot, limits, &law_nodes, rate_hz)?;
         if check.stretch_cost() <= super::STRETCH_ACCEPT || refinements >= max_refinements {
-            let x = fine.coarse.iter().map(|&j| profile.x[j]).collect();
-            return Ok(Topp { law, check, x, refinements });
+            break (law, check, fine.coarse.iter().map(|&j| profile.x[j]).collect());
         }
         // Tighten the fine nodes of every piece that broke a limit, each by what its worst piece
         // needs (as `Tightening::tighten` on the planner's grid).
@@ -153,7 +130,11 @@ fn solve(
             }
         }
         refinements += 1;
-    }
+    };
+    workspace::give(fine.rows);
+    workspace::give(flat);
+    workspace::give(law_nodes);
+    Ok(Topp { law, check, x, refinements })
 }
 
 /// The fine grid of `s`: each stage cut into `split` equal parts, with their rows (module docs,
