@@ -12,6 +12,9 @@ use std::cell::RefCell;
 
 /// Most vectors kept per thread (the planner gives back fewer than this).
 const KEPT: usize = 16;
+/// Largest vector kept (bytes): one of a plan on a grid of the default size is 0.1-1 MB; one of a
+/// plan on 100 000 nodes is dropped rather than held by the thread for good.
+const MAX_BYTES: usize = 8 << 20;
 
 thread_local! {
     static SPARE: RefCell<Vec<Box<dyn Any>>> = const { RefCell::new(Vec::new()) };
@@ -32,9 +35,10 @@ pub fn take<T: 'static>() -> Vec<T> {
         .unwrap_or_default()
 }
 
-/// Keeps `v` for the next [`take`] of its type on this thread.
+/// Keeps `v` for the next [`take`] of its type on this thread (unless it is empty or larger than
+/// [`MAX_BYTES`]).
 pub fn give<T: 'static>(v: Vec<T>) {
-    if v.capacity() == 0 {
+    if v.capacity() == 0 || v.capacity().saturating_mul(std::mem::size_of::<T>()) > MAX_BYTES {
         return;
     }
     SPARE.with(|spare| {
@@ -65,5 +69,8 @@ mod tests {
         assert!(u.capacity() >= 1000);
         let again: Vec<u32> = take();
         assert_eq!(again.capacity(), 0, "each vector is handed out once");
+        // A vector larger than MAX_BYTES is not kept.
+        give(Vec::<u64>::with_capacity(MAX_BYTES / 8 + 1));
+        assert_eq!(take::<u64>().capacity(), 0);
     }
 }
