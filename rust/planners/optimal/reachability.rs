@@ -182,6 +182,9 @@ pub fn reachability_collocated<R: AsRef<[Row]>>(s: &[f64], rows: &[R]) -> Option
 fn reachability_with<R: AsRef<[Row]>>(s: &[f64], rows: &[R], both_ends: bool) -> Option<Reachability> {
     // A megabyte on a fine grid: kept for the next pass ([`super::workspace`]).
     let (mut upper, mut lower) = (workspace::take(), workspace::take());
+    let stages = s.len().saturating_sub(1);
+    upper.reserve(12 * stages);
+    lower.reserve(12 * stages);
     let out = passes(s, rows, both_ends, &mut upper, &mut lower);
     workspace::give(upper);
     workspace::give(lower);

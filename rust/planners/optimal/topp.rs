@@ -156,6 +156,7 @@ fn fine_grid(
         s: Vec::with_capacity(n * split + 1),
         rows: {
             rows.clear();
+            rows.reserve(8 * (n * split + 1));
             rows
         },
         at: Vec::with_capacity(n * split + 2),
@@ -174,11 +175,13 @@ fn fine_grid(
             break;
         }
         let path = JointPath::new(&nodes[i..i + 2]);
+        // One node for the stage's points, its fields the rows read set at each.
+        let mut node = nodes[i];
         for k in 1..split {
             let si = s[i] + (s[i + 1] - s[i]) * k as f64 / split as f64;
             let q = door.eval(si, &mut cur);
             let place = |e: Error| e.context(format_args!("at s = {si:.6} m (segment {})", door.name_at(si)));
-            let mut node = Node { s: si, point: q, d3_left: q.d3, ..nodes[i] };
+            (node.s, node.point, node.d3_left) = (si, q, q.d3);
             match &path {
                 Some(p) => (node.joint.d1, node.joint.d2, node.joint.d3) = p.at(si),
                 None => node.joint = robot.joint_path_derivatives(&q.p, &q.d1, &q.d2, &q.d3).map_err(place)?,
