@@ -294,7 +294,8 @@ fn profile(
     // dense verification. A round whose profile breaks a limit between the nodes tightens those
     // nodes before the next round, so the re-solve after a tightening is also the next SLP round
     // (one LP fewer than converging first and re-solving after). The stage ends when a verified
-    // round no longer shortens the cycle by 5e-4, or after `max_rounds + max_refinements` rounds.
+    // round no longer shortens the cycle by 5e-4 or, after the first, moved the profile by less
+    // than `CONVERGED_MOVE`, or after `max_rounds + max_refinements` rounds.
     // A verified profile that needs at most a 0.1% uniform stretch is stretched rather than
     // re-solved (each re-solve is an LP of ~25 interior-point iterations; the stretch costs at
     // most 0.1% of the cycle). A round without a usable LP point, or whose profile degenerates,
@@ -313,6 +314,8 @@ fn profile(
         let (right, left) = jerk_rows(&set, &nodes, &tight);
         let problem = jerk::JerkProblem { s: &s, rows: &rows, right: &right, left: &left };
         let sol = jerk::jerk_limited(&problem, &seed, rounds == 0, 1, options.lp_tolerance);
+        // How far the round moved the profile from where its rows were linearised.
+        let moved = seed[1..n].iter().zip(&sol.x[1..n]).map(|(a, b)| (a - b).abs() / a.abs().max(f64::MIN_POSITIVE)).fold(0.0f64, f64::max);
         rounds += 1;
         lp_iterations += sol.lp_iterations;
         let last_round = rounds >= options.max_rounds + options.max_refinements;
@@ -351,8 +354,10 @@ fn profile(
         }
         if ok {
             best_ok = best_ok.min(t);
-            if !improved {
-                break; // converged
+            // Converged: no gain, or (after the first round, which starts from the TOPP-RA
+            // envelope) a round that moved no node's ṡ² by `CONVERGED_MOVE`.
+            if !improved || (rounds > 1 && moved < CONVERGED_MOVE) {
+                break;
             }
         } else if best_ok.is_finite() || jrefine >= options.max_refinements {
             // The rounds got worse than a verified profile (or the tightenings are used up):
@@ -381,6 +386,12 @@ fn profile(
     };
     Ok(Profile { law, bound, iterations: rounds, lp_iterations, refinements: refinements + jrefine })
 }
+
+/// A verified jerk-stage round (after the first) whose LP moved no node's `ṡ²` by more than this
+/// share from where its rows were linearised ends the stage: over the 213 jerk-limited tasks of
+/// `planner_ab -- rand 300`, the round after such a one never gained more than 0.033 % (the stage
+/// asks 0.05 % of a round), and skipping it saves a sixth of the LPs.
+const CONVERGED_MOVE: f64 = 0.05;
 
 /// A jerk-stage round this many times slower than the best round so far is degenerate (module
 /// docs, step 4): it is dropped unverified.
