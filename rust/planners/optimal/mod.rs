@@ -388,9 +388,11 @@ fn profile(
 }
 
 /// A verified jerk-stage round (after the first) whose LP moved no node's `ṡ²` by more than this
-/// share from where its rows were linearised ends the stage: over the 213 jerk-limited tasks of
-/// `planner_ab -- rand 300`, the round after such a one never gained more than 0.033 % (the stage
-/// asks 0.05 % of a round), and skipping it saves a sixth of the LPs.
+/// share from where its rows were linearised ends the stage. Over the 213 jerk-limited tasks of
+/// `planner_ab -- rand 300` (where it was chosen), the round after such a one never gained more
+/// than 0.033 %, and over the next 281 (`rand 700`) 0.076 % at most, 0.001 % on average, while a
+/// sixth of the LP iterations are saved (BENCHMARKS.md). The stage's own stop asks 0.05 % of a
+/// round.
 const CONVERGED_MOVE: f64 = 0.05;
 
 /// A jerk-stage round this many times slower than the best round so far is degenerate (module
