@@ -399,7 +399,7 @@ const CONVERGED_MOVE: f64 = 0.05;
 /// docs, step 4): it is dropped unverified.
 const DEGENERATE: f64 = 2.0;
 
-/// A verified TOPP-RA motion whose limits need at most this uniform stretch (0.03% of the cycle
+/// A verified TOPP-RA motion whose limits need at most this uniform stretch (0.05% of the cycle
 /// time) is stretched rather than re-solved (a re-solve on the finer grid of [`topp`] costs a
 /// reachability pass over ~2400 stages and a check, ~0.7 ms; the jerk stage, whose re-solves are
 /// LPs, accepts 0.1%: `JERK_ACCEPT`).
