@@ -102,8 +102,11 @@ proptest! {
 
     /// Without jerk the torque-limited duration agrees with the brute-force TOPP within 0.3% (the
     /// target was 1%; rows that drop the gravity term miss by 0.5-5% here). The brute force is
-    /// first order in its stage length (constant acceleration per stage), so the reference is its
-    /// extrapolation `2·T(600) − T(300)`, and the plan is no slower than its 600 stages.
+    /// first order in its stage length (constant acceleration per stage) once its stages are fine
+    /// enough, so the reference is its extrapolation `2·T(1200) − T(600)`, and the plan is no slower
+    /// than its 1200 stages. (From 300 stages it is not yet first order: on one task 300, 600,
+    /// 1200, 2400 stages give 0.35160, 0.34925, 0.34849, 0.34813 s against the plan's 0.34796 s, and
+    /// `2·T(600) − T(300)` falls 0.3 % below the optimum.)
     #[test]
     fn torque_limited_matches_brute_force(task in task(), frac in 0.3f64..0.85, payload in 0.5f64..4.0) {
         let robot = DeltaRobot::paper();
@@ -115,9 +118,9 @@ proptest! {
         prop_assume!(tau > 1.05 * rest);
         let lim = with_torque(base, tau, dynamics);
         let plan = plan_time_optimal(&task, &robot, &lim, &OptimalOptions { nodes: 300, ..Default::default() }).unwrap();
-        let (coarse, fine) = (brute_force_topp(&task, &robot, &lim, 300), brute_force_topp(&task, &robot, &lim, 600));
+        let (coarse, fine) = (brute_force_topp(&task, &robot, &lim, 600), brute_force_topp(&task, &robot, &lim, 1200));
         let reference = 2.0 * fine - coarse;
-        prop_assert!(plan.duration <= fine * 1.001, "planner {} s, brute force {fine} s at 600 stages", plan.duration);
+        prop_assert!(plan.duration <= fine * 1.001, "planner {} s, brute force {fine} s at 1200 stages", plan.duration);
         prop_assert!((plan.duration / reference - 1.0).abs() < 3e-3, "planner {} s, brute force extrapolated {} s", plan.duration, reference);
     }
 }
