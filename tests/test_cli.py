@@ -102,6 +102,23 @@ def test_check_reports_margins(cli):
     assert r.stdout.count("% ") >= 18
 
 
+def test_check_plans_the_cycle(tmp_path, cli):
+    """With a [cycle], `check` plans it too: its limits and clearance decide the exit code, not
+    only the single [task] move's."""
+    r = cli("check", EXAMPLES / "cycle_two_picks.toml")
+    assert r.returncode == 0, r.stderr
+    assert "cycle: 2 pick(s) in " in r.stdout and "cycle: all 18 limits held" in r.stdout
+    # A fixed p1 that the [task] move keeps within its limits, and a cycle move three times as long
+    # that it does not.
+    text = (EXAMPLES / "cycle_two_picks.toml").read_text()
+    text = text.replace('p1 = "auto"', "p1 = 0.45").replace("place = [0.100, 0.050, -0.800]", "place = [0.300, 0.050, -0.800]")
+    r = cli("check", _write(tmp_path, text))
+    assert r.returncode == 3, r.stdout
+    assert "cycle: breaks" in r.stdout and "velocity" in r.stdout
+    r = cli("check", _write(tmp_path, text.split("[cycle]")[0]))
+    assert r.returncode == 0 and "cycle:" not in r.stdout, r.stdout
+
+
 def test_sweep_table(cli):
     r = cli("sweep", EXAMPLES / "case2.toml", "--p1", "0.1:0.9:0.2")
     assert r.returncode == 0, r.stderr

@@ -1,6 +1,8 @@
 """The production cycle: continuity at every join and dwell, picks per minute, streaming and
 extending a stream, the cell check, the 25/305/25 mm benchmark."""
 
+from pathlib import Path
+
 import deltaph
 import numpy as np
 import pytest
@@ -157,6 +159,37 @@ def test_limits_optimise_each_move(robot):
     slow = deltaph.plan_cycle(robot, moves=[(A, B)], clearance_z=-0.77, dwell=0.0)
     assert all(s.p1 != 0.5 for s in r.segments if s.kind == "move")
     assert r.duration != slow.duration
+
+
+def test_a_fixed_p1_times_every_move(robot):
+    r = two_picks(robot, p1=0.3, p2=0.7)
+    moves = [s for s in r.segments if s.kind == "move"]
+    assert len(moves) == 4
+    for s in moves:
+        alone = deltaph.plan(s.task, 0.3, 0.7)
+        assert s.p1 == 0.3 and alone.duration == pytest.approx(s.duration, rel=1e-14)
+    assert two_picks(robot, p1=0.3).duration != r.duration
+    lim = deltaph.JointLimits(position=1.2, velocity=4.0, acceleration=70.0)
+    for kw, match in [
+        ({"p1": 0.3, "limits": lim}, "p1 or limits"),
+        ({"p1": 0.3, "limits": lim, "method": "time-optimal"}, "method"),
+        ({"p2": 0.3}, "p2 needs p1"),
+        ({"p1": -1.0}, "p1"),
+    ]:
+        with pytest.raises(deltaph.InvalidInputError, match=match):
+            two_picks(robot, **kw)
+    with pytest.raises(TypeError, match="p1"):
+        two_picks(robot, p1="0.3")
+
+
+def test_a_config_cycle_keeps_its_fixed_p1(tmp_path):
+    """`deltaph cycle` and `deltaph check` on a config with a fixed [optimize] p1 plan every move
+    of its [cycle] at that p1, as `deltaph plan` plans its [task]."""
+    text = (Path(__file__).parents[1] / "examples" / "cycle_two_picks.toml").read_text()
+    path = tmp_path / "cell.toml"
+    path.write_text(text.replace('p1 = "auto"', "p1 = 0.45"))
+    r = deltaph.load_config(path).plan_cycle()
+    assert {s.p1 for s in r.segments if s.kind == "move"} == {0.45}
 
 
 def test_cell_sets_the_clearance_and_checks_the_cycle(robot):

@@ -174,6 +174,21 @@ def _segments(traj: Trajectory) -> list[CycleSegment]:
     return segments
 
 
+def _check_fixed_p1(p1: object, p2: object, method: str, limits: object) -> None:
+    """A fixed ``p1`` (and ``p2``) times the paper's laws, in place of the limits."""
+    if p2 is not None and p1 is None:
+        raise InvalidInputError("p2 needs p1 (p2 defaults to p1)")
+    if p1 is None:
+        return
+    for name, v in (("p1", p1), ("p2", p2)):
+        if v is not None:
+            _real(v, name)
+    if method != "paper":
+        raise InvalidInputError(f'p1 = {p1!r} times the paper\'s laws: it needs method="paper", not {method!r}')
+    if limits is not None:
+        raise InvalidInputError("give p1 or limits, not both: with limits, p1 is optimised per move under them")
+
+
 def _check_cycle_args(
     robot: object, cell: object, limits: object, dynamics: object, method: object, returning: object, tcp: object = None
 ) -> None:
@@ -215,6 +230,8 @@ def plan_cycle(
     dynamics: DeltaDynamics | None = None,
     rate_hz: float = 1000.0,
     tcp: CartesianLimits | None = None,
+    p1: float | None = None,
+    p2: float | None = None,
 ) -> CycleResult:
     """Plans ``moves`` = [(pick, place), ...] (m) as one continuous cycle.
 
@@ -222,14 +239,17 @@ def plan_cycle(
     returns to the first pick) is a door move with corner legs ``transition`` and accelerations
     ``vertical_accel`` / ``horizontal_accel``; its clearance line is ``cell.task(...)``'s when a
     ``cell`` is given, else ``clearance_z`` (required then). ``method="paper"`` optimises p1 per
-    move (bracket) under ``limits`` (and ``dynamics`` for torque limits), or uses p1 = 0.5 without
-    limits; ``method="time-optimal"`` plans each move with ``plan_time_optimal`` under ``limits``
+    move (bracket) under ``limits`` (and ``dynamics`` for torque limits), or plans every move at
+    ``p1`` and ``p2`` (default 0.5; ``p2`` defaults to ``p1``) without limits;
+    ``method="time-optimal"`` plans each move with ``plan_time_optimal`` under ``limits``
     (required; torque limits with ``dynamics``, jerk-limited with ``limits.jerk``). Both planners
-    also hold the tool point's ``tcp`` limits (a ``CartesianLimits``) when given. A dwell of ``dwell`` s holds
-    each pick and place point. The cycle is checked for reachability at ``rate_hz`` and, with a
+    also hold the tool point's ``tcp`` limits (a ``CartesianLimits``) when given. A dwell of
+    ``dwell`` s holds each pick and place point. The cycle is checked for reachability at
+    ``rate_hz`` and, with a
     cell, for clearance (``CollisionError``).
     """
     _check_cycle_args(robot, cell, limits, dynamics, method, returning, tcp)
+    _check_fixed_p1(p1, p2, method, limits)
     for name, v in (
         ("transition", transition),
         ("dwell", dwell),
@@ -245,7 +265,7 @@ def plan_cycle(
         raise InvalidInputError("moves must hold at least one (pick, place) pair")
     if cell is None and clearance_z is None:
         raise InvalidInputError("give clearance_z (the height of the clearance line, m) or a cell to derive it from")
-    planner = CYCLE_METHODS[method]
+    planner = CYCLE_METHODS[method] if p1 is None else (lambda t, *_: plan(t, p1, p2))
 
     def task(a: tuple[float, float, float], b: tuple[float, float, float]) -> PickPlace:
         if cell is not None:

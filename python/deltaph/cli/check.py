@@ -1,15 +1,16 @@
 """``deltaph check``: validate a config, plan it, and report the workspace, the singularity
-measures, every limit's margin and the [cell] clearance (exit 3 when a limit is broken)."""
+measures, every limit's margin and the [cell] clearance (exit 3 when a limit is broken); with a
+[cycle], the same for the planned cycle (its limits and clearance)."""
 
 from __future__ import annotations
 
 import argparse
 
 from deltaph import _core
-from deltaph._core import plan
+from deltaph._core import CollisionError, plan
 from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_OK, CliError, clearance, planned
 from deltaph.cli.tables import case_gloss, describe_result, margin_table
-from deltaph.io.config import load_config
+from deltaph.io.config import Config, load_config
 from deltaph.limits import broken
 from deltaph.optimize import InfeasibleError
 
@@ -50,4 +51,33 @@ def cmd_check(args: argparse.Namespace) -> int:
     except CliError as e:
         print(str(e))
         code = EXIT_INFEASIBLE
+    if cfg.cycle is not None and not _check_cycle(cfg, rate):
+        code = EXIT_INFEASIBLE
     return code
+
+
+def _check_cycle(cfg: Config, rate: float) -> bool:
+    """Plans the [cycle] and prints its duration, its limit margins and its clearance; False when
+    it breaks a limit or meets a partition."""
+    try:
+        r = cfg.plan_cycle(rate)
+    except CollisionError as e:
+        print(f"cycle: collision: {e}")
+        return False
+    traj = r.trajectory
+    print(f"cycle: {r.moves} pick(s) in {r.duration:.6f} s, {r.picks_per_minute:.2f} picks/min")
+    ok = True
+    if cfg.limits is not None:
+        ms = cfg.margins(traj, rate)
+        bad = broken(ms)
+        if bad:
+            print(f"cycle: breaks {len(bad)} limit(s) of [limits], worst {bad[0].describe()}")
+            ok = False
+        elif ms:
+            print(f"cycle: all {len(ms)} limits held on the exact extremes; most used: {ms[0].describe()}")
+    try:
+        clearance(cfg, traj, rate)
+    except CliError as e:
+        print(f"cycle: {e}")
+        ok = False
+    return ok

@@ -118,8 +118,9 @@ def build_parser() -> argparse.ArgumentParser:
         "check",
         "validate a config; report workspace, singularity and limit margins",
         "Loads and validates the config, plans it (optimising when p1 is 'auto'), checks that every tick is reachable, "
-        "and prints the singularity measures and every limit's margin, most used first. Exit 0 when the cell is "
-        "feasible, 3 when a limit is broken, 2 for invalid input.",
+        "and prints the singularity measures and every limit's margin, most used first; with a [cycle], plans it and "
+        "checks its limits and clearance too. Exit 0 when the cell is feasible, 3 when a limit is broken or a partition "
+        "is hit, 2 for invalid input.",
     )
     c.add_argument("config", metavar="CONFIG", help=CONFIG_HELP)
     c.set_defaults(func=cmd_check)

@@ -157,8 +157,9 @@ class Config:
 
     def plan_cycle(self, rate_hz: float | None = None) -> CycleResult:
         """The ``[cycle]`` planned as ``deltaph cycle`` plans it (``deltaph.plan_cycle`` with this
-        config's robot, cell, limits (when ``optimize.p1`` is "auto"), dynamics, TCP limits and
-        ``[task]`` transition and accelerations), checked for reachability and clearance at
+        config's robot, cell, limits, dynamics, TCP limits and ``[task]`` transition and
+        accelerations; with ``method = "paper"`` and a fixed ``optimize.p1``, every move at that p1 (and
+        ``optimize.p2``) instead of p1 optimised under the limits), checked for reachability and clearance at
         ``rate_hz`` (default ``optimize.rate_hz``).
 
         Raises:
@@ -170,11 +171,16 @@ class Config:
         if self.cycle is None:
             raise ConfigError(f"{self.path}: planning a cycle needs a [cycle] table with [[cycle.moves]] (pick, place)")
         t, spec = self.task, self.cycle
+        # The paper's laws at [optimize] p1 when it is fixed; else p1 optimised under [limits]
+        # (the time-optimal planner always plans under them).
+        fixed = float(self.optimize.p1) if spec.method == "paper" and self.optimize.p1 != "auto" else None
         return plan_cycle(
             self.robot,
             spec.moves,  # type: ignore[arg-type]
             cell=self.cell,
-            limits=self.limits if self.optimize.p1 == "auto" else None,
+            limits=None if fixed is not None else self.limits,
+            p1=fixed,
+            p2=self.optimize.p2 if fixed is not None else None,
             transition=t.transition,
             dwell=spec.dwell,
             method=spec.method,
