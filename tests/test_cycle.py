@@ -190,6 +190,11 @@ def test_a_config_cycle_keeps_its_fixed_p1(tmp_path):
     path.write_text(text.replace('p1 = "auto"', "p1 = 0.45"))
     r = deltaph.load_config(path).plan_cycle()
     assert {s.p1 for s in r.segments if s.kind == "move"} == {0.45}
+    # A time-optimal [cycle] plans under [limits] whatever p1 is (it needed p1 = "auto").
+    path.write_text(text.replace('p1 = "auto"', "p1 = 0.45").replace('method = "paper"', 'method = "time-optimal"'))
+    cfg = deltaph.load_config(path)
+    r = cfg.plan_cycle()
+    assert r.trajectory.kind == "cycle" and max(m.used for m in cfg.margins(r.trajectory)) <= 1 + 1e-6
 
 
 def test_cell_sets_the_clearance_and_checks_the_cycle(robot):
