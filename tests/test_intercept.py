@@ -54,6 +54,17 @@ def test_the_tool_follows_the_part_through_the_grip(speed: float) -> None:
     assert np.abs(fd_theta).max() <= 8.0 * 1.005
 
 
+def test_a_job_that_waits_for_its_part_names_the_wait() -> None:
+    """A part seen far upstream: the robot waits at its start, then approaches; the wait is its
+    own step ("wait"), not a dwell at a pick, and the grip is the first pick's dwell."""
+    part = deltaph.Part(position=(-1.2, 0.0, -0.80), conveyor=belt(0.2))
+    job = deltaph.plan_intercept(ROBOT, part, place=PLACE, start=PLACE, limits=LIMITS, grip=0.05, **DOOR)
+    steps = deltaph.cycle.cycle_steps(job.trajectory)
+    assert [s.name for s in steps] == ["wait", "approach", "dwell at pick 1", "move 1"]
+    assert steps[0].at == "start" and steps[0].duration == pytest.approx(job.depart_time - job.start_time, abs=1e-12)
+    assert steps[2].start == pytest.approx(job.pick_time - job.start_time, abs=1e-12)
+
+
 def test_a_stopped_belt_is_two_time_optimal_moves() -> None:
     start, pick = (0.05, 0.1, -0.79), (-0.1, 0.05, -0.8)
     part = deltaph.Part(position=pick, conveyor=belt(0.0))

@@ -156,7 +156,8 @@ def _point(v: object, what: str) -> tuple[float, float, float]:
 def step_names(traj: Trajectory) -> list[str]:
     """The name of each step of a cycle (``cycle_steps``), the one naming of deltaph's tables,
     JSON, plots and messages, given by the core (``CycleStep.name``): "move k" (the k-th pick →
-    place), "return k" (from its place to the next pick), "dwell at pick k", "dwell at place k".
+    place), "return k" (from its place to the next pick), "dwell at pick k", "dwell at place k",
+    "wait" (a belt job's wait before its approach).
     ``[]`` for a trajectory that is not a cycle."""
     if not isinstance(traj, Trajectory) or traj.kind != "cycle":
         return []

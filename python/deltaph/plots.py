@@ -211,9 +211,11 @@ def _label_steps(a: Any, steps: Any) -> None:
 
 
 def _phase_label(name: str) -> str:
-    """ "2 B-C" -> "B-C"; "return 1: 2 B-C" -> "B-C"; "dwell at pick 2" -> "dwell"."""
+    """ "2 B-C" -> "B-C"; "return 1: 2 B-C" -> "B-C"; "dwell at pick 2" -> "dwell"; "wait" -> "wait"."""
     if name.startswith("dwell") or not name:
         return "dwell"
+    if name == "wait":
+        return name
     return name.split(":")[-1].strip().split(" ")[-1]
 
 

@@ -15,7 +15,7 @@
 //! Names, the one naming of deltaph's tables, JSON, plots and messages ([`StepNames`]): a step is
 //! `"move k"` (the k-th pick → place move, [`Role::Transfer`]), `"return k"` (from the place of move
 //! k to the next pick, [`Role::Return`]; `"approach"` before any move), `"dwell at pick k"` or
-//! `"dwell at place k"` (counted per kind). The pieces are the moves' pieces and the dwells in time
+//! `"dwell at place k"` (counted per kind), `"wait"` (before an approach, [`DwellAt::Start`]). The pieces are the moves' pieces and the dwells in time
 //! order, named `"<step>: <the move's own piece name>"` (`"return 1: 2 B-C"`) or `"<step>"`, so that
 //! an error or a margin says where in the cycle it happened.
 
@@ -34,14 +34,18 @@ pub enum DwellAt {
     Pick,
     /// At a place point (the gripper opening).
     Place,
+    /// Where a cycle starts, before a first move that does not leave from a pick (a job on a belt
+    /// waiting for its part to come within reach): "wait".
+    Start,
 }
 
 impl DwellAt {
-    /// "pick" or "place".
+    /// "pick", "place" or "start".
     pub fn name(self) -> &'static str {
         match self {
             DwellAt::Pick => "pick",
             DwellAt::Place => "place",
+            DwellAt::Start => "start",
         }
     }
 }
@@ -87,6 +91,7 @@ impl StepNames {
         let k = match at {
             DwellAt::Pick => &mut self.pick_dwells,
             DwellAt::Place => &mut self.place_dwells,
+            DwellAt::Start => return String::from("wait"),
         };
         *k += 1;
         format!("dwell at {} {k}", at.name())
@@ -224,7 +229,9 @@ impl<M: Motion> Cycle<M> {
             start_velocity: velocity,
             end_velocity: velocity,
         };
-        c.push_track(lead, DwellAt::Pick, velocity)?;
+        // The lead is the grip at the first pick before a pick → place move; before any other, a
+        // wait.
+        c.push_track(lead, if role == Role::Transfer { DwellAt::Pick } else { DwellAt::Start }, velocity)?;
         c.first_move = c.entries.len();
         c.push(first, role)?;
         Ok(c)
@@ -536,6 +543,15 @@ mod tests {
         line.extend(&Cycle::starting_at(Vector3::from(b), 0.0, Vector3::zeros(), mv(b, c), Role::Return).unwrap()).unwrap();
         let names: Vec<&str> = line.entries().iter().map(|e| e.name.as_str()).collect();
         assert_eq!(names, ["approach", "move 1", "return 1"]);
+        // A lead before an approach is a wait, not a pick's dwell; before a pick → place move, the
+        // first pick's dwell.
+        let mut job = Cycle::starting_at(Vector3::from(c), 0.2, Vector3::zeros(), mv(c, a), Role::Return).unwrap();
+        job.push_dwell(0.05, DwellAt::Pick).unwrap();
+        job.push_move(mv(a, b)).unwrap();
+        let names: Vec<&str> = job.entries().iter().map(|e| e.name.as_str()).collect();
+        assert_eq!(names, ["wait", "approach", "dwell at pick 1", "move 1"]);
+        let cy = Cycle::starting_at(Vector3::from(a), 0.2, Vector3::zeros(), mv(a, b), Role::Transfer).unwrap();
+        assert_eq!(cy.entries()[0].name, "dwell at pick 1");
     }
 
     #[test]
