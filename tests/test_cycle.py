@@ -151,6 +151,20 @@ def test_gap_and_bad_input(robot):
         deltaph.plan_cycle(robot, moves=[(A, B)])
 
 
+def test_a_move_that_fails_is_named(robot):
+    """An error of one move of a cycle names it as the cycle's steps do ("move 2", "return 1"), with
+    its points: when its planner refuses it (under limits) and when the whole cycle's reachability
+    check does (the paper's laws at p1 = 0.5 check nothing per move)."""
+    far = (0.9, 0.0, -0.8)
+    lim = deltaph.JointLimits(position=1.5, velocity=8.0, acceleration=300.0)
+    for moves, name in (([(A, B), (C, far)], "move 2"), ([(A, B), (far, D)], "return 1")):
+        with pytest.raises(deltaph.UnreachableError) as info:
+            deltaph.plan_cycle(robot, moves=moves, clearance_z=-0.77, limits=lim)
+        assert str(info.value).startswith(f"{name} of the cycle, ") and "0.9000" in str(info.value), str(info.value)
+        with pytest.raises(deltaph.UnreachableError, match=f"point of {name} is out of reach"):
+            deltaph.plan_cycle(robot, moves=moves, clearance_z=-0.77)
+
+
 def test_limits_optimise_each_move(robot):
     lim = deltaph.JointLimits(position=1.2, velocity=4.0, acceleration=70.0)
     r = deltaph.plan_cycle(robot, moves=[(A, B)], clearance_z=-0.77, limits=lim, dwell=0.0)

@@ -26,6 +26,7 @@ from deltaph._core import (
     Cell,
     CycleStep,
     DeltaDynamics,
+    DeltaphError,
     DeltaRobot,
     InvalidInputError,
     JointLimits,
@@ -141,6 +142,10 @@ def _moves(moves: object) -> list[tuple[object, object]]:
             raise InvalidInputError(f"moves[{k}] must be a (pick, place) pair of points (m), got {len(pair)} items: {m!r}")
         out.append((pair[0], pair[1]))
     return out
+
+
+def _show(p: Sequence[float]) -> str:
+    return "(" + ", ".join(f"{x:.4f}" for x in p) + ")"
 
 
 def _point(v: object, what: str) -> tuple[float, float, float]:
@@ -289,7 +294,15 @@ def plan_cycle(
             legs.append(task(b, pairs[k + 1][0]))
         elif returning:
             legs.append(task(b, pairs[0][0]))
-    trajs = [planner(t, robot, limits, dynamics, tcp) for t in legs]
+    trajs = []
+    for k, leg in enumerate(legs):
+        try:
+            trajs.append(planner(leg, robot, limits, dynamics, tcp))
+        except DeltaphError as e:
+            # Which move of the cycle (its name as the core names it, module docs) failed.
+            name = f"{'move' if k % 2 == 0 else 'return'} {k // 2 + 1}"
+            e.args = (f"{name} of the cycle, {_show(leg.pick)} → {_show(leg.place)} m: {e}", *e.args[1:])
+            raise
     traj = cycle_of(trajs, dwell)
     traj.check_reachable(robot, rate_hz)
     if cell is not None:

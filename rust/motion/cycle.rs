@@ -401,9 +401,12 @@ impl<M: Motion> Motion for Cycle<M> {
         self.moves().map(|m| m.min_samples_per_piece()).min().unwrap_or(crate::motion::MIN_SAMPLES_PER_PIECE)
     }
     fn waypoints(&self) -> Vec<(String, Vector3<f64>)> {
+        // Each move by its step name ("the place point of return 1").
         let mut out = Vec::new();
-        for (k, m) in self.moves().enumerate() {
-            out.extend(m.waypoints().into_iter().map(|(name, p)| (format!("{name} of move {}", k + 1), p)));
+        for e in &self.entries {
+            if let Step::Move(m) = &e.step {
+                out.extend(m.waypoints().into_iter().map(|(name, p)| (format!("{name} of {}", e.name), p)));
+            }
         }
         out
     }
