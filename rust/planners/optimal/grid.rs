@@ -7,6 +7,22 @@ use crate::robot::dynamics::DeltaDynamics;
 use crate::robot::kinematics::DeltaRobot;
 use crate::task::door::{DoorCursor, DoorPath};
 
+/// A grid on a door path with what its rows come from: the path, the robot, the limits, the node
+/// positions `s` and their data `nodes` ([`nodes`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Grid<'a> {
+    /// The path.
+    pub door: &'a DoorPath,
+    /// The robot.
+    pub robot: &'a DeltaRobot,
+    /// The limits the rows hold.
+    pub limits: &'a Limits,
+    /// The node positions (m of arc length).
+    pub s: &'a [f64],
+    /// The nodes' data.
+    pub nodes: &'a [Node],
+}
+
 /// Fewest grid intervals on a PH corner, whatever its length: a corner of 0.1 mm turns the
 /// joints as sharply as one of 20 mm turns them slowly, and the jerk stage only sees the limits
 /// at the nodes (with fewer, the motion between two nodes of a short corner breaks the jerk limit
@@ -103,18 +119,11 @@ pub fn nodes(door: &DoorPath, robot: &DeltaRobot, s: &[f64], limits: &Limits) ->
     Ok(out)
 }
 
-/// The nodes of a grid `law` that holds every node of the grid `s` (whose nodes are `nodes`) and
-/// a few more, into `out`: the nodes of `s` are reused, with their stage data recomputed where a
-/// node of `law` splits their stage.
-pub fn refined_nodes(
-    door: &DoorPath,
-    robot: &DeltaRobot,
-    limits: &Limits,
-    s: &[f64],
-    nodes: &[Node],
-    law: &[f64],
-    out: &mut Vec<Node>,
-) -> Result<()> {
+/// The nodes of a grid `law` that holds every node of `grid` and a few more, into `out`: the
+/// nodes of `grid` are reused, with their stage data recomputed where a node of `law` splits
+/// their stage.
+pub fn refined_nodes(grid: &Grid<'_>, law: &[f64], out: &mut Vec<Node>) -> Result<()> {
+    let Grid { door, robot, limits, s, nodes } = *grid;
     let (mut cur, mut stage_cur) = (DoorCursor::default(), DoorCursor::default());
     out.clear();
     let mut i = 0;

@@ -280,7 +280,8 @@ fn profile(
     // ~1.3 ms more: BENCHMARKS.md).
     let no_jerk = limits.without_jerk();
     let split = if limits.limits_jerk() { 1 } else { topp::split(n) };
-    let topp = topp::topp(task, door, robot, &no_jerk, &s, &nodes, split, options.verify_rate_hz, options.max_refinements)?;
+    let grid = grid::Grid { door, robot, limits: &no_jerk, s: &s, nodes: &nodes };
+    let topp = topp::topp(task, &grid, split, options.verify_rate_hz, options.max_refinements)?;
     let refinements = topp.refinements;
     // The stretch the check measures sets the bound; the law itself goes unstretched to the exact
     // fit, which stretches it by what the exact extremes need (the check samples, so its estimate

@@ -20,15 +20,14 @@
 //! Case 1 comes out at +0.06 % and Case 2 at +0.05 % of the converged time with 300 nodes
 //! (BENCHMARKS.md).
 
-use super::constraints::{ConstraintSet, Node, Row};
+use super::constraints::{ConstraintSet, Row};
+use super::grid::{self, Grid};
 use super::profile::{OptimalMotion, PathTime, TimingLaw};
 use super::reachability::{reachability, stage_times, Reachability};
 use super::verify::{scaled, verify, Check, JointPath};
-use super::{grid, infeasible_at, workspace, Failure};
+use super::{infeasible_at, workspace, Failure};
 use crate::error::Error;
-use crate::limits::Limits;
-use crate::robot::kinematics::DeltaRobot;
-use crate::task::door::{DoorCursor, DoorPath};
+use crate::task::door::DoorCursor;
 use crate::task::pick_place::PickPlace;
 
 /// About how many nodes the fine grid has: the planner's stages are each cut into
@@ -74,22 +73,12 @@ struct Fine {
 /// (no jerk), its stages each cut into `split` ([`split`]; with 1, the law is TOPP-RA's own
 /// constant-`s̈` profile on the planner's grid), verified at `rate_hz` and re-solved at most
 /// `max_refinements` times.
-#[allow(clippy::too_many_arguments)]
-pub fn topp(
-    task: &PickPlace,
-    door: &DoorPath,
-    robot: &DeltaRobot,
-    limits: &Limits,
-    s: &[f64],
-    nodes: &[Node],
-    split: usize,
-    rate_hz: f64,
-    max_refinements: usize,
-) -> Result<Topp, Failure> {
+pub fn topp(task: &PickPlace, grid: &Grid<'_>, split: usize, rate_hz: f64, max_refinements: usize) -> Result<Topp, Failure> {
+    let Grid { door, robot, limits, .. } = *grid;
     // Up to a megabyte each: kept for the next plan ([`super::workspace`]; a plan that fails
     // drops them).
     let (rows, mut flat, mut law_nodes) = (workspace::take(), workspace::take(), workspace::take());
-    let fine = fine_grid(door, robot, limits, s, nodes, split, rows).map_err(Failure::Infeasible)?;
+    let fine = fine_grid(grid, split, rows).map_err(Failure::Infeasible)?;
     flat.clear();
     flat.extend_from_slice(&fine.rows);
     let mut tight = vec![[1.0f64; 3]; fine.s.len()];
@@ -106,7 +95,7 @@ pub fn topp(
             if fine.split == 1 { (TimingLaw::bang_bang(&fine.s, &profile.x), (0..fine.s.len()).collect()) } else { law(&fine, &profile) };
         let law = law.map_err(|e| Failure::Numerical(e.message().to_string()))?;
         let law_s: Vec<f64> = at.iter().map(|&j| fine.s[j]).collect();
-        grid::refined_nodes(door, robot, limits, s, nodes, &law_s, &mut law_nodes).map_err(Failure::Infeasible)?;
+        grid::refined_nodes(grid, &law_s, &mut law_nodes).map_err(Failure::Infeasible)?;
         let check = verify(&OptimalMotion::new(*task, *door, law.clone()), robot, limits, &law_nodes, rate_hz)?;
         if check.stretch_cost() <= super::STRETCH_ACCEPT || refinements >= max_refinements {
             break (law, check, fine.coarse.iter().map(|&j| profile.x[j]).collect());
@@ -139,15 +128,8 @@ pub fn topp(
 
 /// The fine grid of `s`: each stage cut into `split` equal parts, with their rows (module docs,
 /// 1) in `rows` (emptied first: a buffer kept from the last plan).
-fn fine_grid(
-    door: &DoorPath,
-    robot: &DeltaRobot,
-    limits: &Limits,
-    s: &[f64],
-    nodes: &[Node],
-    split: usize,
-    mut rows: Vec<Row>,
-) -> crate::error::Result<Fine> {
+fn fine_grid(grid: &Grid<'_>, split: usize, mut rows: Vec<Row>) -> crate::error::Result<Fine> {
+    let Grid { door, robot, limits, s, nodes } = *grid;
     let set = ConstraintSet::new(limits, super::Fit::Inside, false);
     let dynamics = grid::torque_dynamics(limits);
     let n = s.len() - 1;
@@ -234,9 +216,11 @@ fn law(fine: &Fine, profile: &Reachability) -> (crate::error::Result<TimingLaw>,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::limits::{JointLimits, Quantity, Range};
+    use crate::limits::{JointLimits, Limits, Quantity, Range};
     use crate::planners::optimal::{plan_time_optimal, OptimalOptions};
     use crate::robot::dynamics::{DeltaDynamics, CODOUREY_SPLIT};
+    use crate::robot::kinematics::DeltaRobot;
+    use crate::task::door::DoorPath;
 
     fn robot(angles: [f64; 3]) -> DeltaRobot {
         DeltaRobot::new(0.150, 0.051, 0.325, 0.800, angles).unwrap()
@@ -296,7 +280,8 @@ mod tests {
             let door = DoorPath::new(&task).unwrap();
             let s = grid::grid(&door, 300);
             let nodes = grid::nodes(&door, &robot, &s, &limits).unwrap();
-            let fine = fine_grid(&door, &robot, &limits, &s, &nodes, split(s.len() - 1), Vec::new()).unwrap();
+            let g = Grid { door: &door, robot: &robot, limits: &limits, s: &s, nodes: &nodes };
+            let fine = fine_grid(&g, split(s.len() - 1), Vec::new()).unwrap();
             assert_eq!(fine.split, MAX_SPLIT);
             let rows: Vec<&[Row]> = fine.at.windows(2).map(|w| &fine.rows[w[0]..w[1]]).collect();
             let profile = reachability(&fine.s, &rows).unwrap();

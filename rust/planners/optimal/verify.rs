@@ -434,7 +434,8 @@ mod tests {
             let law = motion.law();
             let at: Vec<f64> = (0..law.pieces()).map(|k| law.on_piece(k, 0.0).s).chain([door.length()]).collect();
             let mut law_nodes = Vec::new();
-            grid::refined_nodes(&door, &robot, &limits, &s, &nodes, &at, &mut law_nodes).unwrap();
+            let g = grid::Grid { door: &door, robot: &robot, limits: &limits, s: &s, nodes: &nodes };
+            grid::refined_nodes(&g, &at, &mut law_nodes).unwrap();
             let nodes = law_nodes;
             let fast = verify_with(&motion, &robot, &limits, &nodes, 10_000.0, true).unwrap();
             // Most stages are interpolated (the comparison is not of the kinematics with itself);
