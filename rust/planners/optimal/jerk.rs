@@ -206,15 +206,6 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], from_seed: bool, max_
         // takes many more is badly conditioned and its point not worth the time.
         let sol = solve(&lp, &z, tol, if rounds == 0 && from_seed { 200 } else { 80 });
         (ineq, eq, var_slot, eq_slot) = (lp.ineq, lp.eq, lp.var_slot, lp.eq_slot);
-        if std::env::var("DBG").is_ok() {
-            eprintln!(
-                "  lp n={} rows={} it={} conv={} from_seed={from_seed} round={rounds}",
-                nv,
-                ineq.len(),
-                sol.iterations,
-                sol.converged
-            );
-        }
         rounds += 1;
         lp_iterations += sol.iterations;
         // Accept only a feasible point: every row within 1e-4 of its own scale, nothing NaN. (A

@@ -201,8 +201,6 @@ pub fn plan_time_optimal(task: &PickPlace, robot: &DeltaRobot, limits: &Limits, 
     options.check()?;
     let door = DoorPath::new(task)?;
     let jerk_limited = limits.limits_jerk();
-    let dbg = std::env::var("DBG").is_ok();
-    let t0 = std::time::Instant::now();
     let (profile, fitted) = match profile(task, &door, robot, limits, options) {
         Ok(p) => {
             let motion = AnyMotion::Optimal(OptimalMotion::new(*task, door, p.law.clone()));
@@ -212,21 +210,11 @@ pub fn plan_time_optimal(task: &PickPlace, robot: &DeltaRobot, limits: &Limits, 
         Err(Failure::Infeasible(e)) => return Err(e),
         Err(Failure::Numerical(_)) => (None, None),
     };
-    if dbg {
-        eprintln!("profile+fit {:.2} ms", t0.elapsed().as_secs_f64() * 1e3);
-    }
     let lower_bound = if options.lower_bound { bound::lower_bound(&door, robot, limits)? } else { f64::NAN };
     let fallback = match &fitted {
         Some(f) if fallback::floor(task, robot, limits).is_none_or(|fl| f.motion.duration() <= fl * (1.0 - 1e-9)) => None,
         _ => fallback::paper_fallback(task, robot, limits)?,
     };
-    if dbg {
-        eprintln!(
-            "bound+fallback {:.2} ms fb {:?}",
-            t0.elapsed().as_secs_f64() * 1e3,
-            fallback.as_ref().map(|f| (f.p1, f.fitted.motion.duration()))
-        );
-    }
     let (planner, chosen): (Planner, Fitted<AnyMotion>) = match (fitted, fallback) {
         (Some(f), Some(fb)) if fb.fitted.motion.duration() < f.motion.duration() => (Planner::PaperSlowed { p1: fb.p1 }, fb.fitted),
         (Some(f), _) => (Planner::TimeOptimal, f),
