@@ -108,6 +108,7 @@ def test_check_plans_the_cycle(tmp_path, cli):
     r = cli("check", EXAMPLES / "cycle_two_picks.toml")
     assert r.returncode == 0, r.stderr
     assert "cycle: 2 pick(s) in " in r.stdout and "cycle: all 18 limits held" in r.stdout
+    assert "\nclearance: " in r.stdout and "\ncycle: clearance: the carried part clears" in r.stdout
     # A fixed p1 that the [task] move keeps within its limits, and a cycle move three times as long
     # that it does not.
     text = (EXAMPLES / "cycle_two_picks.toml").read_text()

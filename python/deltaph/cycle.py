@@ -251,8 +251,8 @@ def plan_cycle(
     (required; torque limits with ``dynamics``, jerk-limited with ``limits.jerk``). Both planners
     also hold the tool point's ``tcp`` limits (a ``CartesianLimits``) when given. A dwell of
     ``dwell`` s holds each pick and place point. The cycle is checked for reachability at
-    ``rate_hz`` and, with a
-    cell, for clearance (``CollisionError``).
+    ``rate_hz`` and, with a cell, for clearance (``CollisionError``). An error of one move names
+    it ("move 2 of the cycle, ...").
     """
     _check_cycle_args(robot, cell, limits, dynamics, method, returning, tcp)
     _check_fixed_p1(p1, p2, method, limits)

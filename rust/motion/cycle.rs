@@ -15,9 +15,10 @@
 //! Names, the one naming of deltaph's tables, JSON, plots and messages ([`StepNames`]): a step is
 //! `"move k"` (the k-th pick → place move, [`Role::Transfer`]), `"return k"` (from the place of move
 //! k to the next pick, [`Role::Return`]; `"approach"` before any move), `"dwell at pick k"` or
-//! `"dwell at place k"` (counted per kind), `"wait"` (before an approach, [`DwellAt::Start`]). The pieces are the moves' pieces and the dwells in time
-//! order, named `"<step>: <the move's own piece name>"` (`"return 1: 2 B-C"`) or `"<step>"`, so that
-//! an error or a margin says where in the cycle it happened.
+//! `"dwell at place k"` (counted per kind), `"wait"` (before an approach, [`DwellAt::Start`]). The
+//! pieces are the moves' pieces and the dwells in time order, named `"<step>: <the move's own piece
+//! name>"` (`"return 1: 2 B-C"`) or `"<step>"`, so that an error or a margin says where in the
+//! cycle it happened.
 
 use crate::error::{Error, Result};
 use crate::motion::{CartesianState, Cursor, Motion};

@@ -76,7 +76,7 @@ def _check_cycle(cfg: Config, rate: float) -> bool:
         elif ms:
             print(f"cycle: all {len(ms)} limits held on the exact extremes; most used: {ms[0].describe()}")
     try:
-        clearance(cfg, traj, rate)
+        clearance(cfg, traj, rate, label="cycle: ")
     except CliError as e:
         print(f"cycle: {e}")
         ok = False

@@ -53,9 +53,9 @@ def drive_of(cfg: Config, joint_names: str | None) -> DriveConvention | None:
     return drive_arg(cfg.drive, [n.strip() for n in joint_names.split(",")])
 
 
-def clearance(cfg: Config, traj: Trajectory, rate: float) -> None:
-    """With a [cell], checks the swept part against its partitions: prints the minimum clearance,
-    or raises CliError (exit 3) naming the partition, the time and the depth."""
+def clearance(cfg: Config, traj: Trajectory, rate: float, label: str = "") -> None:
+    """With a [cell], checks the swept part against its partitions: prints the minimum clearance
+    (after ``label``), or raises CliError (exit 3) naming the partition, the time and the depth."""
     if cfg.cell is None:
         return
     try:
@@ -64,4 +64,4 @@ def clearance(cfg: Config, traj: Trajectory, rate: float) -> None:
         raise CliError(f"collision: {e}", EXIT_INFEASIBLE) from None
     c = r.closest
     where = "" if c is None else f" (partition {c.partition + 1}, at t = {c.time:.4f} s)"
-    print(f"clearance: the carried part clears every partition of [cell] by >= {r.min_distance * 1e3:.3f} mm{where}")
+    print(f"{label}clearance: the carried part clears every partition of [cell] by >= {r.min_distance * 1e3:.3f} mm{where}")

@@ -158,9 +158,9 @@ class Config:
     def plan_cycle(self, rate_hz: float | None = None) -> CycleResult:
         """The ``[cycle]`` planned as ``deltaph cycle`` plans it (``deltaph.plan_cycle`` with this
         config's robot, cell, limits, dynamics, TCP limits and ``[task]`` transition and
-        accelerations; with ``method = "paper"`` and a fixed ``optimize.p1``, every move at that p1 (and
-        ``optimize.p2``) instead of p1 optimised under the limits), checked for reachability and clearance at
-        ``rate_hz`` (default ``optimize.rate_hz``).
+        accelerations; with ``method = "paper"`` and a fixed ``optimize.p1``, every move at that
+        p1 and ``optimize.p2`` instead of p1 optimised under the limits), checked for reachability
+        and clearance at ``rate_hz`` (default ``optimize.rate_hz``).
 
         Raises:
             ConfigError: the config has no ``[cycle]`` table.
