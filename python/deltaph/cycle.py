@@ -36,7 +36,7 @@ from deltaph._core import (
     cycle_steps,
     plan,
 )
-from deltaph.optimize import OptimizeOptions, optimize_p1
+from deltaph.optimize import OptimizeOptions, _check_p1, optimize_p1
 
 __all__ = [
     "CYCLE_METHODS",
@@ -189,6 +189,7 @@ def _check_fixed_p1(p1: object, p2: object, method: str, limits: object) -> None
     for name, v in (("p1", p1), ("p2", p2)):
         if v is not None:
             _real(v, name)
+            _check_p1(name, v, auto=False)
     if method != "paper":
         raise InvalidInputError(f'p1 = {p1!r} times the paper\'s laws: it needs method="paper", not {method!r}')
     if limits is not None:

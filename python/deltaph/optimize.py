@@ -104,9 +104,11 @@ class OptimizeOptions:
             _check_p1("p2", self.p2)
 
 
-def _check_p1(name: str, p: object) -> None:
+def _check_p1(name: str, p: object, auto: bool = True) -> None:
+    """A fixed p1 (or p2): a number in [0, MAX_P1]; ``auto``: where "auto" is the other choice."""
     if isinstance(p, bool) or not isinstance(p, (int, float)) or not (math.isfinite(p) and 0 <= p <= MAX_P1):
-        raise InvalidInputError(f'{name} must be "auto" or a number in [0, {MAX_P1:g}], got {p!r}')
+        choice = '"auto" or ' if auto else ""
+        raise InvalidInputError(f"{name} must be {choice}a number in [0, {MAX_P1:g}], got {p!r}")
 
 
 IP_OPTIONS = {"xtol": 1e-10, "gtol": 1e-10, "maxiter": 500, "initial_barrier_parameter": 1e-4, "initial_barrier_tolerance": 1e-4}
