@@ -188,7 +188,9 @@ def test_a_fixed_p1_times_every_move(robot):
         ({"p1": 0.3, "limits": lim}, "p1 or limits"),
         ({"p1": 0.3, "limits": lim, "method": "time-optimal"}, "method"),
         ({"p2": 0.3}, "p2 needs p1"),
-        ({"p1": -1.0}, "p1"),
+        ({"p1": -1.0}, "p1 must be a number in"),
+        ({"p1": float("nan")}, "p1 must be a number in"),
+        ({"p1": 0.3, "p2": 2e6}, "p2 must be a number in"),
     ]:
         with pytest.raises(deltaph.InvalidInputError, match=match):
             two_picks(robot, **kw)
