@@ -69,8 +69,8 @@ struct Fine {
     coarse: Vec<usize>,
 }
 
-/// The profile of the module docs on the planner's grid `s` with its `nodes`, within `limits`
-/// (no jerk), its stages each cut into `split` ([`split`]; with 1, the law is TOPP-RA's own
+/// The profile of the module docs of `task` on the planner's `grid`, within its limits (no
+/// jerk), its stages each cut into `split` ([`split`]; with 1, the law is TOPP-RA's own
 /// constant-`s̈` profile on the planner's grid), verified at `rate_hz` and re-solved at most
 /// `max_refinements` times.
 pub fn topp(task: &PickPlace, grid: &Grid<'_>, split: usize, rate_hz: f64, max_refinements: usize) -> Result<Topp, Failure> {
@@ -126,7 +126,7 @@ pub fn topp(task: &PickPlace, grid: &Grid<'_>, split: usize, rate_hz: f64, max_r
     Ok(Topp { law, check, x, refinements })
 }
 
-/// The fine grid of `s`: each stage cut into `split` equal parts, with their rows (module docs,
+/// The fine grid of `grid`: each stage cut into `split` equal parts, with their rows (module docs,
 /// 1) in `rows` (emptied first: a buffer kept from the last plan).
 fn fine_grid(grid: &Grid<'_>, split: usize, mut rows: Vec<Row>) -> crate::error::Result<Fine> {
     let Grid { door, robot, limits, s, nodes } = *grid;
