@@ -12,7 +12,8 @@
 //! limit of 4 N·m on a light arm. `rand` draws tasks on
 //! the Case 1 robot (picks and places within ±0.2 m, corners 3-33 mm, jerk 2000-12000 rad/s³ in
 //! 70 % of them, a TCP speed limit in 20 %) from a fixed seed, so two builds plan the same tasks.
-//! `NODES`, `ROUNDS`, `RATE` and `TOL` in the environment override the options.
+//! `NODES`, `ROUNDS`, `RATE` and `TOL` in the environment override the options; `RAND_ONLY=k`
+//! plans random task k alone.
 
 use deltaph::planners::optimal::{plan_time_optimal, OptimalOptions};
 use deltaph::{DeltaRobot, Limits, PickPlace};
@@ -21,6 +22,24 @@ use std::time::Instant;
 mod cases;
 use cases::{case1, case2, lim, torque};
 
+/// The default options with `NODES`, `ROUNDS`, `TOL` and `RATE` from the environment.
+fn options() -> OptimalOptions {
+    let mut o = OptimalOptions::default();
+    if let Ok(v) = std::env::var("NODES") {
+        o.nodes = v.parse().unwrap();
+    }
+    if let Ok(v) = std::env::var("ROUNDS") {
+        o.max_rounds = v.parse().unwrap();
+    }
+    if let Ok(v) = std::env::var("TOL") {
+        o.lp_tolerance = v.parse().unwrap();
+    }
+    if let Ok(v) = std::env::var("RATE") {
+        o.verify_rate_hz = v.parse().unwrap();
+    }
+    o
+}
+
 fn rand_mode(n: usize, with_torque: bool) {
     let mut seed = 987654321u64;
     let mut rnd = move || {
@@ -28,7 +47,9 @@ fn rand_mode(n: usize, with_torque: bool) {
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     let (_, robot) = case1();
-    let o = OptimalOptions::default();
+    let o = options();
+    // `RAND_ONLY=k`: plan task k alone (the draws of the others are still made).
+    let only: Option<usize> = std::env::var("RAND_ONLY").ok().and_then(|v| v.parse().ok());
     let mut total = 0.0;
     for i in 0..n {
         let pick = Vector3::new(-0.2 + 0.4 * rnd(), -0.2 + 0.4 * rnd(), -0.85 + 0.1 * rnd());
@@ -50,6 +71,9 @@ fn rand_mode(n: usize, with_torque: bool) {
         if with_torque {
             // A light arm (gravity takes about 1.7 N·m): limits from 2.5 to 8 N·m.
             l = torque(l, 2.5 + 5.5 * rnd());
+        }
+        if only.is_some_and(|k| k != i) {
+            continue;
         }
         let s = Instant::now();
         let r = plan_time_optimal(&task, &robot, &l, &o);
@@ -83,19 +107,7 @@ fn main() {
     }
     let reps: usize = args.first().map(|s| s.parse().expect("a repeat count")).unwrap_or(20);
     let only: Option<String> = args.get(1).cloned();
-    let mut o = OptimalOptions::default();
-    if let Ok(v) = std::env::var("NODES") {
-        o.nodes = v.parse().unwrap();
-    }
-    if let Ok(v) = std::env::var("ROUNDS") {
-        o.max_rounds = v.parse().unwrap();
-    }
-    if let Ok(v) = std::env::var("TOL") {
-        o.lp_tolerance = v.parse().unwrap();
-    }
-    if let Ok(v) = std::env::var("RATE") {
-        o.verify_rate_hz = v.parse().unwrap();
-    }
+    let o = options();
     let (t1, r1) = case1();
     let (t2, r2) = case2();
     let cases: Vec<(&str, &PickPlace, &DeltaRobot, Limits)> = vec![

@@ -72,6 +72,10 @@ def rows(out):
     found, payload = [], None
     for line in out.splitlines()[1:]:
         m = ROW.match(line)
+        if m is None and found and line.startswith(" " * 56) and line.strip():
+            # More binding limits than fit on the row, under its binding column.
+            found[-1] = (*found[-1][:3], f"{found[-1][3]} {line.strip()}")
+            continue
         if m is None:
             break
         if m["payload"] is not None:

@@ -89,8 +89,11 @@ def _payloads(payloads: Any) -> list[float]:
 
 #: Limits used within this much of the most used one are all named binding (``binding_margins``).
 BINDING_TOLERANCE = 1e-3
-#: The width the notes under the payload table are wrapped to (rows stay within 140 characters).
+#: The width the notes under the payload table are wrapped to.
 NOTE_WIDTH = 120
+#: The widest row of the payload table: a row naming more binding limits than fit goes on under
+#: its binding column.
+ROW_WIDTH = 140
 
 
 def binding_margins(ms: Sequence[Margin], tol: float = BINDING_TOLERANCE) -> list[Margin]:
@@ -184,7 +187,8 @@ class PayloadTable:
     def to_text(self) -> str:
         """The table as ``deltaph payload`` prints it: per payload and planner the move time, picks
         per minute, p1 and the binding limit(s) in a few words (``joint 1 torque 99.7 % (E-F)``; rows
-        of at most 140 characters), then the notes once: what the percentages mean, how the binding
+        of at most ``ROW_WIDTH`` characters, more limits than fit on lines of their own under the
+        column), then the notes once: what the percentages mean, how the binding
         limits are chosen and, for infeasible entries, what the short form says and one full
         diagnosis (an error without a broken limit, each distinct one once)."""
         lines = [f"{'payload [kg]':>12} {'planner':>12} {'T_move [s]':>10} {'picks/min':>9} {'p1':>7}  binding limit(s)"]
@@ -201,9 +205,18 @@ class PayloadTable:
                     if e.limited_by == "bound":
                         any_bound = True
                         text = "none: p1 at its upper bound (most used " + (short_margin(named[0]) if named else "—") + ")"
-                    else:
-                        text = ", ".join(short_margin(m) for m in named) or "—"
-                    lines.append(f"{head} {e.planner:>12} {e.duration:10.5f} {e.picks_per_minute:9.1f} {p1}  {text}")
+                        lines.append(f"{head} {e.planner:>12} {e.duration:10.5f} {e.picks_per_minute:9.1f} {p1}  {text}")
+                        continue
+                    row = f"{head} {e.planner:>12} {e.duration:10.5f} {e.picks_per_minute:9.1f} {p1}  "
+                    indent = " " * len(row)
+                    parts = [short_margin(m) for m in named] or ["—"]
+                    for k, part in enumerate(parts):
+                        piece = part + ("," if k + 1 < len(parts) else "")
+                        if k > 0 and len(row) + 1 + len(piece) > ROW_WIDTH:
+                            lines.append(row.rstrip())
+                            row = indent
+                        row += piece if row == indent or k == 0 else " " + piece
+                    lines.append(row)
                     continue
                 err = e.error if e.error is not None else InfeasibleError(e.binding)
                 if getattr(err, "margin", None) is not None:
@@ -222,8 +235,8 @@ class PayloadTable:
         ]
         if any_tie:
             notes.append(
-                "Two names on a row: with a jerk limit the time-optimal plan runs against the jerk limit and against the limit "
-                "it reaches without jerk (e.g. the torque, which grows with the payload) at once, to rounding."
+                "Several names on a row: with a jerk limit the time-optimal plan runs against the jerk limit and against the "
+                "limits it reaches without jerk (e.g. the torque, which grows with the payload) at once, to rounding."
             )
         if any_bound:
             notes.append("p1 at its upper bound: the paper planner's optimum is the bound on p1 ([optimize] bounds); no limit binds.")

@@ -119,6 +119,14 @@ pub fn nodes(door: &DoorPath, robot: &DeltaRobot, s: &[f64], limits: &Limits) ->
     Ok(out)
 }
 
+/// The rows' data halfway along every stage of the grid `s` (one per stage; no segment joint lies
+/// inside a stage, so the third derivatives have one side), for the jerk stage's rows there
+/// ([`super::jerk`]).
+pub fn midpoints(door: &DoorPath, robot: &DeltaRobot, s: &[f64], limits: &Limits) -> Result<Vec<Node>> {
+    let mut cur = DoorCursor::default();
+    s.windows(2).map(|w| node_at(door, robot, 0.5 * (w[0] + w[1]), limits, &mut cur)).collect()
+}
+
 /// The nodes of a grid `law` that holds every node of `grid` and a few more, into `out`: the
 /// nodes of `grid` are reused, with their stage data recomputed where a node of `law` splits
 /// their stage.

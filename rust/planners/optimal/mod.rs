@@ -13,10 +13,12 @@
 //!    plan's `bound`. Without a jerk limit it is the plan, solved on a grid up to 8 times finer
 //!    and made a law on the nodes ([`topp`]); with one, it seeds the jerk stage as solved on the
 //!    nodes themselves.
-//! 4. With a jerk limit, sequential LPs over `x` with the jerk rows linearised conservatively
-//!    ([`jerk`], solved by the banded interior point of [`lp`]) give a profile with continuous
-//!    acceleration, turned into a C² timing law ([`profile`]). A round whose LP does not converge
-//!    or whose profile degenerates is dropped; the best verified round is kept.
+//! 4. With a jerk limit, sequential LPs over `x` and `s̈` with the jerk rows linearised
+//!    conservatively at the nodes and halfway between them ([`jerk`], solved by the banded
+//!    interior point of [`lp`]) give a profile with continuous, piecewise quadratic acceleration,
+//!    turned into a C² timing law of septic pieces that keeps the profile's jerk at every node
+//!    ([`profile`]). A round whose LP does not converge or whose profile degenerates is dropped;
+//!    the best verified round is kept.
 //! 5. Each profile is verified on a dense resample ([`verify`]); where a limit is exceeded between
 //!    nodes, that node's limits are tightened and the stage re-solved. The resample also measures
 //!    the uniform stretch a profile would need, by which the rounds are compared.
@@ -55,7 +57,7 @@ use crate::task::door::DoorPath;
 use crate::task::pick_place::PickPlace;
 use constraints::{ConstraintSet, Fit, Node, Row};
 pub use profile::{MotionState, OptimalMotion, PathTime, ProfileCursor, TimingLaw};
-use verify::{jerk_rows, node_rows, verify, Tightening};
+use verify::{jerk_rows, mid_rows, node_rows, verify, Tightening};
 
 /// Fewest grid nodes the planner takes.
 pub const MIN_NODES: usize = 8;
@@ -285,15 +287,16 @@ fn profile(
     // (one LP fewer than converging first and re-solving after). The stage ends when a verified
     // round no longer shortens the cycle by 5e-4 or, after the first, moved the profile by less
     // than `CONVERGED_MOVE`, or after `max_rounds + max_refinements` rounds.
-    // A verified profile that needs at most a 0.1% uniform stretch is stretched rather than
-    // re-solved (each re-solve is an LP of ~25 interior-point iterations; the stretch costs at
-    // most 0.1% of the cycle). A round without a usable LP point, or whose profile degenerates,
-    // ends the stage with the best round so far.
-    const JERK_ACCEPT: f64 = 1.001;
+    // A verified profile that needs at most the uniform stretch `JERK_ACCEPT` is stretched rather
+    // than re-solved. A round without a usable LP point, or whose profile degenerates, ends the
+    // stage with the best round so far.
     let set = ConstraintSet::new(limits, Fit::Inside, true);
     let mut tight = Tightening::new(n + 1);
     let (mut rounds, mut jrefine) = (0, 0);
+    let mids = grid::midpoints(door, robot, &s, limits).map_err(Failure::Infeasible)?;
     let mut seed = start_seed(&s, &topp.x, &nodes, limits);
+    // The previous round's s̈ (with `seed`, its linearisation point).
+    let mut seed_u = vec![0.0; n + 1];
     // The best round so far and its duration after its stretch.
     let mut best: Option<(TimingLaw, f64)> = None;
     // The duration (after its stretch) of the best round that needed at most JERK_ACCEPT.
@@ -301,8 +304,9 @@ fn profile(
     loop {
         let rows = node_rows(&set, &nodes, &tight);
         let (right, left) = jerk_rows(&set, &nodes, &tight);
-        let problem = jerk::JerkProblem { s: &s, rows: &rows, right: &right, left: &left };
-        let sol = jerk::jerk_limited(&problem, &seed, rounds == 0, 1, options.lp_tolerance);
+        let (mid_rows, mid_jerk) = mid_rows(&set, &mids, &tight);
+        let problem = jerk::JerkProblem { s: &s, rows: &rows, right: &right, left: &left, mid_rows: &mid_rows, mid_jerk: &mid_jerk };
+        let sol = jerk::jerk_limited(&problem, &seed, &seed_u, rounds == 0, 1, options.lp_tolerance);
         // How far the round moved the profile from where its rows were linearised.
         let moved = seed[1..n].iter().zip(&sol.x[1..n]).map(|(a, b)| (a - b).abs() / a.abs().max(f64::MIN_POSITIVE)).fold(0.0f64, f64::max);
         rounds += 1;
@@ -312,7 +316,7 @@ fn profile(
             if best.is_some() || last_round {
                 break;
             }
-            seed = sol.x;
+            (seed, seed_u) = (sol.x, sol.u);
             continue;
         }
         // The best round so far after its stretch: a round more than `DEGENERATE` times slower
@@ -334,7 +338,7 @@ fn profile(
         };
         let cost = check.stretch_cost();
         let t = law.duration() * cost;
-        seed = sol.x;
+        (seed, seed_u) = (sol.x, sol.u);
         let ok = cost <= JERK_ACCEPT;
         let improved = t < best_ok * (1.0 - 5e-4);
         // Keep the fastest profile after its stretch (a tightened round may be slower).
@@ -348,9 +352,11 @@ fn profile(
             if !improved || (rounds > 1 && moved < CONVERGED_MOVE) {
                 break;
             }
-        } else if best_ok.is_finite() || jrefine >= options.max_refinements {
-            // The rounds got worse than a verified profile (or the tightenings are used up):
-            // keep the best.
+        } else if !(t < best_ok) || jrefine >= options.max_refinements {
+            // The rounds got worse than a verified profile, even stretched (or the tightenings are
+            // used up): keep the best. A round that breaks a limit between the nodes but beats
+            // the verified profile after its stretch is tightened and re-solved: the rounds are
+            // still gaining (a round's trust region holds each node within a quarter of ṡ²).
             break;
         } else {
             let before = tight.f.clone();
@@ -390,9 +396,18 @@ const DEGENERATE: f64 = 2.0;
 
 /// A verified TOPP-RA motion whose limits need at most this uniform stretch (0.05% of the cycle
 /// time) is stretched rather than re-solved (a re-solve on the finer grid of [`topp`] costs a
-/// reachability pass over ~2400 stages and a check, ~0.7 ms; the jerk stage, whose re-solves are
-/// LPs, accepts 0.1%: `JERK_ACCEPT`).
+/// reachability pass over ~2400 stages and a check, ~0.7 ms; the jerk stage's are LPs:
+/// `JERK_ACCEPT`).
 const STRETCH_ACCEPT: f64 = 1.0005;
+
+/// A verified jerk-stage round whose limits need at most this uniform stretch (0.1 % of the cycle
+/// time) is stretched rather than re-solved: a re-solve is an LP of ~20 interior-point iterations,
+/// and its tightening can cost more than it saves. Accepting 0.03 % instead made all of 213
+/// random tasks shorter than (or as short as) the stage with a constant `u'` per stage made them,
+/// where 0.1 % leaves 5 up to 0.04 % longer; but two of a campaign's 103 tasks came out 0.65 % and
+/// 1.2 % longer than at 0.1 % (tightenings that compound; measured before a failing round that
+/// beats the verified one went on), for 5 % more planning time (BENCHMARKS.md).
+const JERK_ACCEPT: f64 = 1.001;
 
 /// The failure for a TOPP-RA pass that found no feasible profile: a row broken at rest (a torque
 /// limit that gravity reaches: no timing fixes it), else numerical.

@@ -1,13 +1,11 @@
 //! The timing law `s(t)` of a time-optimal plan and the motion it gives along the door path.
 //!
 //! The law is piecewise polynomial in time, one piece per grid stage: constant `s̈` (quadratic
-//! `s`) for the bang-bang TOPP-RA profile, and the quintic Hermite interpolant of
-//! `(s, ṡ, s̈)` at both stage ends for the jerk-limited one, which makes `s(t)` C² in time: the
-//! acceleration is continuous and the jerk is bounded (it may jump at the nodes). The stage
-//! durations of the Hermite pieces solve `Δs = h(ṡ0 + ṡ1)/2 + h²(s̈0 − s̈1)/12`, the length of a
-//! cubic speed with those end values, so the quintic reduces to that quartic and its jerk is
-//! linear in time across the stage (at the ends, where the motion leaves rest with `s ∝ t³`, the
-//! same formula gives the exact `h = 3Δs/ṡ1`).
+//! `s`) for the bang-bang TOPP-RA profile, quintic pieces through `(s, ṡ, s̈)` at both ends for
+//! the TOPP-RA law of [`super::topp`], and for the jerk-limited profile the septic Hermite
+//! interpolant of `(s, ṡ, s̈, s⃛)` at both stage ends, which makes `s(t)` C² in time with the
+//! jerk the profile's own at every node (it may jump there). The stage durations are the
+//! profile's exact `∫ ds/√x(s)`, so the Hermite data are consistent and the septic follows it.
 //!
 //! Sampling is O(1) per tick with a [`ProfileCursor`] and allocates nothing.
 
@@ -23,7 +21,7 @@ pub struct TimingLaw {
     /// Piece start times; `times[P]` is the duration.
     times: Vec<f64>,
     /// `s(τ) = Σ c_k τ^k` on piece `k`, `τ` from the piece start.
-    coeffs: Vec<[f64; 6]>,
+    coeffs: Vec<[f64; 8]>,
 }
 
 /// Path position, speed, acceleration and jerk (m, m/s, m/s², m/s³).
@@ -40,16 +38,16 @@ pub struct PathTime {
 }
 
 #[inline]
-fn poly(c: &[f64; 6], t: f64) -> PathTime {
-    let s = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
-    let sd = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
-    let sdd = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
-    let sddd = 6.0 * c[3] + t * (24.0 * c[4] + t * 60.0 * c[5]);
+fn poly(c: &[f64; 8], t: f64) -> PathTime {
+    let s = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * (c[5] + t * (c[6] + t * c[7]))))));
+    let sd = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * (5.0 * c[5] + t * (6.0 * c[6] + t * 7.0 * c[7])))));
+    let sdd = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * (20.0 * c[5] + t * (30.0 * c[6] + t * 42.0 * c[7]))));
+    let sddd = 6.0 * c[3] + t * (24.0 * c[4] + t * (60.0 * c[5] + t * (120.0 * c[6] + t * 210.0 * c[7])));
     PathTime { s, sd, sdd, sddd }
 }
 
-/// The quintic with `s, ṡ, s̈` = `a` at τ = 0 and `b` at τ = h.
-fn hermite(a: PathTime, b: PathTime, h: f64) -> [f64; 6] {
+/// The quintic with `s, ṡ, s̈` = `a` at τ = 0 and `b` at τ = h (the jerks are not matched).
+fn quintic(a: PathTime, b: PathTime, h: f64) -> [f64; 8] {
     let d = b.s - a.s - a.sd * h - 0.5 * a.sdd * h * h;
     let e = b.sd - a.sd - a.sdd * h;
     let f = b.sdd - a.sdd;
@@ -61,21 +59,31 @@ fn hermite(a: PathTime, b: PathTime, h: f64) -> [f64; 6] {
         (10.0 * d - 4.0 * e * h + 0.5 * f * h2) / h3,
         (-15.0 * d + 7.0 * e * h - f * h2) / (h3 * h),
         (6.0 * d - 3.0 * e * h + 0.5 * f * h2) / (h3 * h2),
+        0.0,
+        0.0,
     ]
 }
 
-/// The duration `h` of a stage of length `ds` with end speeds `v0, v1` and accelerations
-/// `a0, a1` for which the speed is a cubic: `ds = h(v0 + v1)/2 + h²(a0 − a1)/12`.
-pub fn hermite_duration(ds: f64, v0: f64, v1: f64, a0: f64, a1: f64) -> f64 {
-    let (a, b) = ((a0 - a1) / 12.0, 0.5 * (v0 + v1));
-    let disc = b * b + 4.0 * a * ds;
-    if disc > 0.0 && b + disc.sqrt() > 0.0 {
-        2.0 * ds / (b + disc.sqrt())
-    } else if b > 0.0 {
-        ds / b
-    } else {
-        f64::INFINITY
-    }
+/// The septic with `s, ṡ, s̈, s⃛` = `a` at τ = 0 and `b` at τ = h.
+fn septic(a: PathTime, b: PathTime, h: f64) -> [f64; 8] {
+    // What the cubic of `a` leaves at τ = h, in powers of h: d0 = Δs, d1 = h·Δṡ, d2 = h²·Δs̈,
+    // d3 = h³·Δs⃛; the τ⁴…τ⁷ coefficients (times h^k) solve the 4×4 system of the end conditions.
+    let (h2, h3) = (h * h, h * h * h);
+    let d0 = b.s - a.s - a.sd * h - 0.5 * a.sdd * h2 - a.sddd * h3 / 6.0;
+    let d1 = (b.sd - a.sd - a.sdd * h - 0.5 * a.sddd * h2) * h;
+    let d2 = (b.sdd - a.sdd - a.sddd * h) * h2;
+    let d3 = (b.sddd - a.sddd) * h3;
+    let h4 = h2 * h2;
+    [
+        a.s,
+        a.sd,
+        0.5 * a.sdd,
+        a.sddd / 6.0,
+        (35.0 * d0 - 15.0 * d1 + 2.5 * d2 - d3 / 6.0) / h4,
+        (-84.0 * d0 + 39.0 * d1 - 7.0 * d2 + 0.5 * d3) / (h4 * h),
+        (70.0 * d0 - 34.0 * d1 + 6.5 * d2 - 0.5 * d3) / (h4 * h2),
+        (-20.0 * d0 + 10.0 * d1 - 2.0 * d2 + d3 / 6.0) / (h4 * h3),
+    ]
 }
 
 impl TimingLaw {
@@ -92,37 +100,47 @@ impl TimingLaw {
             check_stage(i, h)?;
             times.push(t);
             // Exact end speed: the acceleration over the stage is (v1 − v0)/h.
-            coeffs.push([s[i], v0, 0.5 * (v1 - v0) / h, 0.0, 0.0, 0.0]);
+            coeffs.push([s[i], v0, 0.5 * (v1 - v0) / h, 0.0, 0.0, 0.0, 0.0, 0.0]);
             t += h;
         }
         times.push(t);
         Ok(TimingLaw { times, coeffs })
     }
 
-    /// The C² law: quintic Hermite pieces through `(s_i, √x_i, u_i)` at the nodes, for the
-    /// profile of the jerk stage (`x` quadratic and `u` linear in `s` over the interior stages,
-    /// constant-jerk arcs `s ∝ t³` over the first and the last). The stage durations are the
-    /// exact `∫ ds/√x(s)` of that profile (8-point Gauss-Legendre on the interior stages, `3Δ/ṡ`
-    /// on the end arcs), so that the Hermite data are consistent and the quintic follows it.
+    /// The C² law of the jerk stage's profile ([`super::jerk`]): over each interior stage `x = ṡ²`
+    /// the cubic Hermite interpolant of `x_i, x_{i+1}` with the slopes `x' = 2u` ([`stage_x`]),
+    /// over the first and the last constant-jerk arcs `s ∝ t³`. Each piece is the septic Hermite
+    /// interpolant of `(s, ṡ, s̈, s⃛)` at its ends (`s⃛ = u'·ṡ`, `u' = x''/2` of the stage at each
+    /// end); the stage durations are the exact `∫ ds/√x(s)` of the profile (8-point
+    /// Gauss-Legendre on the interior stages, `3Δ/ṡ` on the end arcs), so that the septic follows
+    /// it.
     pub fn hermite(s: &[f64], x: &[f64], u: &[f64]) -> Result<Self> {
         let n = s.len() - 1;
         let mut times = Vec::with_capacity(n + 1);
         let mut coeffs = Vec::with_capacity(n);
         let mut t = 0.0;
         for i in 0..n {
-            let a = PathTime { s: s[i], sd: x[i].max(0.0).sqrt(), sdd: u[i], sddd: 0.0 };
-            let b = PathTime { s: s[i + 1], sd: x[i + 1].max(0.0).sqrt(), sdd: u[i + 1], sddd: 0.0 };
-            let d = b.s - a.s;
-            let h = if i == 0 {
-                3.0 * d / b.sd
-            } else if i + 1 == n {
-                3.0 * d / a.sd
+            let d = s[i + 1] - s[i];
+            let (v0, v1) = (x[i].max(0.0).sqrt(), x[i + 1].max(0.0).sqrt());
+            let mut a = PathTime { s: s[i], sd: v0, sdd: u[i], sddd: 0.0 };
+            let mut b = PathTime { s: s[i + 1], sd: v1, sdd: u[i + 1], sddd: 0.0 };
+            let h = if i == 0 || i + 1 == n {
+                // The end arc s ∝ t³ from rest, or (L − s) ∝ (T − t)³ to rest: the constant jerk
+                // 2x^{3/2}/(9d²) > 0 on both (s̈ rises to or from zero).
+                let v = if i == 0 { v1 } else { v0 };
+                let j = 2.0 * v * v * v / (9.0 * d * d);
+                (a.sddd, b.sddd) = (j, j);
+                3.0 * d / v
             } else {
-                stage_time(d, x[i], u[i], u[i + 1]).unwrap_or_else(|| hermite_duration(d, a.sd, b.sd, a.sdd, b.sdd))
+                // u' = x''/2 of the cubic Hermite x at both ends.
+                let chord = 3.0 * (x[i + 1] - x[i]) / (d * d);
+                a.sddd = (chord - (4.0 * u[i] + 2.0 * u[i + 1]) / d) * v0;
+                b.sddd = ((2.0 * u[i] + 4.0 * u[i + 1]) / d - chord) * v1;
+                stage_time(d, [x[i], x[i + 1]], [u[i], u[i + 1]]).unwrap_or(f64::INFINITY)
             };
             check_stage(i, h)?;
             times.push(t);
-            coeffs.push(hermite(a, b, h));
+            coeffs.push(septic(a, b, h));
             t += h;
         }
         times.push(t);
@@ -140,7 +158,7 @@ impl TimingLaw {
         for i in 0..n {
             check_stage(i, h[i])?;
             times.push(t);
-            coeffs.push(hermite(ends[i], PathTime { sdd: left[i + 1], ..ends[i + 1] }, h[i]));
+            coeffs.push(quintic(ends[i], PathTime { sdd: left[i + 1], ..ends[i + 1] }, h[i]));
             t += h[i];
         }
         times.push(t);
@@ -218,18 +236,25 @@ impl TimingLaw {
     }
 }
 
-/// `∫₀^d dσ/√x(σ)` for `x(σ) = x0 + 2u0·σ + (u1 − u0)σ²/d` (u linear from u0 to u1), by
-/// 8-point Gauss-Legendre; `None` if `x` is not positive on the stage.
-fn stage_time(d: f64, x0: f64, u0: f64, u1: f64) -> Option<f64> {
+/// `x` at `σ` into a stage of length `d` of the jerk stage's profile: the cubic Hermite
+/// interpolant of `x` from `x[0]` to `x[1]` with the slopes `x' = 2u[0]`, `2u[1]` (so `u = x'/2`
+/// is quadratic; with `x[1] − x[0] = d(u[0] + u[1])` it is linear and `x` quadratic).
+#[inline]
+pub fn stage_x(d: f64, x: [f64; 2], u: [f64; 2], sigma: f64) -> f64 {
+    let t = sigma / d;
+    let (t2, t3) = (t * t, t * t * t);
+    x[0] * (2.0 * t3 - 3.0 * t2 + 1.0) + x[1] * (3.0 * t2 - 2.0 * t3) + 2.0 * d * (u[0] * (t3 - 2.0 * t2 + t) + u[1] * (t3 - t2))
+}
+
+/// `∫₀^d dσ/√x(σ)` for the stage profile of [`stage_x`], by 8-point Gauss-Legendre; `None` if
+/// `x` is not positive at a Gauss point.
+pub fn stage_time(d: f64, x: [f64; 2], u: [f64; 2]) -> Option<f64> {
     const X: [f64; 4] = [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
     const W: [f64; 4] = [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
-    let xs = |g: f64| {
-        let sg = 0.5 * d * (1.0 + g);
-        x0 + 2.0 * u0 * sg + (u1 - u0) * sg * sg / d
-    };
     let mut acc = 0.0;
     for (g, w) in X.iter().zip(W.iter()) {
-        for v in [xs(*g), xs(-*g)] {
+        for g in [*g, -*g] {
+            let v = stage_x(d, x, u, 0.5 * d * (1.0 + g));
             if !(v > 0.0) {
                 return None;
             }
@@ -476,6 +501,94 @@ mod tests {
     use crate::planners::optimal::{plan_time_optimal, OptimalOptions};
     use crate::planners::AnyMotion;
     use crate::{DeltaRobot, JointLimits, Limits};
+
+    /// A small deterministic generator for the tests' random data.
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The septic meets `s, ṡ, s̈, s⃛` at both ends (random data over six orders of magnitude of
+    /// the piece duration), and the quintic `s, ṡ, s̈`.
+    #[test]
+    fn the_hermite_pieces_meet_their_end_conditions() {
+        let mut seed = 7;
+        for _ in 0..200 {
+            // The ends of a random polynomial motion of degree 6 over a piece of 10 µs to 0.1 s.
+            let h = 10f64.powf(-5.0 + 4.0 * lcg(&mut seed));
+            let mut r = || 2.0 * lcg(&mut seed) - 1.0;
+            let c = [r(), 1.0 + r().abs(), 5.0 * r(), 200.0 * r(), 1e4 * r(), 1e5 * r(), 1e6 * r(), 0.0];
+            let (a, b) = (poly(&c, 0.0), poly(&c, h));
+            for (c, jerk) in [(septic(a, b, h), true), (quintic(a, b, h), false)] {
+                for (at, want) in [(poly(&c, 0.0), a), (poly(&c, h), b)] {
+                    let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * (1.0 + y.abs());
+                    assert!(close(at.s, want.s) && close(at.sd, want.sd) && close(at.sdd, want.sdd), "{at:?} vs {want:?} (h = {h})");
+                    assert!(!jerk || close(at.sddd, want.sddd), "{at:?} vs {want:?} (h = {h})");
+                }
+            }
+        }
+    }
+
+    /// The stage profile is the cubic Hermite interpolant of `x` with the slopes `2u`: its ends
+    /// and end slopes (central differences), and its time (8-point Gauss-Legendre) within 2e-7
+    /// of a 20 000-step midpoint sum where x varies by less than 4x over the stage.
+    #[test]
+    fn the_stage_profile_has_its_ends_and_slopes_and_its_time() {
+        let mut seed = 11;
+        for _ in 0..100 {
+            let d = 1e-4 + 3e-3 * lcg(&mut seed);
+            let x = [0.5 + 4.0 * lcg(&mut seed), 0.5 + 4.0 * lcg(&mut seed)];
+            let u = [40.0 * lcg(&mut seed) - 20.0, 40.0 * lcg(&mut seed) - 20.0];
+            let f = |sig: f64| stage_x(d, x, u, sig);
+            assert!((f(0.0) - x[0]).abs() < 1e-12 && (f(d) - x[1]).abs() < 1e-12);
+            // Central differences with one Richardson step: exact for a cubic but for rounding.
+            let diff = |at: f64, e: f64| (f(at + e) - f(at - e)) / (2.0 * e);
+            for (at, want) in [(0.0, u[0]), (d, u[1])] {
+                let slope = (4.0 * diff(at, 0.005 * d) - diff(at, 0.01 * d)) / 3.0;
+                assert!((slope / 2.0 - want).abs() < 1e-6 * (1.0 + want.abs()), "u {} vs {want}", slope / 2.0);
+            }
+            // Where x varies by less than 4x over the stage (as in a plan away from rest).
+            if (0..=100).all(|k| f(d * k as f64 / 100.0) > 0.25 * x[0].max(x[1])) {
+                let m = 20_000;
+                let sum: f64 = (0..m).map(|k| d / m as f64 / f(d * (k as f64 + 0.5) / m as f64).sqrt()).sum();
+                let t = stage_time(d, x, u).unwrap();
+                assert!((t / sum - 1.0).abs() < 2e-7, "{t} vs {sum}");
+            }
+        }
+    }
+
+    /// The law of a jerk-limited plan follows the jerk stage's profile between the nodes: at
+    /// 50 points of every interior piece, `ṡ²` is the cubic Hermite `x` of the piece's end states
+    /// at the law's own `s` (the septic in time and the cubic in arc length are two descriptions
+    /// of one motion), and `s⃛` at both ends is `u'·ṡ` of that cubic.
+    #[test]
+    fn the_jerk_law_follows_its_profile() {
+        let task = PickPlace::new(Vector3::new(-0.14, 0.0, -0.78), Vector3::new(0.14, 0.0, -0.775), -0.75, 0.02, 15.0, 30.0).unwrap();
+        let lim = Limits::joint(JointLimits::symmetric(1.5, 4.0, 70.0).unwrap().with_jerk(2000.0).unwrap()).unwrap();
+        let AnyMotion::Optimal(m) = plan_time_optimal(&task, &DeltaRobot::paper(), &lim, &OptimalOptions::default()).unwrap().motion else {
+            panic!("the time-optimal profile is faster than the slowed paper plan here")
+        };
+        let law = m.law();
+        let n = law.pieces();
+        let mut worst = 0.0f64;
+        for k in 1..n - 1 {
+            let h = law.piece_duration(k);
+            let (a, b) = (law.on_piece(k, 0.0), law.on_piece(k, h));
+            let d = b.s - a.s;
+            let (x, u) = ([a.sd * a.sd, b.sd * b.sd], [a.sdd, b.sdd]);
+            for j in 1..50 {
+                let st = law.on_piece(k, h * j as f64 / 50.0);
+                let want = stage_x(d, x, u, st.s - a.s);
+                worst = worst.max((st.sd * st.sd / want - 1.0).abs());
+            }
+            // u' = x''/2 of the cubic at both ends.
+            let chord = 3.0 * (x[1] - x[0]) / (d * d);
+            let (du0, du1) = (chord - (4.0 * u[0] + 2.0 * u[1]) / d, (2.0 * u[0] + 4.0 * u[1]) / d - chord);
+            assert!((a.sddd - du0 * a.sd).abs() <= 1e-6 * (1.0 + a.sddd.abs()), "piece {k}: {} vs {}", a.sddd, du0 * a.sd);
+            assert!((b.sddd - du1 * b.sd).abs() <= 1e-6 * (1.0 + b.sddd.abs()), "piece {k}: {} vs {}", b.sddd, du1 * b.sd);
+        }
+        assert!(worst < 1e-5, "ṡ² off the profile by {worst:e}");
+    }
 
     /// The `Motion` sampling path (p, v, a without the third derivative) is the full state's p, v,
     /// a, forwards with a resumed cursor and backwards.

@@ -374,6 +374,27 @@ pub fn jerk_rows(set: &ConstraintSet, nodes: &[Node], tight: &Tightening) -> (Ve
     (right, left)
 }
 
+/// The `(x, u)` and jerk rows halfway along every stage (`mids` from [`super::grid::midpoints`]),
+/// scaled by the tighter of the tightenings of the stage's two nodes.
+pub fn mid_rows(set: &ConstraintSet, mids: &[Node], tight: &Tightening) -> (Vec<Vec<Row>>, Vec<Vec<JerkRow>>) {
+    let (mut rows, mut jerk) = (Vec::with_capacity(mids.len()), Vec::with_capacity(mids.len()));
+    let mut buf = Vec::new();
+    for (i, node) in mids.iter().enumerate() {
+        let (a, b) = (tight.f[i], tight.f[i + 1]);
+        let f = [a[0].min(b[0]), a[1].min(b[1]), a[2].min(b[2])];
+        set.rows(node, &mut buf);
+        rows.push(buf.iter().map(|r| scaled(r, f)).collect());
+        let mut jb = Vec::new();
+        set.jerk_rows(node, false, &mut jb);
+        for r in jb.iter_mut() {
+            r.lo *= f[2];
+            r.hi *= f[2];
+        }
+        jerk.push(jb);
+    }
+    (rows, jerk)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
