@@ -31,7 +31,7 @@
 
 use super::constraints::{JerkRow, Row};
 use super::lp::{merge_bounds, solve, BandedLp, SparseRow};
-use super::profile::stage_time;
+use super::profile::profile_stage_time;
 
 /// Relative trust region of the rounds that minimise the linearised duration.
 const TRUST: f64 = 0.25;
@@ -107,13 +107,9 @@ fn merged(g: &[(usize, f64)], sign: f64, xmap: &[(usize, f64)], slope: f64) -> (
     (e, len)
 }
 
-/// The profile's duration: `∫ ds/√x` over the interior stages, `3Δ/ṡ` over the two end arcs
-/// (as [`super::profile::TimingLaw::hermite`]); infinite if `x` is not positive somewhere.
+/// The profile's duration ([`profile_stage_time`] over the stages, as the law takes them).
 pub fn duration(s: &[f64], x: &[f64], u: &[f64]) -> f64 {
-    let n = s.len() - 1;
-    let ends = 3.0 * ((s[1] - s[0]) / x[1].sqrt() + (s[n] - s[n - 1]) / x[n - 1].sqrt());
-    (1..n - 1).map(|i| stage_time(s[i + 1] - s[i], [x[i], x[i + 1]], [u[i], u[i + 1]]).unwrap_or(f64::INFINITY)).sum::<f64>()
-        + if ends.is_nan() { f64::INFINITY } else { ends }
+    (0..s.len() - 1).map(|i| profile_stage_time(s, x, u, i)).sum()
 }
 
 /// Runs the SLP from the linearisation point `(x0, u0)` (as in [`JerkSolution`]); every round

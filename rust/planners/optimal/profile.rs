@@ -124,20 +124,19 @@ impl TimingLaw {
             let (v0, v1) = (x[i].max(0.0).sqrt(), x[i + 1].max(0.0).sqrt());
             let mut a = PathTime { s: s[i], sd: v0, sdd: u[i], sddd: 0.0 };
             let mut b = PathTime { s: s[i + 1], sd: v1, sdd: u[i + 1], sddd: 0.0 };
-            let h = if i == 0 || i + 1 == n {
+            if i == 0 || i + 1 == n {
                 // The end arc s ∝ t³ from rest, or (L − s) ∝ (T − t)³ to rest: the constant jerk
                 // 2x^{3/2}/(9d²) > 0 on both (s̈ rises to or from zero).
                 let v = if i == 0 { v1 } else { v0 };
                 let j = 2.0 * v * v * v / (9.0 * d * d);
                 (a.sddd, b.sddd) = (j, j);
-                3.0 * d / v
             } else {
                 // u' = x''/2 of the cubic Hermite x at both ends.
                 let chord = 3.0 * (x[i + 1] - x[i]) / (d * d);
                 a.sddd = (chord - (4.0 * u[i] + 2.0 * u[i + 1]) / d) * v0;
                 b.sddd = ((2.0 * u[i] + 4.0 * u[i + 1]) / d - chord) * v1;
-                stage_time(d, [x[i], x[i + 1]], [u[i], u[i + 1]]).unwrap_or(f64::INFINITY)
-            };
+            }
+            let h = profile_stage_time(s, x, u, i);
             check_stage(i, h)?;
             times.push(t);
             coeffs.push(septic(a, b, h));
@@ -244,6 +243,19 @@ pub fn stage_x(d: f64, x: [f64; 2], u: [f64; 2], sigma: f64) -> f64 {
     let t = sigma / d;
     let (t2, t3) = (t * t, t * t * t);
     x[0] * (2.0 * t3 - 3.0 * t2 + 1.0) + x[1] * (3.0 * t2 - 2.0 * t3) + 2.0 * d * (u[0] * (t3 - 2.0 * t2 + t) + u[1] * (t3 - t2))
+}
+
+/// The duration of stage `i` of the jerk stage's profile (`x`, `u` at the nodes `s`, as
+/// [`TimingLaw::hermite`] reads them): `3Δ/ṡ` on the two end arcs (`s ∝ t³`), the exact
+/// `∫ ds/√x` of [`stage_x`] on the others; infinite where `x` is not positive.
+pub fn profile_stage_time(s: &[f64], x: &[f64], u: &[f64], i: usize) -> f64 {
+    let n = s.len() - 1;
+    let d = s[i + 1] - s[i];
+    if i == 0 || i + 1 == n {
+        3.0 * d / x[if i == 0 { 1 } else { n - 1 }].max(0.0).sqrt()
+    } else {
+        stage_time(d, [x[i], x[i + 1]], [u[i], u[i + 1]]).unwrap_or(f64::INFINITY)
+    }
 }
 
 /// `∫₀^d dσ/√x(σ)` for the stage profile of [`stage_x`], by 8-point Gauss-Legendre; `None` if

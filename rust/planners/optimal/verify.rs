@@ -375,24 +375,12 @@ pub fn jerk_rows(set: &ConstraintSet, nodes: &[Node], tight: &Tightening) -> (Ve
 }
 
 /// The `(x, u)` and jerk rows halfway along every stage (`mids` from [`super::grid::midpoints`]),
-/// scaled by the tighter of the tightenings of the stage's two nodes.
+/// scaled by the tighter of the tightenings of the stage's two nodes ([`node_rows`] and the
+/// stage-after side of [`jerk_rows`]: no segment joint lies halfway).
 pub fn mid_rows(set: &ConstraintSet, mids: &[Node], tight: &Tightening) -> (Vec<Vec<Row>>, Vec<Vec<JerkRow>>) {
-    let (mut rows, mut jerk) = (Vec::with_capacity(mids.len()), Vec::with_capacity(mids.len()));
-    let mut buf = Vec::new();
-    for (i, node) in mids.iter().enumerate() {
-        let (a, b) = (tight.f[i], tight.f[i + 1]);
-        let f = [a[0].min(b[0]), a[1].min(b[1]), a[2].min(b[2])];
-        set.rows(node, &mut buf);
-        rows.push(buf.iter().map(|r| scaled(r, f)).collect());
-        let mut jb = Vec::new();
-        set.jerk_rows(node, false, &mut jb);
-        for r in jb.iter_mut() {
-            r.lo *= f[2];
-            r.hi *= f[2];
-        }
-        jerk.push(jb);
-    }
-    (rows, jerk)
+    let f = tight.f.windows(2).map(|w| std::array::from_fn(|q| w[0][q].min(w[1][q]))).collect();
+    let halfway = Tightening { f };
+    (node_rows(set, mids, &halfway), jerk_rows(set, mids, &halfway).0)
 }
 
 #[cfg(test)]
