@@ -17,7 +17,10 @@
 //! sub-micrometre exactly on the target. The superposed motion's joint rates are no function of
 //! `(s, ṡ)` alone, so the door path is planned under limits tightened by the frame's share, the
 //! superposed motion is checked on its exact extremes against the real limits, and the tightening
-//! is repeated until they hold.
+//! is repeated until they hold. The first plan of the fixed point goes where a move without jerk
+//! limits would end (~30 % short) and only measures the duration and the frame's share: it runs on
+//! a coarse grid ([`ESTIMATE_NODES`]). A plan that lands but breaks a limit by the frame's share
+//! by a little is slowed uniformly (at most [`MAX_STRETCH`]) instead of planned again.
 //!
 //! **The earliest interception.** The pick time `t_p` is the earliest at which the robot, leaving
 //! its start no earlier than `start_time` (it waits there when it would be early), reaches the
@@ -36,7 +39,7 @@ use crate::motion::cycle::{Cycle, DwellAt, Role};
 use crate::motion::frame::{FrameBlend, Superposed};
 use crate::motion::Motion;
 use crate::planners::any::AnyMotion;
-use crate::planners::fit::fit;
+use crate::planners::fit::{fit, Stretch};
 use crate::planners::optimal::{plan_time_optimal, OptimalOptions};
 use crate::planners::paper::Trajectory;
 use crate::robot::kinematics::DeltaRobot;
@@ -59,6 +62,13 @@ const MAX_REPLANS: usize = 12;
 pub const MAX_CORRECTION: f64 = 5e-3;
 /// The usage a tightening step aims at: a little inside the limit, so that the next plan holds.
 const TIGHTEN_TARGET: f64 = 0.998;
+/// Nodes of the time-optimal planner's grid for a carried move's first plan, which only measures
+/// its duration and the frame's share of the limits (a plan on 100 nodes takes ~0.4 of one on 300
+/// and comes out ~1 % longer: a few tenths of a millimetre of belt travel).
+const ESTIMATE_NODES: usize = 100;
+/// Largest uniform stretch of a carried move that lands but breaks a limit by the frame's share
+/// (1 % of its duration: a jerk limit broken by 2 %), tried before a re-plan under tighter limits.
+const MAX_STRETCH: f64 = 1e-2;
 
 /// How each door move is timed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -290,14 +300,18 @@ fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot
     // without jerk limits (a fraction of the cost; the duration only seeds the fixed point).
     let mut duration = door_move(&task_to((mv.target)(0.0))?, robot, &limits.without_jerk(), &req.planner)?.duration();
     let mut frame = FrameBlend { v_a: mv.v_from, v_g: mv.v_to, t_a: 0.0, t_b: duration, delta: Vector3::zeros() };
-    // The last (tightening, usage) of each order, for the secant step.
-    let mut seen: [Option<(f64, f64)>; 3] = [None; 3];
-    for _ in 0..MAX_REPLANS {
-        let g_star = (mv.target)(duration) - frame.drift(duration);
-        let task = task_to(g_star)?;
-        let inner = door_move(&task, robot, &tightened(limits, f), &req.planner)?;
+    // The first plan of the loop goes to a target that the estimate's duration sets ~30 % short
+    // (a move without jerk is that much faster), so it only measures the duration and the frame's
+    // share of the limits for the next: it runs on a coarse grid ([`ESTIMATE_NODES`]).
+    let estimate = match req.planner {
+        MovePlanner::TimeOptimal(o) if o.nodes > 2 * ESTIMATE_NODES => MovePlanner::TimeOptimal(OptimalOptions { nodes: ESTIMATE_NODES, ..o }),
+        p => p,
+    };
+    // The superposed motion of an inner plan to `g_star` (the correction landing its end on the
+    // target) and its worst usage of each order's limits on its exact extremes.
+    let carry = |inner: AnyMotion, task: &PickPlace, g_star: Vector3<f64>| -> Result<(Superposed<AnyMotion>, [f64; 3])> {
         let t = inner.duration();
-        let mut fr = frame_of(&inner, &task, mv.v_from, mv.v_to);
+        let mut fr = frame_of(&inner, task, mv.v_from, mv.v_to);
         // The correction lands the end on the target at the end time of this plan.
         fr.delta = (mv.target)(t) - (g_star + fr.drift(t));
         let carried = Superposed::new(inner, fr);
@@ -317,11 +331,56 @@ fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot
                 ));
             }
         }
-        let within = worst.iter().all(|u| *u <= 1.0 + crate::limits::LIMIT_TOL);
-        if within && fr.delta.norm() <= MAX_CORRECTION {
+        Ok((carried, worst))
+    };
+    let within = |worst: &[f64; 3]| worst.iter().all(|u| *u <= 1.0 + crate::limits::LIMIT_TOL);
+    // The last (tightening, usage) of each order, for the secant step.
+    let mut seen: [Option<(f64, f64)>; 3] = [None; 3];
+    for round in 0..MAX_REPLANS {
+        let g_star = (mv.target)(duration) - frame.drift(duration);
+        let task = task_to(g_star)?;
+        let tight = tightened(limits, f);
+        // The estimate's plan never ends the loop: the move is the planner's own. What no timing
+        // can make fails alike on the fine grid; anything else is planned there.
+        let estimated = match round == 0 && estimate != req.planner {
+            true => match door_move(&task, robot, &tight, &estimate) {
+                Ok(m) => Some(m),
+                Err(e @ (Error::Unreachable(_) | Error::Singular(_) | Error::InvalidTask(_))) => return Err(e),
+                Err(_) => None,
+            },
+            false => None,
+        };
+        let measuring = estimated.is_some();
+        let inner = match estimated {
+            Some(m) => m,
+            None => door_move(&task, robot, &tight, &req.planner)?,
+        };
+        let t = inner.duration();
+        let (carried, worst) = carry(inner, &task, g_star)?;
+        let landed = carried.frame.delta.norm() <= MAX_CORRECTION && !measuring;
+        if landed && within(&worst) {
             return Ok(carried);
         }
-        (duration, frame) = (t, fr);
+        if landed {
+            // A plan that lands but breaks a limit by the frame's share by a little is slowed
+            // uniformly rather than planned again under tighter limits: the excess over a limit of
+            // order o needs a stretch of about (1 + excess)^(1/o), and a fifth more since the
+            // frame's share does not shrink; its correction and extremes are taken again, twice
+            // at most.
+            let (mut k, mut w) = (1.0f64, worst);
+            for _ in 0..2 {
+                k *= (0..3).map(|o| (1.0 + 1.2 * (w[o] - 1.0).max(0.0)).powf(1.0 / (o + 1) as f64)).fold(1.0f64, f64::max);
+                if k > 1.0 + MAX_STRETCH {
+                    break;
+                }
+                let (stretched, ws) = carry(carried.inner.stretched(k)?, &task, g_star)?;
+                if stretched.frame.delta.norm() <= MAX_CORRECTION && within(&ws) {
+                    return Ok(stretched);
+                }
+                w = ws;
+            }
+        }
+        (duration, frame) = (t, carried.frame);
         // Tighten each order that breaks: the plan's own usage scales with its tightening, the
         // frame's share does not, so a secant on (tightening, usage) once there are two.
         for o in 0..3 {
