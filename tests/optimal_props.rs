@@ -5,8 +5,8 @@
 
 use deltaph::limits::extremes::{extremes, ExtremesRequest};
 use deltaph::planners::optimal::bound::lower_bound;
-use deltaph::planners::optimal::{plan_time_optimal, OptimalOptions, Planner};
-use deltaph::{CartesianLimits, Cursor, DeltaRobot, Error, Limits, Motion, PickPlace, Quantity, Range, Trajectory};
+use deltaph::planners::optimal::{plan_time_optimal, plan_time_optimal_from, OptimalOptions, Planner};
+use deltaph::{AnyMotion, CartesianLimits, Cursor, DeltaRobot, Error, Limits, Motion, PickPlace, Quantity, Range, Trajectory};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
@@ -154,6 +154,39 @@ proptest! {
                 prop_assert!(dist < 1e-9, "sample {k} is {dist:e} m off the door path");
             }
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+    /// A warm start changes where the jerk stage's rounds begin, not what the plan guarantees:
+    /// started from the plan of a move whose end is up to 15 mm away (on 100 nodes, as the belt
+    /// moves' first plans), or from that plan up to 1.3 times slower, the plan keeps every limit
+    /// on a dense resample and its exact extremes and comes within 0.5 % of the cold plan's
+    /// duration (a flat optimum: the rounds may end on another point of it). A start three times
+    /// too slow is not used, nor is any start without a jerk limit: the plan is the cold one, bit
+    /// for bit.
+    #[test]
+    fn a_warm_start_keeps_every_guarantee(task in jerk_task(), shift in (-0.015f64..0.015, -0.015f64..0.015), v in 2.5f64..8.0,
+                                          a in 60.0f64..300.0, jk in 2000.0f64..12000.0, slow in 1.0f64..1.3) {
+        let robot = DeltaRobot::paper();
+        let lim = limits(v, a, Some(jk));
+        let near = PickPlace::new(task.pick, task.place + Vector3::new(shift.0, shift.1, 0.0), task.clearance_z, task.transition, 15.0, 30.0);
+        prop_assume!(near.is_ok());
+        let Ok(first) = plan_time_optimal(&near.unwrap(), &robot, &lim, &options(100)) else { return Ok(()) };
+        let AnyMotion::Optimal(warm) = &first.motion else { return Ok(()) };
+        let cold = plan_time_optimal(&task, &robot, &lim, &options(300)).unwrap();
+        let plan = plan_time_optimal_from(&task, &robot, &lim, &options(300), Some(&warm.stretched(slow))).unwrap();
+        let w = vaj(&dense_usage(&plan.motion, &robot, &lim, 10_000.0));
+        prop_assert!(w[0] <= 1.005 && w[1] <= 1.005 && w[2] <= 1.005, "{w:?}");
+        prop_assert!(plan.margins.iter().all(|m| m.ok()), "exact extremes {:?}", plan.binding);
+        prop_assert!((plan.duration / cold.duration - 1.0).abs() < 5e-3, "warm {} s, cold {} s", plan.duration, cold.duration);
+        let far = plan_time_optimal_from(&task, &robot, &lim, &options(300), Some(&warm.stretched(3.0))).unwrap();
+        prop_assert_eq!(far.duration.to_bits(), cold.duration.to_bits());
+        let free = limits(v, a, None);
+        let (c, f) = (plan_time_optimal(&task, &robot, &free, &options(300)).unwrap(), plan_time_optimal_from(&task, &robot, &free, &options(300), Some(warm)).unwrap());
+        prop_assert_eq!(c.duration.to_bits(), f.duration.to_bits());
     }
 }
 

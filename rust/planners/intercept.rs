@@ -40,7 +40,7 @@ use crate::motion::frame::{FrameBlend, Superposed};
 use crate::motion::Motion;
 use crate::planners::any::AnyMotion;
 use crate::planners::fit::{fit, Stretch};
-use crate::planners::optimal::{plan_time_optimal, OptimalOptions};
+use crate::planners::optimal::{plan_time_optimal_from, OptimalOptions};
 use crate::planners::paper::Trajectory;
 use crate::robot::kinematics::DeltaRobot;
 use crate::task::cell::Cell;
@@ -264,10 +264,17 @@ fn time_at_arc(m: &AnyMotion, s: f64) -> f64 {
     hi
 }
 
-/// Plans the door move of `task` with `planner` under `limits`.
-fn door_move(task: &PickPlace, robot: &DeltaRobot, limits: &Limits, planner: &MovePlanner) -> Result<AnyMotion> {
+/// Plans the door move of `task` with `planner` under `limits`; a time-optimal move starts its
+/// rounds from `warm` when that is one (a plan of a move like it: [`plan_time_optimal_from`]).
+fn door_move(task: &PickPlace, robot: &DeltaRobot, limits: &Limits, planner: &MovePlanner, warm: Option<&AnyMotion>) -> Result<AnyMotion> {
     match planner {
-        MovePlanner::TimeOptimal(o) => Ok(plan_time_optimal(task, robot, limits, o)?.motion),
+        MovePlanner::TimeOptimal(o) => {
+            let warm = match warm {
+                Some(AnyMotion::Optimal(m)) => Some(m),
+                _ => None,
+            };
+            Ok(plan_time_optimal_from(task, robot, limits, o, warm)?.motion)
+        }
         // Slowed uniformly where it breaks a limit (the paper's plan knows none of them): the
         // tightening of a carried move then slows it further.
         MovePlanner::Paper { p1 } => Ok(fit(AnyMotion::Paper(Trajectory::plan(task, *p1, *p1)?), robot, limits)?.motion),
@@ -293,18 +300,20 @@ fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot
     if still {
         let g = (mv.target)(0.0);
         let task = task_to(g)?;
-        return Ok(Superposed::new(door_move(&task, robot, limits, &req.planner)?, FrameBlend::none()));
+        return Ok(Superposed::new(door_move(&task, robot, limits, &req.planner, None)?, FrameBlend::none()));
     }
     let mut f = [1.0f64; 3];
     // The first estimate: the move as if the frame stood still, to the target where it is then,
     // without jerk limits (a fraction of the cost; the duration only seeds the fixed point).
-    let mut duration = door_move(&task_to((mv.target)(0.0))?, robot, &limits.without_jerk(), &req.planner)?.duration();
+    let mut duration = door_move(&task_to((mv.target)(0.0))?, robot, &limits.without_jerk(), &req.planner, None)?.duration();
     let mut frame = FrameBlend { v_a: mv.v_from, v_g: mv.v_to, t_a: 0.0, t_b: duration, delta: Vector3::zeros() };
     // The first plan of the loop goes to a target that the estimate's duration sets ~30 % short
     // (a move without jerk is that much faster), so it only measures the duration and the frame's
     // share of the limits for the next: it runs on a coarse grid ([`ESTIMATE_NODES`]).
     let estimate = match req.planner {
-        MovePlanner::TimeOptimal(o) if o.nodes > 2 * ESTIMATE_NODES => MovePlanner::TimeOptimal(OptimalOptions { nodes: ESTIMATE_NODES, ..o }),
+        MovePlanner::TimeOptimal(o) if o.nodes > 2 * ESTIMATE_NODES => {
+            MovePlanner::TimeOptimal(OptimalOptions { nodes: ESTIMATE_NODES, ..o })
+        }
         p => p,
     };
     // The superposed motion of an inner plan to `g_star` (the correction landing its end on the
@@ -336,6 +345,8 @@ fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot
     let within = |worst: &[f64; 3]| worst.iter().all(|u| *u <= 1.0 + crate::limits::LIMIT_TOL);
     // The last (tightening, usage) of each order, for the secant step.
     let mut seen: [Option<(f64, f64)>; 3] = [None; 3];
+    // The last plan: the next one, to a target a few millimetres away, starts from it.
+    let mut last: Option<AnyMotion> = None;
     for round in 0..MAX_REPLANS {
         let g_star = (mv.target)(duration) - frame.drift(duration);
         let task = task_to(g_star)?;
@@ -343,7 +354,7 @@ fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot
         // The estimate's plan never ends the loop: the move is the planner's own. What no timing
         // can make fails alike on the fine grid; anything else is planned there.
         let estimated = match round == 0 && estimate != req.planner {
-            true => match door_move(&task, robot, &tight, &estimate) {
+            true => match door_move(&task, robot, &tight, &estimate, None) {
                 Ok(m) => Some(m),
                 Err(e @ (Error::Unreachable(_) | Error::Singular(_) | Error::InvalidTask(_))) => return Err(e),
                 Err(_) => None,
@@ -353,8 +364,9 @@ fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot
         let measuring = estimated.is_some();
         let inner = match estimated {
             Some(m) => m,
-            None => door_move(&task, robot, &tight, &req.planner)?,
+            None => door_move(&task, robot, &tight, &req.planner, last.as_ref())?,
         };
+        last = Some(inner.clone());
         let t = inner.duration();
         let (carried, worst) = carry(inner, &task, g_star)?;
         let landed = carried.frame.delta.norm() <= MAX_CORRECTION && !measuring;
@@ -474,7 +486,7 @@ pub fn plan_intercept(req: &InterceptRequest, robot: &DeltaRobot, limits: &Limit
     let mut wait = 0.0f64;
     if t_in > req.start_time && t_in.is_finite() {
         let entry = PickPlace::new(req.start, part.at(t_in), req.clearance_z, req.transition, req.vertical_accel, req.horizontal_accel)?;
-        if let Ok(m) = door_move(&entry, robot, &limits.without_jerk(), &req.planner) {
+        if let Ok(m) = door_move(&entry, robot, &limits.without_jerk(), &req.planner, None) {
             wait = (t_in - req.start_time - m.duration()).max(0.0);
         }
     }

@@ -200,10 +200,27 @@ struct Profile {
 /// rest (a position limit, a torque limit that gravity reaches), naming the limit, the joint and
 /// the place along the path; kinematic errors (`Unreachable`, `Singular`) with the place.
 pub fn plan_time_optimal(task: &PickPlace, robot: &DeltaRobot, limits: &Limits, options: &OptimalOptions) -> Result<OptimalPlan> {
+    plan_time_optimal_from(task, robot, limits, options, None)
+}
+
+/// [`plan_time_optimal`], with the jerk stage's rounds started from `warm`, a time-optimal
+/// motion of a path like this one (a re-plan to a target a few millimetres away, or of the same
+/// move on a coarser grid): its speed profile, mapped onto this path segment by segment, is the
+/// first round's linearisation point, so the rounds start near their end instead
+/// of at the TOPP-RA envelope. Every guarantee of [`plan_time_optimal`] holds whatever `warm` is;
+/// one whose profile here is more than [`WARM_SLOW`] times slower than the TOPP-RA profile is not
+/// used, and `None`, or a problem without a jerk limit, is [`plan_time_optimal`].
+pub fn plan_time_optimal_from(
+    task: &PickPlace,
+    robot: &DeltaRobot,
+    limits: &Limits,
+    options: &OptimalOptions,
+    warm: Option<&OptimalMotion>,
+) -> Result<OptimalPlan> {
     options.check()?;
     let door = DoorPath::new(task)?;
     let jerk_limited = limits.limits_jerk();
-    let (profile, fitted) = match profile(task, &door, robot, limits, options) {
+    let (profile, fitted) = match profile(task, &door, robot, limits, options, warm) {
         Ok(p) => {
             let motion = AnyMotion::Optimal(OptimalMotion::new(*task, door, p.law.clone()));
             let f = fit(motion, robot, limits)?;
@@ -257,6 +274,7 @@ fn profile(
     robot: &DeltaRobot,
     limits: &Limits,
     options: &OptimalOptions,
+    warm: Option<&OptimalMotion>,
 ) -> std::result::Result<Profile, Failure> {
     let s = grid::grid(door, options.nodes);
     let nodes = grid::nodes(door, robot, &s, limits).map_err(Failure::Infeasible)?;
@@ -294,9 +312,13 @@ fn profile(
     let mut tight = Tightening::new(n + 1);
     let (mut rounds, mut jrefine) = (0, 0);
     let mids = grid::midpoints(door, robot, &s, limits).map_err(Failure::Infeasible)?;
-    let mut seed = start_seed(&s, &topp.x, &nodes, limits);
-    // The previous round's s̈ (with `seed`, its linearisation point).
-    let mut seed_u = vec![0.0; n + 1];
+    // The linearisation point of the first round and the previous round's s̈: the TOPP-RA
+    // envelope, or a warm start's profile (then the first round is a round like the others).
+    // A warm start slower than `WARM_SLOW` times the TOPP-RA profile is no start near the
+    // optimum (a round raises ṡ² by at most a quarter): the rounds start from the envelope.
+    let warm = warm.and_then(|m| warm_seed(m, door, &s)).filter(|(x, u)| jerk::duration(&s, x, u) <= WARM_SLOW * topp.law.duration());
+    let from_seed = warm.is_none();
+    let (mut seed, mut seed_u) = warm.unwrap_or_else(|| (start_seed(&s, &topp.x, &nodes, limits), vec![0.0; n + 1]));
     // The best round so far and its duration after its stretch.
     let mut best: Option<(TimingLaw, f64)> = None;
     // The duration (after its stretch) of the best round that needed at most JERK_ACCEPT.
@@ -306,7 +328,7 @@ fn profile(
         let (right, left) = jerk_rows(&set, &nodes, &tight);
         let (mid_rows, mid_jerk) = mid_rows(&set, &mids, &tight);
         let problem = jerk::JerkProblem { s: &s, rows: &rows, right: &right, left: &left, mid_rows: &mid_rows, mid_jerk: &mid_jerk };
-        let sol = jerk::jerk_limited(&problem, &seed, &seed_u, rounds == 0, 1, options.lp_tolerance);
+        let sol = jerk::jerk_limited(&problem, &seed, &seed_u, rounds == 0 && from_seed, 1, options.lp_tolerance);
         // How far the round moved the profile from where its rows were linearised.
         let moved = seed[1..n].iter().zip(&sol.x[1..n]).map(|(a, b)| (a - b).abs() / a.abs().max(f64::MIN_POSITIVE)).fold(0.0f64, f64::max);
         rounds += 1;
@@ -347,9 +369,9 @@ fn profile(
         }
         if ok {
             best_ok = best_ok.min(t);
-            // Converged: no gain, or (after the first round, which starts from the TOPP-RA
-            // envelope) a round that moved no node's ṡ² by `CONVERGED_MOVE`.
-            if !improved || (rounds > 1 && moved < CONVERGED_MOVE) {
+            // Converged: no gain, or (after a first round from the TOPP-RA envelope) a round
+            // that moved no node's ṡ² by `CONVERGED_MOVE`.
+            if !improved || ((rounds > 1 || !from_seed) && moved < CONVERGED_MOVE) {
                 break;
             }
         } else if !(t < best_ok) || jrefine >= options.max_refinements {
@@ -429,6 +451,47 @@ fn infeasible_at<R: AsRef<[Row]>>(door: &DoorPath, s: &[f64], rows: &[R], limits
         }
     }
     Failure::Numerical("no feasible time parameterisation was found (numerical failure of the reachability pass)".to_string())
+}
+
+/// A warm start whose profile takes longer than this many times the TOPP-RA profile's duration
+/// is not used ([`plan_time_optimal_from`]): from a profile 1.5 times too slow the rounds need
+/// four trust-region steps to reach the optimum, from 3 times ten (more than their budget).
+const WARM_SLOW: f64 = 1.5;
+
+/// A warm start's `(ṡ², s̈)` at the nodes `s` of `door`: its law's states at its piece starts (its
+/// nodes), interpolated linearly, each segment of `door` mapped onto the same segment of the warm
+/// start's path by its share of the segment (a move to a target a little further has a longer
+/// top, the same legs and corners: the slow-downs stay on the corners). `None` for a path of other
+/// segments, or a law with a state that is not finite.
+fn warm_seed(m: &OptimalMotion, door: &DoorPath, s: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+    let (law, own) = (m.law(), m.path());
+    let pieces = law.pieces();
+    if pieces < 3 || own.names() != door.names() {
+        return None;
+    }
+    let at: Vec<PathTime> =
+        (0..=pieces).map(|k| if k < pieces { law.on_piece(k, 0.0) } else { law.on_piece(k - 1, law.piece_duration(k - 1)) }).collect();
+    if !at.iter().all(|p| p.s.is_finite() && p.sd.is_finite() && p.sdd.is_finite()) {
+        return None;
+    }
+    let (from, to) = (door.joints(), own.joints());
+    let (mut x, mut u) = (Vec::with_capacity(s.len()), Vec::with_capacity(s.len()));
+    let mut k = 0;
+    for &si in s {
+        let seg = door.segment_at(si);
+        let share = if from[seg + 1] > from[seg] { (si - from[seg]) / (from[seg + 1] - from[seg]) } else { 0.0 };
+        let so = to[seg] + share.clamp(0.0, 1.0) * (to[seg + 1] - to[seg]);
+        while k + 2 < at.len() && at[k + 1].s < so {
+            k += 1;
+        }
+        let (a, b) = (&at[k], &at[k + 1]);
+        let w = if b.s > a.s { ((so - a.s) / (b.s - a.s)).clamp(0.0, 1.0) } else { 0.0 };
+        x.push((a.sd * a.sd + w * (b.sd * b.sd - a.sd * a.sd)).max(0.0));
+        u.push(a.sdd + w * (b.sdd - a.sdd));
+    }
+    let last = s.len() - 1;
+    (x[0], x[last], u[0], u[last]) = (0.0, 0.0, 0.0, 0.0);
+    Some((x, u))
 }
 
 /// The linearisation point of the first SLP round: the TOPP-RA profile, capped near both ends by
