@@ -403,7 +403,11 @@ fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot
                     }
                     _ => f[o] * TIGHTEN_TARGET / worst[o],
                 };
-                seen[o] = Some((f[o], worst[o]));
+                // The estimate's plan, on its coarse grid, uses its limits otherwise than the
+                // planner's own plans: a secant through it would be off.
+                if !measuring {
+                    seen[o] = Some((f[o], worst[o]));
+                }
                 f[o] = next.clamp(0.25 * f[o], 0.9995 * f[o]);
             }
         }
