@@ -19,8 +19,10 @@
 //! superposed motion is checked on its exact extremes against the real limits, and the tightening
 //! is repeated until they hold. The first plan of the fixed point goes where a move without jerk
 //! limits would end (~30 % short) and only measures the duration and the frame's share: it runs on
-//! a coarse grid ([`ESTIMATE_NODES`]). A plan that lands but breaks a limit by the frame's share
-//! by a little is slowed uniformly (at most [`MAX_STRETCH`]) instead of planned again.
+//! a coarse grid (`ESTIMATE_NODES`). A plan that lands but breaks a limit by the frame's share
+//! by a little is slowed uniformly (at most `MAX_STRETCH`) instead of planned again, and every
+//! plan after the first starts from the last one
+//! ([`plan_time_optimal_from`](super::optimal::plan_time_optimal_from)).
 //!
 //! **The earliest interception.** The pick time `t_p` is the earliest at which the robot, leaving
 //! its start no earlier than `start_time` (it waits there when it would be early), reaches the
@@ -353,13 +355,14 @@ fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot
         let tight = tightened(limits, f);
         // The estimate's plan never ends the loop: the move is the planner's own. What no timing
         // can make fails alike on the fine grid; anything else is planned there.
-        let estimated = match round == 0 && estimate != req.planner {
-            true => match door_move(&task, robot, &tight, &estimate, None) {
+        let estimated = if round == 0 && estimate != req.planner {
+            match door_move(&task, robot, &tight, &estimate, None) {
                 Ok(m) => Some(m),
                 Err(e @ (Error::Unreachable(_) | Error::Singular(_) | Error::InvalidTask(_))) => return Err(e),
                 Err(_) => None,
-            },
-            false => None,
+            }
+        } else {
+            None
         };
         let measuring = estimated.is_some();
         let inner = match estimated {

@@ -13,7 +13,8 @@
 //!    plan's `bound`. Without a jerk limit it is the plan, solved on a grid up to 8 times finer
 //!    and made a law on the nodes ([`topp`]); with one, it seeds the jerk stage as solved on the
 //!    nodes themselves.
-//! 4. With a jerk limit, sequential LPs over `x` and `s̈` with the jerk rows linearised
+//! 4. With a jerk limit, sequential LPs over `x` and `s̈` (from the TOPP-RA profile, or from a
+//!    warm start: [`plan_time_optimal_from`]) with the jerk rows linearised
 //!    conservatively at the nodes and halfway between them ([`jerk`], solved by the banded
 //!    interior point of [`lp`]) give a profile with continuous, piecewise quadratic acceleration,
 //!    turned into a C² timing law of septic pieces that keeps the profile's jerk at every node
@@ -206,10 +207,10 @@ pub fn plan_time_optimal(task: &PickPlace, robot: &DeltaRobot, limits: &Limits, 
 /// [`plan_time_optimal`], with the jerk stage's rounds started from `warm`, a time-optimal
 /// motion of a path like this one (a re-plan to a target a few millimetres away, or of the same
 /// move on a coarser grid): its speed profile, mapped onto this path segment by segment, is the
-/// first round's linearisation point, so the rounds start near their end instead
-/// of at the TOPP-RA envelope. Every guarantee of [`plan_time_optimal`] holds whatever `warm` is;
-/// one whose profile here is more than [`WARM_SLOW`] times slower than the TOPP-RA profile is not
-/// used, and `None`, or a problem without a jerk limit, is [`plan_time_optimal`].
+/// first round's linearisation point, so the rounds start near their end instead of at the
+/// TOPP-RA envelope. Every guarantee of [`plan_time_optimal`] holds whatever `warm` is; one whose
+/// profile here is more than `WARM_SLOW` (1.5) times slower than the TOPP-RA profile is not used,
+/// and `None`, or a problem without a jerk limit, is [`plan_time_optimal`].
 pub fn plan_time_optimal_from(
     task: &PickPlace,
     robot: &DeltaRobot,
