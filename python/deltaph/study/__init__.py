@@ -202,12 +202,11 @@ class PayloadTable:
                     p1 = f"{e.p1:7.4f}" if e.p1 is not None else f"{'—':>7}"
                     named = e.binding_margins
                     any_tie |= len(named) > 1
+                    row = f"{head} {e.planner:>12} {e.duration:10.5f} {e.picks_per_minute:9.1f} {p1}  "
                     if e.limited_by == "bound":
                         any_bound = True
-                        text = "none: p1 at its upper bound (most used " + (short_margin(named[0]) if named else "—") + ")"
-                        lines.append(f"{head} {e.planner:>12} {e.duration:10.5f} {e.picks_per_minute:9.1f} {p1}  {text}")
+                        lines.append(row + "none: p1 at its upper bound (most used " + (short_margin(named[0]) if named else "—") + ")")
                         continue
-                    row = f"{head} {e.planner:>12} {e.duration:10.5f} {e.picks_per_minute:9.1f} {p1}  "
                     indent = " " * len(row)
                     parts = [short_margin(m) for m in named] or ["—"]
                     for k, part in enumerate(parts):

@@ -359,28 +359,33 @@ pub fn scaled(row: &Row, f: [f64; 3]) -> Row {
 /// The jerk rows of every node on the stage after it (`right`) and before it (`left`), scaled by
 /// the node's jerk tightening.
 pub fn jerk_rows(set: &ConstraintSet, nodes: &[Node], tight: &Tightening) -> (Vec<Vec<JerkRow>>, Vec<Vec<JerkRow>>) {
-    let (mut right, mut left) = (Vec::with_capacity(nodes.len()), Vec::with_capacity(nodes.len()));
+    (jerk_side(set, nodes, tight, false), jerk_side(set, nodes, tight, true))
+}
+
+/// One side of [`jerk_rows`]: every node's jerk rows on the stage before it (`left`) or after it.
+fn jerk_side(set: &ConstraintSet, nodes: &[Node], tight: &Tightening, left: bool) -> Vec<Vec<JerkRow>> {
     let mut buf = Vec::new();
-    for (i, node) in nodes.iter().enumerate() {
-        for (side, out) in [(false, &mut right), (true, &mut left)] {
-            set.jerk_rows(node, side, &mut buf);
+    nodes
+        .iter()
+        .enumerate()
+        .map(|(i, node)| {
+            set.jerk_rows(node, left, &mut buf);
             for r in buf.iter_mut() {
                 r.lo *= tight.f[i][2];
                 r.hi *= tight.f[i][2];
             }
-            out.push(buf.clone());
-        }
-    }
-    (right, left)
+            buf.clone()
+        })
+        .collect()
 }
 
 /// The `(x, u)` and jerk rows halfway along every stage (`mids` from [`super::grid::midpoints`]),
 /// scaled by the tighter of the tightenings of the stage's two nodes ([`node_rows`] and the
-/// stage-after side of [`jerk_rows`]: no segment joint lies halfway).
+/// stage-after side of [`jerk_rows`]: no segment joint lies halfway, so the sides agree).
 pub fn mid_rows(set: &ConstraintSet, mids: &[Node], tight: &Tightening) -> (Vec<Vec<Row>>, Vec<Vec<JerkRow>>) {
     let f = tight.f.windows(2).map(|w| std::array::from_fn(|q| w[0][q].min(w[1][q]))).collect();
     let halfway = Tightening { f };
-    (node_rows(set, mids, &halfway), jerk_rows(set, mids, &halfway).0)
+    (node_rows(set, mids, &halfway), jerk_side(set, mids, &halfway, false))
 }
 
 #[cfg(test)]
