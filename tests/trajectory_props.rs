@@ -97,17 +97,22 @@ proptest! {
         let mut bounds: Vec<f64> = tr.phases().iter().map(|p| p.start_time).collect();
         bounds.push(tr.duration());
         for tb in bounds {
-            // One-sided limits, extrapolated linearly in the offset so that a large (finite) jerk
-            // does not read as a jump: jump(ε) ≈ D + Jε gives D ≈ 2·jump(ε) − jump(2ε).
+            // One-sided limits, extrapolated in the offset so that a large (finite) jerk does not
+            // read as a jump: jump(ε) ≈ D + Jε + Cε² gives D ≈ (8·jump(ε) − 6·jump(2ε) + jump(4ε))/3.
+            // The quadratic term matters: a phase can last 0.1 µs (a short straight between two
+            // transitions), where the acceleration's curvature in time is ~1e16 m/s⁴.
             let jump = |e: f64| {
                 let (l, r) = (tr.at_time(tb - e).unwrap(), tr.at_time(tb + e).unwrap());
                 (r.p - l.p, r.v - l.v, r.a - l.a, l.a.amax())
             };
-            let (j1, j2) = (jump(1e-11), jump(2e-11));
-            let (dp, dv, da) = (2.0 * j1.0 - j2.0, 2.0 * j1.1 - j2.1, 2.0 * j1.2 - j2.2);
+            let (j1, j2, j4) = (jump(1e-11), jump(2e-11), jump(4e-11));
+            let x = |a: Vector3<f64>, b: Vector3<f64>, c: Vector3<f64>| (8.0 * a - 6.0 * b + c) / 3.0;
+            let (dp, dv, da) = (x(j1.0, j2.0, j4.0), x(j1.1, j2.1, j4.1), x(j1.2, j2.2, j4.2));
             prop_assert!(dp.amax() < 1e-12, "p jumps at {tb}: {dp:?}");
             prop_assert!(dv.amax() < 1e-8, "v jumps at {tb}: {dv:?}");
-            prop_assert!(da.amax() < 1e-6 * (1.0 + j1.3), "a jumps at {tb}: {da:?}");
+            // The times tb ± ε are rounded to 1e-16 s: 1e-5 of ε, so a steep side's jump(ε) ≈ Jε
+            // carries 1e-5 of itself as noise.
+            prop_assert!(da.amax() < 1e-6 * (1.0 + j1.3) + 1e-4 * j4.2.amax(), "a jumps at {tb}: {da:?}");
         }
         let end = tr.at_time(tr.duration()).unwrap();
         prop_assert_eq!(end.p, task.place);
