@@ -1,4 +1,4 @@
-"""Draws the pictures of docs/concepts/line.md: a two-station line at 0.3 m/s and 150 parts a
+"""Draws the pictures of docs/concepts/line.md: a two-station line at 0.3 m/s and 200 parts a
 minute (its Gantt chart and its 3-D view in headless Chromium) and a small sweep of belt speed and
 arrival rate (the misses).
 
@@ -28,7 +28,7 @@ def line(n: int, speed: float) -> deltaph.Line:
     belt = deltaph.Conveyor(direction=(1.0, 0.0, 0.0), speed=speed)
     stations = [
         deltaph.Station(
-            robot=ROBOT, origin=(0.6 * i, 0.0, 0.0), limits=LIMITS, place=(0.6 * i + 0.15, -0.12, -0.78), clearance_z=-0.75, transition=0.02
+            robot=ROBOT, origin=(1.0 * i, 0.0, 0.0), limits=LIMITS, place=(1.0 * i + 0.15, -0.12, -0.78), clearance_z=-0.75, transition=0.02
         )
         for i in range(n)
     ]
@@ -37,9 +37,9 @@ def line(n: int, speed: float) -> deltaph.Line:
 
 def main() -> int:
     two = line(2, 0.3)
-    parts = deltaph.arrivals(rate_per_min=150.0, start=(-0.6, 0.0, -0.8), lateral=(-0.08, 0.08), duration=8.0, conveyor=two.infeed, seed=5)
-    res = two.simulate(parts, duration=8.0)
-    plot_line_gantt(res, IMG / "line_gantt.png", title="2 stations, 0.3 m/s, 150 parts/min")
+    parts = deltaph.arrivals(rate_per_min=200.0, start=(-0.6, 0.0, -0.8), lateral=(-0.08, 0.08), duration=12.0, conveyor=two.infeed, seed=5)
+    res = two.simulate(parts, duration=12.0)
+    plot_line_gantt(res, IMG / "line_gantt.png", title="2 stations 1 m apart, 0.3 m/s, 200 parts/min")
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     if chromium is not None:
         with tempfile.TemporaryDirectory() as tmp:
@@ -52,7 +52,7 @@ def main() -> int:
                 "--hide-scrollbars",
                 f"--screenshot={IMG / 'line_view.png'}",
             ]
-            cmd += ["--window-size=1000,720", "--virtual-time-budget=5000", page.as_uri() + "#t=3.0"]
+            cmd += ["--window-size=1000,720", "--virtual-time-budget=5000", page.as_uri() + "#t=8.0"]
             subprocess.run(cmd, check=True, capture_output=True, timeout=120)
     sweep = line_sweep(
         line(1, 0.3),

@@ -216,3 +216,24 @@ fn a_part_seen_far_upstream_is_picked_where_the_belt_passes_the_robot() {
     let job = plan_intercept(&request(part, place, place.position, 0.05, 0.0), &robot, &limits, None).unwrap();
     assert!(job.pick_point.x.abs() < 0.7 && job.pick_time > 1.5 / 0.5, "{:?} at {}", job.pick_point, job.pick_time);
 }
+
+/// A robot free before a part is seen does not leave for it until it is seen, even where the part
+/// could have been met earlier (seen inside the robot's reach, its window reaching back upstream):
+/// the job waits at its start until the part's time, and picks it downstream of where it was seen.
+#[test]
+fn a_robot_does_not_leave_for_a_part_before_it_is_seen() {
+    let robot = DeltaRobot::paper();
+    let limits = common::limits(8.0, 300.0, None);
+    let b = belt(0.0, 0.2);
+    let place = Part::fixed(Vector3::new(0.15, -0.12, -0.78)).unwrap();
+    for seen in [0.0, 0.3, 1.0] {
+        let part = Part::new(Vector3::new(0.05, 0.05, -0.8), seen, b).unwrap();
+        let w = default_window(&part, &robot, CLEARANCE_Z + TRANSITION, &limits).unwrap();
+        assert!(w.from < 0.0, "the window reaches back upstream: ({}, {})", w.from, w.to);
+        let job = plan_intercept(&request(part, place, place.position, 0.05, 0.0), &robot, &limits, None).unwrap();
+        assert!(job.depart_time >= seen - 1e-12, "departs at {} for a part seen at {seen}", job.depart_time);
+        assert!(job.pick_point.x >= 0.05, "picked at {:?}, upstream of where it was seen", job.pick_point);
+        let (p, _) = tool(&job.motion, job.depart_time); // the job's t = 0 is start_time 0
+        assert!((p - place.position).norm() < 1e-9, "moved before departing: {p:?}");
+    }
+}

@@ -74,10 +74,13 @@ proptest! {
         let plan = plan_time_optimal(&task, &robot, &lim, &options()).unwrap();
         let (used, _) = dense_torque(&plan, &robot, &dynamics);
         prop_assert!(used <= tau * (1.0 + 1e-6), "peak torque {used} N·m over the limit {tau} N·m");
-        // Without jerk TOPP-RA is exact on its grid: an added limit cannot shorten it. The jerk
-        // stage is a sequential LP (a local method): within 0.2 %, as in `optimal_props.rs`.
-        let tol = if jerk.is_none() { 1e-9 } else { 2e-3 };
-        prop_assert!(plan.duration >= free.duration * (1.0 - tol), "{} < {}", plan.duration, free.duration);
+        // Not shorter to within the plans' own accuracy, 0.2 %: the jerk stage is a sequential LP
+        // (a local method, as in `optimal_props.rs`), and without jerk TOPP-RA is exact on its
+        // grid but the timing law's nodes are placed from the profile, so the two plans' laws
+        // are not on the same grid. On 120 nodes a free plan is up to ~0.1 % above its converged
+        // duration: one task came out 0.03 % shorter with the torque limit than without (its
+        // regression case), both above the 4800-node free plan.
+        prop_assert!(plan.duration >= free.duration * (1.0 - 2e-3), "{} < {}", plan.duration, free.duration);
         prop_assert!(plan.duration >= plan.bound * (1.0 - 1e-12));
         // Tighter torque limit, heavier payload: never shorter (to the planner's tolerances).
         let tight_tau = rest + 0.9 * (tau - rest);

@@ -12,12 +12,19 @@ claims it (so no part is claimed twice), and a part that no station can reach in
 with every station's reason:
 
 - ``"first-come"``: upstream first (stations sorted by how far along the belt their origin is);
-  adding a station downstream never misses more parts on the same arrivals (the upstream stations'
-  choices do not change, the new one only takes what they left);
+  adding a station downstream never misses more parts on the same arrivals while no part is
+  refused for clearance (below: the upstream stations' choices do not change, the new one only
+  takes what they left);
 - ``"nearest"``: every station plans the part, the earliest pick wins (the most planning);
 - ``"share"``: the station furthest below its share of the picks so far (``Line.shares``, load
   percentages as vendors' controllers use) first, then the others upstream first. Adding a station
   changes every share, so a share line can miss more with a station more.
+
+Stations reach into each other's space. With ``Line.avoid_collisions`` (the default) a station
+does not take a part whose move would bring its links within ``Line.link_clearance`` of another
+station's planned motion or of where it stands (the part goes on to the next station; the
+first-come promise then holds only while no part is refused so). Every simulation reports how
+close every two stations came (``LineResult.clearances``, :class:`StationClearance`).
 """
 
 from __future__ import annotations
@@ -25,12 +32,13 @@ from __future__ import annotations
 import csv
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
-from deltaph import _core
+from deltaph import _core, mechanism
 from deltaph._core import (
     CartesianLimits,
     Cell,
@@ -50,8 +58,13 @@ from deltaph._core import (
 STRATEGIES = ("first-come", "nearest", "share")
 #: Most parts one simulation plans (each is one to N interception plans).
 MAX_PARTS = 100_000
+#: The rate (Hz) at which a line's check of its stations against each other samples the mechanisms.
+CLEARANCE_RATE_HZ = 1000.0
+#: Samples per block of the check's pruning by bounding boxes (see ``_pair_clearance``).
+_CLEARANCE_BLOCK = 50
 
 Point = tuple[float, float, float]
+F64 = NDArray[np.float64]
 
 
 def _point(value: Sequence[float], what: str) -> Point:
@@ -144,7 +157,9 @@ class Station:
 @dataclass(frozen=True)
 class PartResult:
     """What became of one part: ``picked_by`` (station index, or None when missed), when it was
-    picked and placed (s, the line's clock), and for a missed part every station's ``reason``."""
+    picked and placed (s, the line's clock), for a missed part every station's ``reason``, and the
+    stations that could have picked it but did not, as their move would have come within
+    ``link_clearance`` of another station (``refused_by``, with ``avoid_collisions``)."""
 
     index: int
     part: Part
@@ -152,6 +167,7 @@ class PartResult:
     pick_time: float | None
     place_time: float | None
     reason: str | None
+    refused_by: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -169,14 +185,51 @@ class StationResult:
 
 
 @dataclass(frozen=True)
+class StationClearance:
+    """How close the mechanisms of two stations (indices ``stations``) come over a simulation.
+
+    Each mechanism is its links' centrelines (:data:`deltaph.mechanism.LINKS`: upper arms,
+    forearms, platform edges) at the planned joint angles, sampled at :data:`CLEARANCE_RATE_HZ` over
+    the simulated time (a station holds its last pose after its last job). ``distance`` (m) is the
+    least distance between the two sets of segments at the samples, exact there, reached at
+    ``time`` (s) between the ``links`` named (the first station's, the second's). Between two samples
+    every point of a link moves at most as fast as its ends (an elbow at ``r_f |θ̇|``, a platform
+    joint at the platform's speed), so the distance changes at most at the sum ``L`` of the two
+    mechanisms' speeds, bounded on each interval by the larger end value plus ``h/2`` times the
+    larger end acceleration; ``lower_bound = min over intervals of (d_k + d_k+1 − L·h)/2`` bounds the
+    true distance (exact to first order in ``h``, as the partitions' chord error). The pair is
+    ``clear`` when ``lower_bound`` is at least ``required``: :attr:`Line.link_clearance`, the links'
+    thickness and a margin."""
+
+    stations: tuple[int, int]
+    distance: float
+    lower_bound: float
+    time: float
+    links: tuple[str, str]
+    required: float
+
+    @property
+    def clear(self) -> bool:
+        """True when the two mechanisms keep at least ``required`` apart between the samples too."""
+        return self.lower_bound >= self.required
+
+
+@dataclass(frozen=True)
 class LineResult:
     """A simulation: one ``PartResult`` per part (in the order given), one ``StationResult`` per
-    station, the number of parts missed and the simulated duration (s)."""
+    station, the number of parts missed, the simulated duration (s) and, for every two stations
+    whose mechanisms can reach each other, how close they came (``clearances``)."""
 
     parts: list[PartResult]
     stations: list[StationResult]
     missed: int
     duration: float
+    clearances: list[StationClearance] = field(default_factory=list)
+
+    @property
+    def collisions(self) -> list[StationClearance]:
+        """The pairs of stations that come closer than the line's ``link_clearance``."""
+        return [c for c in self.clearances if not c.clear]
 
     @property
     def picks_per_minute(self) -> float:
@@ -200,12 +253,21 @@ class _State:
 @dataclass(frozen=True)
 class Line:
     """Stations along one ``infeed`` belt, sharing its parts by ``strategy`` (``"first-come"``,
-    ``"nearest"``, ``"share"`` with ``shares``: one load fraction per station, normalised here)."""
+    ``"nearest"``, ``"share"`` with ``shares``: one load fraction per station, normalised here),
+    keeping ``link_clearance`` (m) between any two stations' links when ``avoid_collisions``."""
 
     infeed: Conveyor
     stations: Sequence[Station]
     strategy: str = "first-come"
     shares: Sequence[float] | None = None
+    #: The least distance (m) between the link centrelines of two stations that counts as clear:
+    #: the links' radii plus a margin (see :class:`StationClearance`).
+    link_clearance: float = 0.05
+    #: True: a station does not take a part whose move would come closer than ``link_clearance``
+    #: to another station's planned motion (the part goes to the next station, or is missed with
+    #: that reason). False: the stations plan as if alone, and ``LineResult.collisions`` says where
+    #: they would meet.
+    avoid_collisions: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.infeed, Conveyor):
@@ -219,10 +281,15 @@ class Line:
                 raise InvalidInputError("strategy='share' needs shares: one load fraction per station (e.g. [0.5, 0.5])")
             if not all(isinstance(x, (int, float)) and math.isfinite(x) and x > 0 for x in self.shares):
                 raise InvalidInputError(f"shares must be positive numbers, got {list(self.shares)!r}")
+        c = self.link_clearance
+        if not (isinstance(c, (int, float)) and math.isfinite(c) and c >= 0):
+            raise InvalidInputError(f"link_clearance must be a distance >= 0 in m (the links' radii plus a margin), got {c!r}")
+        if not isinstance(self.avoid_collisions, bool):
+            raise InvalidInputError(f"avoid_collisions must be True or False, got {self.avoid_collisions!r}")
 
     def with_infeed(self, infeed: Conveyor) -> Line:
         """The same line on another belt (a sweep's belt speed)."""
-        return Line(infeed=infeed, stations=self.stations, strategy=self.strategy, shares=self.shares)
+        return replace(self, infeed=infeed)
 
     def upstream_order(self) -> list[int]:
         """Station indices from upstream to downstream (along the belt's direction)."""
@@ -242,6 +309,8 @@ class Line:
             if not isinstance(p, Part):
                 raise TypeError(f"parts[{i}] must be a deltaph.Part, got {type(p).__name__}")
         states = [_State(point=s.local_start()) for s in self.stations]
+        if self.avoid_collisions:
+            self._check_start()
         order = sorted(range(len(parts)), key=lambda i: (parts[i].time, i))
         results: list[PartResult | None] = [None] * len(parts)
         upstream = self.upstream_order()
@@ -259,9 +328,14 @@ class Line:
             else:
                 candidates = upstream
             best: tuple[int, _core.InterceptResult] | None = None
+            refused: list[int] = []
             for k in candidates:
                 job = self._try(k, part, states[k], reasons)
                 if job is None:
+                    continue
+                if self.avoid_collisions and (why := self._collision(k, job, states)) is not None:
+                    reasons.append(why)
+                    refused.append(k)
                     continue
                 if self.strategy != "nearest":
                     best = (k, job)
@@ -269,13 +343,13 @@ class Line:
                 if best is None or job.pick_time < best[1].pick_time:
                     best = (k, job)
             if best is None:
-                results[i] = PartResult(i, part, None, None, None, "; ".join(reasons))
+                results[i] = PartResult(i, part, None, None, None, "; ".join(reasons), tuple(refused))
             else:
                 k, job = best
                 st = states[k]
                 st.time, st.point, st.velocity = job.end_time, job.end_point, job.end_velocity
                 st.jobs.append(job)
-                results[i] = PartResult(i, part, k, job.pick_time, job.place_time, None)
+                results[i] = PartResult(i, part, k, job.pick_time, job.place_time, None, tuple(refused))
             if progress is not None:
                 progress(done, len(parts))
         out = [r for r in results if r is not None]
@@ -283,12 +357,59 @@ class Line:
         horizon = float(duration) if duration is not None else max([*ends, 0.0])
         if not (math.isfinite(horizon) and horizon > 0):
             raise InvalidInputError(f"duration must be a finite number of seconds > 0, got {duration!r}")
+        stations = [self._station_result(s, horizon) for s in states]
         return LineResult(
             parts=out,
-            stations=[self._station_result(s, horizon) for s in states],
+            stations=stations,
             missed=sum(1 for r in out if r.picked_by is None),
             duration=horizon,
+            clearances=self.station_clearances(stations, horizon),
         )
+
+    def station_clearances(self, stations: Sequence[StationResult], duration: float) -> list[StationClearance]:
+        """How close every two stations come over ``[0, duration]`` (see :class:`StationClearance`),
+        sampled at :data:`CLEARANCE_RATE_HZ`; pairs whose whole motions' bounding boxes stay more
+        than ``link_clearance`` apart (between the samples too) are left out."""
+        times = _clearance_times(0.0, duration)
+        tracks = [_Track(s, r.jobs).links(times) for s, r in zip(self.stations, stations, strict=True)]
+        out = []
+        for i in range(len(tracks)):
+            for j in range(i + 1, len(tracks)):
+                c = _pair_clearance((i, j), tracks[i], tracks[j], times, self.link_clearance)
+                if c is not None:
+                    out.append(c)
+        return out
+
+    def _check_start(self) -> None:
+        """Stations that stand too close at their start poses would refuse every part: say so."""
+        still = _clearance_times(0.0, 0.0)
+        tracks = [_Track(s, []).links(still) for s in self.stations]
+        for i in range(len(tracks)):
+            for j in range(i + 1, len(tracks)):
+                c = _pair_clearance((i, j), tracks[i], tracks[j], still, self.link_clearance)
+                if c is not None and not c.clear:
+                    raise InvalidInputError(
+                        f"stations {i} and {j} stand {1e3 * c.distance:.1f} mm apart at their start poses ({c.links[0]} / "
+                        f"{c.links[1]}), closer than link_clearance = {1e3 * self.link_clearance:.1f} mm: move their origins apart "
+                        "or start them elsewhere (Station.start)"
+                    )
+
+    def _collision(self, k: int, job: _core.InterceptResult, states: Sequence[_State]) -> str | None:
+        """Why station ``k`` cannot take ``job`` (its motion would come closer than
+        ``link_clearance`` to another station's planned motion), or None."""
+        times = _clearance_times(job.start_time, job.end_time)
+        mine = _Track(self.stations[k], [*states[k].jobs, job]).links(times)
+        for j, st in enumerate(states):
+            if j == k:
+                continue
+            c = _pair_clearance((k, j), mine, _Track(self.stations[j], st.jobs).links(times), times, self.link_clearance)
+            # 1 µm over: the line's own check, on the same samples, then finds it clear too.
+            if c is not None and c.lower_bound < self.link_clearance + 1e-6:
+                return (
+                    f"station {k}: its move would come within {1e3 * max(c.lower_bound, 0.0):.1f} mm of station {j} "
+                    f"({c.links[0]} / {c.links[1]} at t = {c.time:.3f} s; link_clearance {1e3 * self.link_clearance:.1f} mm)"
+                )
+        return None
 
     def _try(self, k: int, part: Part, st: _State, reasons: list[str]) -> _core.InterceptResult | None:
         s = self.stations[k]
@@ -334,6 +455,114 @@ class Line:
             worst_use=max((j.binding.used for j in st.jobs), default=0.0),
             trajectory=trajectory,
         )
+
+
+@dataclass(frozen=True)
+class _Track:
+    """A station's motion on the line's clock: its jobs (contiguous, in order) from its start point
+    (base frame); before the first it stands at the start, after the last it holds the last pose."""
+
+    station: Station
+    jobs: Sequence[_core.InterceptResult]
+
+    def sample(self, times: F64) -> tuple[F64, F64, F64]:
+        """Platform position, velocity and acceleration (M, 3) in the base frame at ``times``."""
+        p = np.tile(np.asarray(self.station.local_start(), dtype=float), (len(times), 1))
+        v, a = np.zeros_like(p), np.zeros_like(p)
+        if not self.jobs:
+            return p, v, a
+        starts = np.array([j.start_time for j in self.jobs])
+        which = np.searchsorted(starts, times, side="right") - 1
+        for k in np.unique(which[which >= 0]):
+            job = self.jobs[int(k)]
+            m = which == k
+            local = times[m] - job.start_time
+            tr = job.trajectory
+            pk, vk, ak = (np.asarray(x, dtype=float) for x in tr.sample(np.minimum(local, tr.duration)))
+            held = local > tr.duration
+            vk[held], ak[held] = 0.0, 0.0
+            p[m], v[m], a[m] = pk, vk, ak
+        return p, v, a
+
+    def links(self, times: F64) -> tuple[F64, F64, F64]:
+        """The link segments' end points (M, 18, 3: the starts of :data:`deltaph.mechanism.LINKS`,
+        then their ends; line coordinates), a bound on how fast any point of them moves (M,) m/s,
+        and on how fast that bound changes (M,) m/s² (see :class:`StationClearance`)."""
+        r = self.station.robot
+        p, v, a = self.sample(times)
+        theta, omega, alpha = (np.asarray(x, dtype=float) for x in r.joint_motion(p, v, a))
+        start, end = mechanism.segments(r, theta, p, self.station.origin)
+        speed = np.maximum(r.upper_arm * np.abs(omega).max(axis=1), np.linalg.norm(v, axis=1))
+        rate = np.maximum(r.upper_arm * np.abs(alpha).max(axis=1), np.linalg.norm(a, axis=1))
+        return np.concatenate([start, end], axis=1), speed, rate
+
+
+def _clearance_times(start: float, end: float) -> F64:
+    """The check's samples covering ``[start, end]``: the line clock's multiples of
+    ``1 / CLEARANCE_RATE_HZ`` from the last at or before ``start`` to the first at or after ``end``, so
+    a job's check and the whole line's see the same samples."""
+    lo = math.floor(start * CLEARANCE_RATE_HZ)
+    hi = max(lo + 1, math.ceil(end * CLEARANCE_RATE_HZ))
+    return np.arange(max(lo, 0), hi + 1) / CLEARANCE_RATE_HZ
+
+
+_Links = tuple[F64, F64, F64]
+
+
+def _pair_clearance(pair: tuple[int, int], first: _Links, second: _Links, times: F64, required: float) -> StationClearance | None:
+    """:class:`StationClearance` of two mechanisms' ``links`` (:meth:`_Track.links`) at ``times``,
+    or None when their bounding boxes over all of it stay more than ``required`` apart. The exact
+    distances are computed only on blocks of samples where the boxes come within reach of
+    ``required`` or of the least distance so far; elsewhere the boxes' gap bounds them."""
+    n = len(times)
+    pa, speed_a, rate_a = first
+    pb, speed_b, rate_b = second
+    h = np.diff(times)
+    lip = np.maximum(speed_a[:-1], speed_a[1:]) + np.maximum(speed_b[:-1], speed_b[1:])
+    lip = lip + 0.5 * h * (np.maximum(rate_a[:-1], rate_a[1:]) + np.maximum(rate_b[:-1], rate_b[1:]))
+    slack = lip * h  # per interval: (d_k + d_k+1 − L·h)/2 is its bound
+    # Blocks of samples [s, e] (overlapping by one, so each interval is in one block).
+    starts = np.arange(0, n - 1, _CLEARANCE_BLOCK)
+    ends = np.minimum(starts + _CLEARANCE_BLOCK, n - 1)
+    lo_a, hi_a = np.minimum.reduceat(pa.min(axis=1), starts), np.maximum.reduceat(pa.max(axis=1), starts)
+    lo_b, hi_b = np.minimum.reduceat(pb.min(axis=1), starts), np.maximum.reduceat(pb.max(axis=1), starts)
+    # reduceat covers [s, next s); add each block's last sample.
+    lo_a, hi_a = np.minimum(lo_a, pa[ends].min(axis=1)), np.maximum(hi_a, pa[ends].max(axis=1))
+    lo_b, hi_b = np.minimum(lo_b, pb[ends].min(axis=1)), np.maximum(hi_b, pb[ends].max(axis=1))
+    gap = np.linalg.norm(np.maximum(0.0, np.maximum(lo_b - hi_a, lo_a - hi_b)), axis=1)
+    gap_bound = gap - 0.5 * np.maximum.reduceat(slack, starts)
+    if gap_bound.min() > required + 1e-3:
+        return None
+    d = np.full(n, np.inf)
+    pair_at = np.zeros(n, dtype=np.int64)
+    done = np.zeros(len(starts), dtype=bool)
+
+    def exact(blocks: NDArray[np.bool_]) -> None:
+        todo = blocks & ~done
+        rows = np.zeros(n, dtype=bool)
+        for c in np.flatnonzero(todo):
+            rows[starts[c] : ends[c] + 1] = True
+        rows &= ~np.isfinite(d)
+        done[todo] = True
+        idx = np.flatnonzero(rows)
+        for lo in range(0, len(idx), 4096):
+            r = idx[lo : lo + 4096]
+            dd = mechanism.segment_distance(pa[r, :9, None], pa[r, 9:, None], pb[r, None, :9], pb[r, None, 9:]).reshape(len(r), -1)
+            k = np.argmin(dd, axis=1)
+            d[r], pair_at[r] = dd[np.arange(len(r)), k], k
+
+    exact(gap_bound < required + 1e-3)
+    if not done.any():
+        exact(gap == gap.min())
+    while (more := (gap < d.min()) & ~done).any():
+        exact(more)
+    # Per block: the least interval bound where the distances are exact, else the boxes' gap.
+    per_block = np.minimum.reduceat(0.5 * (d[:-1] + d[1:] - slack), starts)
+    bound = float(np.min(np.where(done, per_block, gap_bound)))
+    m = int(np.argmin(d))
+    names = mechanism.LINKS
+    link_a, link_b = divmod(int(pair_at[m]), 9)
+    return StationClearance(pair, float(d[m]), min(bound, float(d[m])), float(times[m]), (names[link_a], names[link_b]), float(required))
 
 
 def arrivals(

@@ -10,7 +10,8 @@ list of ``CycleStep``);
 ``DeltaRobot.singularity_measures`` the ``SingularityMeasures``; ``deltaph.paper.compare_section_4_3`` a
 ``ComparisonResult`` of ``MethodResult``; ``plan_intercept`` an ``InterceptResult``,
 ``plan_intercept_sequence`` an ``InterceptSequence`` (its misses as ``MissedPart``);
-``Line.simulate`` a ``LineResult`` of ``PartResult`` and ``StationResult``. Import them from here for annotations and ``isinstance``.
+``Line.simulate`` a ``LineResult`` of ``PartResult``, ``StationResult`` and ``StationClearance``.
+Import them from here for annotations and ``isinstance``.
 """
 
 from deltaph._core import (
@@ -34,7 +35,7 @@ from deltaph._core import (
     Trajectory,
 )
 from deltaph.cycle import CycleResult, CycleSegment
-from deltaph.line import LineResult, PartResult, StationResult
+from deltaph.line import LineResult, PartResult, StationClearance, StationResult
 from deltaph.optimize import OptimizeResult, SweepResult, SweepRow
 from deltaph.paper.section_4_3 import ComparisonResult, MethodResult
 
@@ -63,6 +64,7 @@ __all__ = [
     "SingularityMeasures",
     "Speeds",
     "SweepResult",
+    "StationClearance",
     "StationResult",
     "SweepRow",
     "TimeOptimalResult",

@@ -25,7 +25,8 @@
 //! ([`plan_time_optimal_from`](super::optimal::plan_time_optimal_from)).
 //!
 //! **The earliest interception.** The pick time `t_p` is the earliest at which the robot, leaving
-//! its start no earlier than `start_time` (it waits there when it would be early), reaches the
+//! its start no earlier than `start_time` nor before the part is seen (its `time`; it waits there
+//! when it would be early), reaches the
 //! part with the part inside the pick window, and the part stays in the window through the grip.
 //! The move's duration changes little with `t_p` (the part moves at belt speed, the robot much
 //! faster), so `t_p − T(t_p) − start_time` is increasing and its root is found by the secant
@@ -481,7 +482,10 @@ pub fn plan_intercept(req: &InterceptRequest, robot: &DeltaRobot, limits: &Limit
     // The earliest pick: leave at once, unless the robot would reach the part before it enters
     // the window; then wait so that it arrives as the part enters (a few re-plans: the wait moves
     // the part the move goes to, and so the move's duration a little).
-    let earliest = t_in.max(req.start_time);
+    // Nor can the robot leave for the part before it is seen (a line or a sequence plans ahead of
+    // its clock: the station may be free before the camera sees the part).
+    let seen_wait = (part.time - req.start_time).max(0.0);
+    let earliest = t_in.max(req.start_time + seen_wait);
     if earliest + req.grip > t_out {
         return Err(missed(earliest));
     }
@@ -489,11 +493,11 @@ pub fn plan_intercept(req: &InterceptRequest, robot: &DeltaRobot, limits: &Limit
     // A part not yet in the window: wait about as long as it takes to enter less the move's
     // duration (estimated without jerk, to where it enters, so a little short: the loop below then
     // only lengthens the wait), so that the first move already goes to a point inside the window.
-    let mut wait = 0.0f64;
+    let mut wait = seen_wait;
     if t_in > req.start_time && t_in.is_finite() {
         let entry = PickPlace::new(req.start, part.at(t_in), req.clearance_z, req.transition, req.vertical_accel, req.horizontal_accel)?;
         if let Ok(m) = door_move(&entry, robot, &limits.without_jerk(), &req.planner, None) {
-            wait = (t_in - req.start_time - m.duration()).max(0.0);
+            wait = (t_in - req.start_time - m.duration()).max(seen_wait);
         }
     }
     // A door move to a part on a belt that no timing can make (out of reach, a position limit the

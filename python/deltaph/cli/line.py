@@ -6,9 +6,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 from pathlib import Path
 
-from deltaph.cli.common import EXIT_INVALID, EXIT_OK, CliError
+from deltaph.cli.common import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, CliError
 from deltaph.cli.intercept import intercept_kwargs
 from deltaph.cli.outputs import Outputs, check_outputs
 from deltaph.io.config import Config, load_config
@@ -35,7 +36,14 @@ def line_of(cfg: Config) -> Line:
         )
         for s in cfg.line.stations
     ]
-    return Line(infeed=cfg.conveyor.belt, stations=stations, strategy=cfg.line.strategy, shares=cfg.line.shares)
+    line = Line(
+        infeed=cfg.conveyor.belt,
+        stations=stations,
+        strategy=cfg.line.strategy,
+        shares=cfg.line.shares,
+        avoid_collisions=cfg.line.avoid_collisions,
+    )
+    return line if cfg.line.link_clearance is None else replace(line, link_clearance=cfg.line.link_clearance)
 
 
 def _duration(cfg: Config) -> float:
@@ -70,6 +78,14 @@ def table(res: LineResult) -> str:
         f"line: {len(res.parts)} parts in {res.duration:g} s, {res.picks_per_minute:.1f} picks/min, "
         f"{res.missed} missed ({100 * res.miss_rate:.2f} %)"
     )
+    for c in res.clearances:
+        i, j = c.stations
+        verdict = "clear" if c.clear else "COLLISION"
+        rows.append(
+            f"stations {i} and {j}: {verdict}: {1e3 * c.lower_bound:.1f} mm between links at least (required "
+            f"{1e3 * c.required:.1f} mm); closest {1e3 * c.distance:.1f} mm at t = {c.time:.3f} s "
+            f"({c.links[0]} of {i}, {c.links[1]} of {j})"
+        )
     return "\n".join(rows)
 
 
@@ -116,6 +132,14 @@ def cmd_line(args: argparse.Namespace) -> int:
                 out.write(args.view, lambda p: write_line_html(line, res, p, title=cfg.path.name))
         for _, p in files:
             print(f"wrote {p}")
+    if res.collisions:
+        pairs = ", ".join(f"{c.stations[0]} and {c.stations[1]}" for c in res.collisions)
+        print(
+            f"error: stations {pairs} come closer than link_clearance: move them apart (origin in [[line.stations]]) "
+            "or, if the links are thinner, lower [line] link_clearance",
+            file=sys.stderr,
+        )
+        return EXIT_INFEASIBLE
     return EXIT_OK
 
 

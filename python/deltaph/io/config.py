@@ -74,6 +74,8 @@ Example (the paper's Case 1 cell; see ``examples/*.toml``)::
     [line]                       # optional; `deltaph line`: stations along the [conveyor] belt
     strategy = "first-come"      # or "nearest", "share" (with shares = [...] per station)
     duration = 60.0              # s simulated
+    link_clearance = 0.05        # m kept between two stations' link centrelines (radii + margin)
+    avoid_collisions = true      # a station does not take a part it would reach for into another's way
     [[line.stations]]            # the config's robot, limits and door at origin (line coordinates)
     origin = [0.0, 0.0, 0.0]
     place = [0.15, -0.12, -0.78] # line coordinates (default: [task] place + origin)
@@ -233,6 +235,8 @@ class LineSpec:
     strategy: str = "first-come"
     shares: tuple[float, ...] | None = None
     duration: float | None = None
+    link_clearance: float | None = None
+    avoid_collisions: bool = True
 
 
 @dataclass(frozen=True)
@@ -271,7 +275,7 @@ _OPTIONAL = {
     "cycle": ("dwell", "returning", "method"),
     "tcp_limits": ("speed", "acceleration", "jerk"),
     "conveyor": ("grip", "release", "method", "parts", "detections"),
-    "line": ("strategy", "shares", "duration"),
+    "line": ("strategy", "shares", "duration", "link_clearance", "avoid_collisions"),
     "arrivals": ("lateral", "duration", "seed"),
 }
 
@@ -539,7 +543,11 @@ def _line(path: Path, c: dict[str, Any]) -> LineSpec:
         raise ConfigError(f"{path}: line.strategy must be one of {', '.join(STRATEGIES)}, got {_show(strategy)}")
     shares = _vector(path, "line.shares", c["shares"], len(specs)) if "shares" in c else None
     duration = _number(path, "line.duration", c["duration"]) if "duration" in c else None
-    return LineSpec(specs, strategy, shares, duration)
+    clearance = _number(path, "line.link_clearance", c["link_clearance"]) if "link_clearance" in c else None
+    avoid = c.get("avoid_collisions", True)
+    if not isinstance(avoid, bool):
+        raise ConfigError(f"{path}: line.avoid_collisions must be true or false, got {_show(avoid)}")
+    return LineSpec(specs, strategy, shares, duration, clearance, avoid)
 
 
 def _arrivals(path: Path, a: dict[str, Any]) -> ArrivalsSpec:

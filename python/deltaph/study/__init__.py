@@ -763,14 +763,16 @@ def design_sweep(
 @dataclass(frozen=True)
 class LineSweep:
     """A line simulated over a grid of belt speeds (m/s) and arrival rates (parts a minute), the
-    same arrivals' seed at every point: ``missed``, ``parts`` and ``picks_per_minute`` are arrays
-    of shape (len(belt_speed), len(rate_per_min))."""
+    same arrivals' seed at every point: ``missed``, ``parts``, ``picks_per_minute`` and
+    ``closest`` (the least ``lower_bound`` of the line's ``StationClearance`` there, m; +inf when no
+    two stations can reach each other) are arrays of shape (len(belt_speed), len(rate_per_min))."""
 
     belt_speed: np.ndarray
     rate_per_min: np.ndarray
     missed: np.ndarray
     parts: np.ndarray
     picks_per_minute: np.ndarray
+    closest: np.ndarray
 
     @property
     def miss_rate(self) -> np.ndarray:
@@ -778,8 +780,10 @@ class LineSweep:
         return np.divide(self.missed, self.parts, out=np.zeros_like(self.missed, dtype=float), where=self.parts > 0)
 
 
-def _line_point(line: Any, speed: float, rate: float, duration: float, start: Any, lateral: Any, seed: int) -> tuple[int, int, float]:
-    """One point of :func:`line_sweep`: (missed, parts, picks per minute)."""
+def _line_point(
+    line: Any, speed: float, rate: float, duration: float, start: Any, lateral: Any, seed: int
+) -> tuple[int, int, float, float]:
+    """One point of :func:`line_sweep`: (missed, parts, picks per minute, closest)."""
     from deltaph._core import Conveyor
     from deltaph.line import arrivals
 
@@ -787,7 +791,8 @@ def _line_point(line: Any, speed: float, rate: float, duration: float, start: An
     moved = line.with_infeed(belt)
     parts = arrivals(rate_per_min=rate, start=start, duration=duration, conveyor=belt, lateral=lateral, seed=seed)
     res = moved.simulate(parts, duration=duration)
-    return res.missed, len(res.parts), res.picks_per_minute
+    closest = min((c.lower_bound for c in res.clearances), default=math.inf)
+    return res.missed, len(res.parts), res.picks_per_minute, closest
 
 
 def line_sweep(
@@ -828,4 +833,5 @@ def line_sweep(
         missed=np.array([o[0] for o in out], dtype=int).reshape(shape),
         parts=np.array([o[1] for o in out], dtype=int).reshape(shape),
         picks_per_minute=np.array([o[2] for o in out], dtype=float).reshape(shape),
+        closest=np.array([o[3] for o in out], dtype=float).reshape(shape),
     )

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from deltaph import mechanism
 from deltaph._core import DeltaRobot, InvalidInputError
 
 __all__ = [
@@ -227,16 +228,9 @@ class RobotTrack:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         theta = _interp(t, self.times, self.theta)
         rb = self.robot
-        o = np.asarray(self.origin)
-        p = np.asarray(rb.forward(theta), dtype=float).reshape(-1, 3) + o
-        phi = np.asarray(rb.arm_angles)
-        d = np.column_stack([np.cos(phi), np.sin(phi), np.zeros(3)])  # (3 arms, 3)
-        c, s = np.cos(theta), np.sin(theta)  # (M, 3 arms)
-        # The elbow: base joint + r_f (cos φ cos θ, sin φ cos θ, −sin θ) (kinematics.rs, eq. 2).
-        elbows = (
-            rb.base_radius * d[None, :, :] + rb.upper_arm * np.stack([c * d[None, :, 0], c * d[None, :, 1], -s], axis=2) + o[None, None, :]
-        )
-        joints = p[:, None, :] + rb.platform_radius * d[None, :, :]
+        p = np.asarray(rb.forward(theta), dtype=float).reshape(-1, 3)
+        _, elbows, joints = mechanism.joints(rb, theta, p, self.origin)
+        p = p + np.asarray(self.origin)
         return {"theta": theta, "platform": p, "elbows": elbows, "joints": joints}
 
 
