@@ -428,6 +428,13 @@ def test_the_config_reads_belts_parts_lines_and_detections(tmp_path) -> None:  #
     (tmp_path / "nobelt.toml").write_text(LINE_TOML.format(parts="").replace("[conveyor]\ndirection = [1.0, 0.0, 0.0]\nspeed = 0.25\n", ""))
     with pytest.raises(ConfigError, match=r"\[conveyor\]"):
         load_config(tmp_path / "nobelt.toml")
+    keyed = LINE_TOML.format(parts="").replace("[line]\n", "[line]\nlink_clearance = 0.03\navoid_collisions = false\n", 1)
+    (tmp_path / "keys.toml").write_text(keyed)
+    spec = load_config(tmp_path / "keys.toml").line
+    assert spec is not None and spec.link_clearance == 0.03 and spec.avoid_collisions is False
+    (tmp_path / "yes.toml").write_text(keyed.replace("avoid_collisions = false", 'avoid_collisions = "yes"'))
+    with pytest.raises(ConfigError, match="avoid_collisions must be true or false"):
+        load_config(tmp_path / "yes.toml")
 
 
 def test_intercept_and_line_commands(cli, tmp_path) -> None:  # type: ignore[no-untyped-def]

@@ -60,8 +60,10 @@ STRATEGIES = ("first-come", "nearest", "share")
 MAX_PARTS = 100_000
 #: The rate (Hz) at which a line's check of its stations against each other samples the mechanisms.
 CLEARANCE_RATE_HZ = 1000.0
-#: Samples per block of the check's pruning by bounding boxes (see ``_pair_clearance``).
+#: Intervals per block of the check's pruning by bounding boxes (see ``_pair_clearance``), and
+#: samples of one station's links held at once (bounds the check's memory on long simulations).
 _CLEARANCE_BLOCK = 50
+_CLEARANCE_WINDOW = 20_000
 
 Point = tuple[float, float, float]
 F64 = NDArray[np.float64]
@@ -371,11 +373,11 @@ class Line:
         sampled at :data:`CLEARANCE_RATE_HZ`; pairs whose whole motions' bounding boxes stay more
         than ``link_clearance`` apart (between the samples too) are left out."""
         times = _clearance_times(0.0, duration)
-        tracks = [_Track(s, r.jobs).links(times) for s, r in zip(self.stations, stations, strict=True)]
+        blocks = [_Blocks.of(_Track(s, r.jobs), times) for s, r in zip(self.stations, stations, strict=True)]
         out = []
-        for i in range(len(tracks)):
-            for j in range(i + 1, len(tracks)):
-                c = _pair_clearance((i, j), tracks[i], tracks[j], times, self.link_clearance)
+        for i in range(len(blocks)):
+            for j in range(i + 1, len(blocks)):
+                c = _pair_clearance((i, j), blocks[i], blocks[j], self.link_clearance)
                 if c is not None:
                     out.append(c)
         return out
@@ -383,10 +385,10 @@ class Line:
     def _check_start(self) -> None:
         """Stations that stand too close at their start poses would refuse every part: say so."""
         still = _clearance_times(0.0, 0.0)
-        tracks = [_Track(s, []).links(still) for s in self.stations]
-        for i in range(len(tracks)):
-            for j in range(i + 1, len(tracks)):
-                c = _pair_clearance((i, j), tracks[i], tracks[j], still, self.link_clearance)
+        blocks = [_Blocks.of(_Track(s, []), still) for s in self.stations]
+        for i in range(len(blocks)):
+            for j in range(i + 1, len(blocks)):
+                c = _pair_clearance((i, j), blocks[i], blocks[j], self.link_clearance)
                 if c is not None and not c.clear:
                     raise InvalidInputError(
                         f"stations {i} and {j} stand {1e3 * c.distance:.1f} mm apart at their start poses ({c.links[0]} / "
@@ -398,11 +400,11 @@ class Line:
         """Why station ``k`` cannot take ``job`` (its motion would come closer than
         ``link_clearance`` to another station's planned motion), or None."""
         times = _clearance_times(job.start_time, job.end_time)
-        mine = _Track(self.stations[k], [*states[k].jobs, job]).links(times)
+        mine = _Blocks.of(_Track(self.stations[k], [*states[k].jobs, job]), times)
         for j, st in enumerate(states):
             if j == k:
                 continue
-            c = _pair_clearance((k, j), mine, _Track(self.stations[j], st.jobs).links(times), times, self.link_clearance)
+            c = _pair_clearance((k, j), mine, _Blocks.of(_Track(self.stations[j], st.jobs), times), self.link_clearance)
             # 1 µm over: the line's own check, on the same samples, then finds it clear too.
             if c is not None and c.lower_bound < self.link_clearance + 1e-6:
                 return (
@@ -506,63 +508,96 @@ def _clearance_times(start: float, end: float) -> F64:
     return np.arange(max(lo, 0), hi + 1) / CLEARANCE_RATE_HZ
 
 
-_Links = tuple[F64, F64, F64]
+@dataclass(frozen=True)
+class _Blocks:
+    """A track summarised over blocks of ``_CLEARANCE_BLOCK`` intervals of ``times`` (block ``c``
+    holds samples ``starts[c]..ends[c]``): its links' bounding box per block (``lo``, ``hi``: (B, 3))
+    and the most its links can move in any interval of the block (``reach``: (B,) m, the interval's
+    speed bound times its length)."""
+
+    track: _Track
+    times: F64
+    starts: NDArray[np.int64]
+    ends: NDArray[np.int64]
+    lo: F64
+    hi: F64
+    reach: F64
+
+    @staticmethod
+    def of(track: _Track, times: F64) -> _Blocks:
+        n = len(times)
+        starts = np.arange(0, n - 1, _CLEARANCE_BLOCK)
+        ends = np.minimum(starts + _CLEARANCE_BLOCK, n - 1)
+        lo, hi, reach = np.empty((len(starts), 3)), np.empty((len(starts), 3)), np.empty(len(starts))
+        # In windows of whole blocks, so that a long simulation is never held at once.
+        per = max(1, _CLEARANCE_WINDOW // _CLEARANCE_BLOCK)
+        for c0 in range(0, len(starts), per):
+            c1 = min(len(starts), c0 + per)
+            s0, s1 = int(starts[c0]), int(ends[c1 - 1])
+            pts, speed, rate = track.links(times[s0 : s1 + 1])
+            box_lo, box_hi = pts.min(axis=1), pts.max(axis=1)
+            step = _interval_reach(speed, rate, np.diff(times[s0 : s1 + 1]))
+            first = starts[c0:c1] - s0
+            lo[c0:c1] = np.minimum(np.minimum.reduceat(box_lo, first), box_lo[ends[c0:c1] - s0])
+            hi[c0:c1] = np.maximum(np.maximum.reduceat(box_hi, first), box_hi[ends[c0:c1] - s0])
+            reach[c0:c1] = np.maximum.reduceat(step, first)
+        return _Blocks(track, times, starts, ends, lo, hi, reach)
 
 
-def _pair_clearance(pair: tuple[int, int], first: _Links, second: _Links, times: F64, required: float) -> StationClearance | None:
-    """:class:`StationClearance` of two mechanisms' ``links`` (:meth:`_Track.links`) at ``times``,
-    or None when their bounding boxes over all of it stay more than ``required`` apart. The exact
-    distances are computed only on blocks of samples where the boxes come within reach of
-    ``required`` or of the least distance so far; elsewhere the boxes' gap bounds them."""
-    n = len(times)
-    pa, speed_a, rate_a = first
-    pb, speed_b, rate_b = second
-    h = np.diff(times)
-    lip = np.maximum(speed_a[:-1], speed_a[1:]) + np.maximum(speed_b[:-1], speed_b[1:])
-    lip = lip + 0.5 * h * (np.maximum(rate_a[:-1], rate_a[1:]) + np.maximum(rate_b[:-1], rate_b[1:]))
-    slack = lip * h  # per interval: (d_k + d_k+1 − L·h)/2 is its bound
-    # Blocks of samples [s, e] (overlapping by one, so each interval is in one block).
-    starts = np.arange(0, n - 1, _CLEARANCE_BLOCK)
-    ends = np.minimum(starts + _CLEARANCE_BLOCK, n - 1)
-    lo_a, hi_a = np.minimum.reduceat(pa.min(axis=1), starts), np.maximum.reduceat(pa.max(axis=1), starts)
-    lo_b, hi_b = np.minimum.reduceat(pb.min(axis=1), starts), np.maximum.reduceat(pb.max(axis=1), starts)
-    # reduceat covers [s, next s); add each block's last sample.
-    lo_a, hi_a = np.minimum(lo_a, pa[ends].min(axis=1)), np.maximum(hi_a, pa[ends].max(axis=1))
-    lo_b, hi_b = np.minimum(lo_b, pb[ends].min(axis=1)), np.maximum(hi_b, pb[ends].max(axis=1))
-    gap = np.linalg.norm(np.maximum(0.0, np.maximum(lo_b - hi_a, lo_a - hi_b)), axis=1)
-    gap_bound = gap - 0.5 * np.maximum.reduceat(slack, starts)
+def _interval_reach(speed: F64, rate: F64, h: F64) -> F64:
+    """How far any point of a track's links can move in each interval (N − 1,) m: the larger end
+    speed plus ``h/2`` times the larger end rate of change, times ``h`` (see :class:`StationClearance`)."""
+    return (np.maximum(speed[:-1], speed[1:]) + 0.5 * h * np.maximum(rate[:-1], rate[1:])) * h
+
+
+def _pair_clearance(pair: tuple[int, int], first: _Blocks, second: _Blocks, required: float) -> StationClearance | None:
+    """:class:`StationClearance` of two summarised tracks on the same samples, or None when their
+    blocks' bounding boxes stay more than ``required`` apart (between the samples too). Exact
+    distances are computed only on the blocks whose boxes come within reach of ``required`` or of
+    the least distance found; on the others the boxes' gap bounds the distance."""
+    times = first.times
+    gap = np.linalg.norm(np.maximum(0.0, np.maximum(second.lo - first.hi, first.lo - second.hi)), axis=1)
+    gap_bound = gap - 0.5 * (first.reach + second.reach)
     if gap_bound.min() > required + 1e-3:
         return None
-    d = np.full(n, np.inf)
-    pair_at = np.zeros(n, dtype=np.int64)
-    done = np.zeros(len(starts), dtype=bool)
+    nb = len(gap)
+    done = np.zeros(nb, dtype=bool)
+    block_d, block_bound = np.full(nb, np.inf), np.full(nb, np.inf)
+    block_at = np.zeros((nb, 2), dtype=np.int64)  # the sample and the link pair of each block's least distance
 
     def exact(blocks: NDArray[np.bool_]) -> None:
-        todo = blocks & ~done
-        rows = np.zeros(n, dtype=bool)
-        for c in np.flatnonzero(todo):
-            rows[starts[c] : ends[c] + 1] = True
-        rows &= ~np.isfinite(d)
-        done[todo] = True
-        idx = np.flatnonzero(rows)
-        for lo in range(0, len(idx), 4096):
-            r = idx[lo : lo + 4096]
-            dd = mechanism.segment_distance(pa[r, :9, None], pa[r, 9:, None], pb[r, None, :9], pb[r, None, 9:]).reshape(len(r), -1)
+        todo = np.flatnonzero(blocks & ~done)
+        per = max(1, _CLEARANCE_WINDOW // (4 * _CLEARANCE_BLOCK))
+        for b0 in range(0, len(todo), per):
+            batch = todo[b0 : b0 + per]
+            spans = [(int(first.starts[c]), int(first.ends[c])) for c in batch]
+            t = np.concatenate([times[s0 : s1 + 1] for s0, s1 in spans])
+            pa, speed_a, rate_a = first.track.links(t)
+            pb, speed_b, rate_b = second.track.links(t)
+            dd = mechanism.segment_distance(pa[:, :9, None], pa[:, 9:, None], pb[:, None, :9], pb[:, None, 9:]).reshape(len(t), -1)
             k = np.argmin(dd, axis=1)
-            d[r], pair_at[r] = dd[np.arange(len(r)), k], k
+            d = dd[np.arange(len(t)), k]
+            h = np.diff(t)
+            slack = _interval_reach(speed_a, rate_a, h) + _interval_reach(speed_b, rate_b, h)
+            at = 0
+            for c, (s0, s1) in zip(batch, spans, strict=True):
+                n = s1 - s0 + 1
+                db, sb = d[at : at + n], slack[at : at + n - 1]  # the block's samples and its own intervals
+                m = int(np.argmin(db))
+                block_d[c], block_at[c] = db[m], (s0 + m, k[at + m])
+                block_bound[c] = float(np.min(0.5 * (db[:-1] + db[1:] - sb)))
+                at += n
+            done[batch] = True
 
     exact(gap_bound < required + 1e-3)
-    if not done.any():
-        exact(gap == gap.min())
-    while (more := (gap < d.min()) & ~done).any():
+    while (more := (gap < block_d.min()) & ~done).any():
         exact(more)
-    # Per block: the least interval bound where the distances are exact, else the boxes' gap.
-    per_block = np.minimum.reduceat(0.5 * (d[:-1] + d[1:] - slack), starts)
-    bound = float(np.min(np.where(done, per_block, gap_bound)))
-    m = int(np.argmin(d))
+    bound = float(np.min(np.where(done, block_bound, gap_bound)))
+    c = int(np.argmin(block_d))
     names = mechanism.LINKS
-    link_a, link_b = divmod(int(pair_at[m]), 9)
-    return StationClearance(pair, float(d[m]), min(bound, float(d[m])), float(times[m]), (names[link_a], names[link_b]), float(required))
+    link_a, link_b = divmod(int(block_at[c, 1]), 9)
+    d_min = float(block_d[c])
+    return StationClearance(pair, d_min, min(bound, d_min), float(times[block_at[c, 0]]), (names[link_a], names[link_b]), float(required))
 
 
 def arrivals(
