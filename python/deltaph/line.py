@@ -511,9 +511,9 @@ def _clearance_times(start: float, end: float) -> F64:
 @dataclass(frozen=True)
 class _Blocks:
     """A track summarised over blocks of ``_CLEARANCE_BLOCK`` intervals of ``times`` (block ``c``
-    holds samples ``starts[c]..ends[c]``): its links' bounding box per block (``lo``, ``hi``: (B, 3))
-    and the most its links can move in any interval of the block (``reach``: (B,) m, the interval's
-    speed bound times its length)."""
+    holds samples ``starts[c]..ends[c]``): its links' bounding box per block (``lo``, ``hi``: (B, 3)),
+    the most its links can move in any interval of the block (``reach``: (B,) m, the interval's
+    speed bound times its length) and its links at the block's first sample (``pose``: (B, 54))."""
 
     track: _Track
     times: F64
@@ -522,6 +522,7 @@ class _Blocks:
     lo: F64
     hi: F64
     reach: F64
+    pose: F64
 
     @staticmethod
     def of(track: _Track, times: F64) -> _Blocks:
@@ -529,6 +530,7 @@ class _Blocks:
         starts = np.arange(0, n - 1, _CLEARANCE_BLOCK)
         ends = np.minimum(starts + _CLEARANCE_BLOCK, n - 1)
         lo, hi, reach = np.empty((len(starts), 3)), np.empty((len(starts), 3)), np.empty(len(starts))
+        pose = np.empty((len(starts), 54))
         # In windows of whole blocks, so that a long simulation is never held at once.
         per = max(1, _CLEARANCE_WINDOW // _CLEARANCE_BLOCK)
         for c0 in range(0, len(starts), per):
@@ -541,7 +543,8 @@ class _Blocks:
             lo[c0:c1] = np.minimum(np.minimum.reduceat(box_lo, first), box_lo[ends[c0:c1] - s0])
             hi[c0:c1] = np.maximum(np.maximum.reduceat(box_hi, first), box_hi[ends[c0:c1] - s0])
             reach[c0:c1] = np.maximum.reduceat(step, first)
-        return _Blocks(track, times, starts, ends, lo, hi, reach)
+            pose[c0:c1] = pts[first].reshape(len(first), -1)
+        return _Blocks(track, times, starts, ends, lo, hi, reach, pose)
 
 
 def _interval_reach(speed: F64, rate: F64, h: F64) -> F64:
@@ -567,6 +570,16 @@ def _pair_clearance(pair: tuple[int, int], first: _Blocks, second: _Blocks, requ
 
     def exact(blocks: NDArray[np.bool_]) -> None:
         todo = np.flatnonzero(blocks & ~done)
+        # Blocks in which both stand still at the same poses as another such block (a station
+        # waiting for parts) have its distances: one of each is computed.
+        still = todo[(first.reach[todo] == 0.0) & (second.reach[todo] == 0.0)]
+        twin = still[:0]
+        if len(still) < 2:
+            still = twin
+        else:
+            _, rep, inverse = np.unique(np.hstack([first.pose[still], second.pose[still]]), axis=0, return_index=True, return_inverse=True)
+            twin = still[rep[inverse.ravel()]]
+            todo = np.union1d(np.setdiff1d(todo, still), still[rep])
         per = max(1, _CLEARANCE_WINDOW // (4 * _CLEARANCE_BLOCK))
         for b0 in range(0, len(todo), per):
             batch = todo[b0 : b0 + per]
@@ -588,6 +601,9 @@ def _pair_clearance(pair: tuple[int, int], first: _Blocks, second: _Blocks, requ
                 block_bound[c] = float(np.min(0.5 * (db[:-1] + db[1:] - sb)))
                 at += n
             done[batch] = True
+        for c, of in zip(still, twin, strict=True):
+            block_d[c], block_at[c], block_bound[c] = block_d[of], (first.starts[c], block_at[of, 1]), block_bound[of]
+            done[c] = True
 
     exact(gap_bound < required + 1e-3)
     while (more := (gap < block_d.min()) & ~done).any():
