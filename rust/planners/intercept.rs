@@ -26,8 +26,8 @@
 //!
 //! **The earliest interception.** The pick time `t_p` is the earliest at which the robot, leaving
 //! its start no earlier than `start_time` nor before the part is seen (its `time`; it waits there
-//! when it would be early), reaches the
-//! part with the part inside the pick window, and the part stays in the window through the grip.
+//! when it would be early), reaches the part with the part inside the pick window, and the part
+//! stays in the window through the grip.
 //! The move's duration changes little with `t_p` (the part moves at belt speed, the robot much
 //! faster), so `t_p − T(t_p) − start_time` is increasing and its root is found by the secant
 //! method. A part that leaves the window first is [`Error::Missed`], with when and where.
