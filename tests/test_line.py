@@ -256,6 +256,12 @@ def test_stations_that_would_collide_are_reported() -> None:
         at.append(_links_by_hand(ROBOT, np.asarray(tr.sample(np.array([c.time]))[0]), tuple(line.stations[k].origin)))  # type: ignore[arg-type]
     i, j = mechanism.LINKS.index(c.links[0]), mechanism.LINKS.index(c.links[1])
     assert float(segment_distance(at[0][0, i, 0], at[0][0, i, 1], at[1][0, j, 0], at[1][0, j, 1])) == pytest.approx(c.distance, abs=1e-12)
+    # The 3-D view marks it there, on the timeline at its time.
+    from deltaph.view.build import scene_of_line
+
+    (mark,) = [m for m in scene_of_line(line, res).markers if m.label.startswith("stations 0-1 collide")]
+    cp, cq = mechanism.closest_points(at[0][0, i, 0], at[0][0, i, 1], at[1][0, j, 0], at[1][0, j, 1])
+    assert mark.time == c.time and np.allclose(mark.position, 0.5 * (cp + cq), atol=1e-9)
 
 
 def test_stations_avoid_each_other() -> None:

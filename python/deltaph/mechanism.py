@@ -51,9 +51,15 @@ def segments(robot: DeltaRobot, theta: Any, platform: Any, origin: Any = (0.0, 0
 
 def segment_distance(p0: Any, p1: Any, q0: Any, q1: Any) -> F64:
     """The exact distance between segments ``p0``-``p1`` and ``q0``-``q1`` (arrays of points, (..., 3),
-    broadcast against each other): the closest points by minimising over both parameters, each
-    clamped to its segment (Ericson, *Real-Time Collision Detection*, 5.1.9), degenerate and
-    parallel segments included."""
+    broadcast against each other): the distance between their :func:`closest_points`."""
+    cp, cq = closest_points(p0, p1, q0, q1)
+    return np.asarray(np.linalg.norm(cp - cq, axis=-1), dtype=float)
+
+
+def closest_points(p0: Any, p1: Any, q0: Any, q1: Any) -> tuple[F64, F64]:
+    """The closest points of segments ``p0``-``p1`` and ``q0``-``q1`` (each (..., 3), broadcast), by
+    minimising over both parameters, each clamped to its segment (Ericson, *Real-Time Collision
+    Detection*, 5.1.9), degenerate and parallel segments included."""
     p0, p1, q0, q1 = (np.asarray(x, dtype=float) for x in (p0, p1, q0, q1))
     d1, d2, r = p1 - p0, q1 - q0, p0 - q0
     a = np.einsum("...i,...i", d1, d1)
@@ -73,6 +79,4 @@ def segment_distance(p0: Any, p1: Any, q0: Any, q1: Any) -> F64:
         t_c = np.clip(t, 0.0, 1.0)
         again = (t != t_c) | (e <= tiny)
         s = np.where(a > tiny, np.where(again, np.clip((t_c * b - c) / a, 0.0, 1.0), s), 0.0)
-    cp = p0 + s[..., None] * d1
-    cq = q0 + t_c[..., None] * d2
-    return np.asarray(np.linalg.norm(cp - cq, axis=-1), dtype=float)
+    return p0 + s[..., None] * d1, q0 + t_c[..., None] * d2

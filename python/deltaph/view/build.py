@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from deltaph import mechanism
 from deltaph._core import (
     CartesianLimits,
     Cell,
@@ -367,6 +368,27 @@ def scene_of_line(line: Any, result: Any, title: str | None = None, max_frames: 
     )
     scene.belts.extend(belts)
     scene.parts.extend(parts)
+    for c in getattr(result, "clearances", []):
+        # Where two stations came closest: between the closest points of the two links named.
+        ends = []
+        for k, link in zip(c.stations, c.links, strict=True):
+            st, sr = line.stations[k], result.stations[k]
+            p = (
+                np.asarray(st.local_start(), dtype=float)
+                if sr.trajectory is None
+                else sr.trajectory.sample([min(c.time, sr.trajectory.duration)])[0]
+            )
+            p = np.asarray(p, dtype=float).reshape(1, 3)
+            a, b = mechanism.segments(st.robot, st.robot.inverse(p), p, st.origin)
+            i = mechanism.LINKS.index(link)
+            ends.append((a[0, i], b[0, i]))
+        cp, cq = mechanism.closest_points(ends[0][0], ends[0][1], ends[1][0], ends[1][1])
+        i, j = c.stations
+        text = f"stations {i}-{j} {'collide' if not c.clear else 'closest'}: {1000 * c.distance:.1f} mm"
+        detail = f"{text} ({c.links[0]} of {i}, {c.links[1]} of {j}; at least {1000 * c.lower_bound:.1f} mm between samples)"
+        scene.markers.append(
+            Marker(tuple(0.5 * (cp + cq)), text, COLORS["closest" if c.clear else "collision"], time=c.time, detail=detail)
+        )
     return scene
 
 
