@@ -328,6 +328,7 @@ def test_arrivals_are_poisson_and_repeatable() -> None:
         (lambda: deltaph.Line(infeed=belt(), stations=stations(2), strategy="share"), "shares"),
         (lambda: deltaph.Line(infeed=belt(), stations=stations(2), link_clearance=-0.01), "link_clearance"),
         (lambda: deltaph.Line(infeed=belt(), stations=stations(2), link_clearance=float("nan")), "link_clearance"),
+        (lambda: deltaph.Line(infeed=belt(), stations=stations(2), link_clearance=True), "link_clearance"),
         (lambda: deltaph.arrivals(rate_per_min=-1.0, start=(0, 0, -0.8), duration=1.0, conveyor=belt()), "rate_per_min"),
         (lambda: deltaph.arrivals(rate_per_min=1e9, start=(0, 0, -0.8), duration=1e3, conveyor=belt()), "parts expected"),
         (lambda: deltaph.Station(robot=ROBOT, limits=LIMITS, place=(0, 0), **DOOR), "three numbers"),

@@ -284,7 +284,7 @@ class Line:
             if not all(isinstance(x, (int, float)) and math.isfinite(x) and x > 0 for x in self.shares):
                 raise InvalidInputError(f"shares must be positive numbers, got {list(self.shares)!r}")
         c = self.link_clearance
-        if not (isinstance(c, (int, float)) and math.isfinite(c) and c >= 0):
+        if isinstance(c, bool) or not (isinstance(c, (int, float)) and math.isfinite(c) and c >= 0):
             raise InvalidInputError(f"link_clearance must be a distance >= 0 in m (the links' radii plus a margin), got {c!r}")
         if not isinstance(self.avoid_collisions, bool):
             raise InvalidInputError(f"avoid_collisions must be True or False, got {self.avoid_collisions!r}")
@@ -377,6 +377,8 @@ class Line:
         out = []
         for i in range(len(blocks)):
             for j in range(i + 1, len(blocks)):
+                if not _may_meet(self.stations[i], self.stations[j], self.link_clearance):
+                    continue
                 c = _pair_clearance((i, j), blocks[i], blocks[j], self.link_clearance)
                 if c is not None:
                     out.append(c)
@@ -402,7 +404,7 @@ class Line:
         times = _clearance_times(job.start_time, job.end_time)
         mine = _Blocks.of(_Track(self.stations[k], [*states[k].jobs, job]), times)
         for j, st in enumerate(states):
-            if j == k:
+            if j == k or not _may_meet(self.stations[k], self.stations[j], self.link_clearance):
                 continue
             c = _pair_clearance((k, j), mine, _Blocks.of(_Track(self.stations[j], st.jobs), times), self.link_clearance)
             # 1 µm over: the line's own check, on the same samples, then finds it clear too.
@@ -497,6 +499,14 @@ class _Track:
         speed = np.maximum(r.upper_arm * np.abs(omega).max(axis=1), np.linalg.norm(v, axis=1))
         rate = np.maximum(r.upper_arm * np.abs(alpha).max(axis=1), np.linalg.norm(a, axis=1))
         return np.concatenate([start, end], axis=1), speed, rate
+
+
+def _may_meet(a: Station, b: Station, clearance: float) -> bool:
+    """False when two stations' links can never come within ``clearance``: every point of a
+    robot's links is within ``R + r_f + r_e + r`` of its base horizontally (base joint, elbow, the
+    forearm to the platform joint, the platform's edges)."""
+    reach = [s.robot.base_radius + s.robot.upper_arm + s.robot.lower_arm + s.robot.platform_radius for s in (a, b)]
+    return math.dist(a.origin[:2], b.origin[:2]) <= reach[0] + reach[1] + clearance
 
 
 def _clearance_times(start: float, end: float) -> F64:
