@@ -370,8 +370,8 @@ class Line:
 
     def station_clearances(self, stations: Sequence[StationResult], duration: float) -> list[StationClearance]:
         """How close every two stations come over ``[0, duration]`` (see :class:`StationClearance`),
-        sampled at :data:`CLEARANCE_RATE_HZ`; pairs whose whole motions' bounding boxes stay more
-        than ``link_clearance`` apart (between the samples too) are left out."""
+        sampled at :data:`CLEARANCE_RATE_HZ`; pairs too far apart to meet, or whose links' bounding
+        boxes stay more than ``link_clearance`` apart (between the samples too), are left out."""
         times = _clearance_times(0.0, duration)
         blocks = [_Blocks.of(_Track(s, r.jobs), times) for s, r in zip(self.stations, stations, strict=True)]
         out = []
