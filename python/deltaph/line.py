@@ -373,7 +373,23 @@ class Line:
         sampled at :data:`CLEARANCE_RATE_HZ`; pairs too far apart to meet, or whose links' bounding
         boxes stay more than ``link_clearance`` apart (between the samples too), are left out."""
         times = _clearance_times(0.0, duration)
-        blocks = [_Blocks.of(_Track(s, r.jobs), times) for s, r in zip(self.stations, stations, strict=True)]
+        return self._pairs([_Track(s, r.jobs) for s, r in zip(self.stations, stations, strict=True)], times)
+
+    def _check_start(self) -> None:
+        """Stations that stand too close at their start poses would refuse every part: say so."""
+        for c in self._pairs([_Track(s, []) for s in self.stations], _clearance_times(0.0, 0.0)):
+            if not c.clear:
+                i, j = c.stations
+                raise InvalidInputError(
+                    f"stations {i} and {j} stand {1e3 * c.distance:.1f} mm apart at their start poses ({c.links[0]} / "
+                    f"{c.links[1]}), closer than link_clearance = {1e3 * self.link_clearance:.1f} mm: move their origins apart "
+                    "or start them elsewhere (Station.start)"
+                )
+
+    def _pairs(self, tracks: Sequence[_Track], times: F64) -> list[StationClearance]:
+        """:class:`StationClearance` of every two of ``tracks`` (one per station) over ``times`` that
+        come near each other."""
+        blocks = [_Blocks.of(t, times) for t in tracks]
         out = []
         for i in range(len(blocks)):
             for j in range(i + 1, len(blocks)):
@@ -383,20 +399,6 @@ class Line:
                 if c is not None:
                     out.append(c)
         return out
-
-    def _check_start(self) -> None:
-        """Stations that stand too close at their start poses would refuse every part: say so."""
-        still = _clearance_times(0.0, 0.0)
-        blocks = [_Blocks.of(_Track(s, []), still) for s in self.stations]
-        for i in range(len(blocks)):
-            for j in range(i + 1, len(blocks)):
-                c = _pair_clearance((i, j), blocks[i], blocks[j], self.link_clearance)
-                if c is not None and not c.clear:
-                    raise InvalidInputError(
-                        f"stations {i} and {j} stand {1e3 * c.distance:.1f} mm apart at their start poses ({c.links[0]} / "
-                        f"{c.links[1]}), closer than link_clearance = {1e3 * self.link_clearance:.1f} mm: move their origins apart "
-                        "or start them elsewhere (Station.start)"
-                    )
 
     def _collision(self, k: int, job: _core.InterceptResult, states: Sequence[_State]) -> str | None:
         """Why station ``k`` cannot take ``job`` (its motion would come closer than
@@ -571,7 +573,8 @@ def _pair_clearance(pair: tuple[int, int], first: _Blocks, second: _Blocks, requ
     times = first.times
     gap = np.linalg.norm(np.maximum(0.0, np.maximum(second.lo - first.hi, first.lo - second.hi)), axis=1)
     gap_bound = gap - 0.5 * (first.reach + second.reach)
-    if gap_bound.min() > required + 1e-3:
+    near = gap_bound < required + 1e-3
+    if not near.any():
         return None
     nb = len(gap)
     done = np.zeros(nb, dtype=bool)
@@ -615,7 +618,7 @@ def _pair_clearance(pair: tuple[int, int], first: _Blocks, second: _Blocks, requ
             block_d[c], block_at[c], block_bound[c] = block_d[of], (first.starts[c], block_at[of, 1]), block_bound[of]
             done[c] = True
 
-    exact(gap_bound < required + 1e-3)
+    exact(near)
     while (more := (gap < block_d.min()) & ~done).any():
         exact(more)
     bound = float(np.min(np.where(done, block_bound, gap_bound)))

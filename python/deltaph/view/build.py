@@ -368,7 +368,7 @@ def scene_of_line(line: Any, result: Any, title: str | None = None, max_frames: 
     )
     scene.belts.extend(belts)
     scene.parts.extend(parts)
-    for c in getattr(result, "clearances", []):
+    for c in result.clearances:
         # Where two stations came closest: between the closest points of the two links named.
         ends = []
         for k, link in zip(c.stations, c.links, strict=True):
