@@ -370,7 +370,6 @@ fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot
             Some(m) => m,
             None => door_move(&task, robot, &tight, &req.planner, last.as_ref())?,
         };
-        last = Some(inner.clone());
         let (carried, worst) = carry(inner, &task, g_star)?;
         let landed = carried.frame.delta.norm() <= MAX_CORRECTION && !measuring;
         if landed && within(&worst) {
@@ -396,6 +395,7 @@ fn plan_carried(mv: &CarriedMove<'_>, req: &InterceptRequest, robot: &DeltaRobot
             }
         }
         (duration, frame) = (carried.inner.duration(), carried.frame);
+        last = Some(carried.inner);
         // Tighten each order that breaks: the plan's own usage scales with its tightening, the
         // frame's share does not, so a secant on (tightening, usage) once there are two.
         for o in 0..3 {
