@@ -36,11 +36,12 @@ def floats(text: str) -> list[float]:
 
 
 def alone_sizing(
-    belt: deltaph.Conveyor, stations: list[deltaph.Station], parts: list[deltaph.Part], duration: float, guess: int
+    belt: deltaph.Conveyor, stations: list[deltaph.Station], parts: list[deltaph.Part], duration: float, guess: int, missed_all: int
 ) -> tuple[int | None, int]:
     """The fewest of the first k stations that miss under 0.5 % simulated on their own, from
-    ``guess`` (None when all of them miss more), and their misses."""
-    alone: dict[int, int] = {}
+    ``guess`` (None when all of them miss more), and their misses; ``missed_all`` is what the
+    whole line missed (not simulated again)."""
+    alone: dict[int, int] = {len(stations): missed_all}
     total = max(1, len(parts))
 
     def missed(k: int) -> int:
@@ -103,7 +104,7 @@ def main() -> None:
             then = misses[need - 1] if need else misses[-1]
             if refused:
                 # A refusal can change the upstream stations' choices: the shorter lines on their own.
-                need, then = alone_sizing(belt, stations, parts, args.duration, need or n)
+                need, then = alone_sizing(belt, stations, parts, args.duration, need or n, res.missed)
             print(
                 f"| {v:.1f} | {r:.0f} | {len(res.parts)} | {need if need else f'>{n}'} | "
                 f"{then} | {', '.join(map(str, misses))} | {refused} | {1e3 * closest:.0f} | "
