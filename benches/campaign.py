@@ -1,13 +1,14 @@
 """An adversarial campaign against ``plan_time_optimal``'s guarantees, judged by ``tests/oracle.py``.
 
-    python benches/campaign.py [--cases N] [--seed S] [--jobs J] [--out results.json] [--only INDEX]
+    python benches/campaign.py [--cases N] [--seed S] [--jobs J] [--out results.json] [--only INDEX] [--nodes N]
 
 Each case is a random robot, a random door task in its workspace, random joint limits (position,
 velocity, acceleration, jerk in 70 % of cases, asymmetric ranges in some), TCP limits (each in 25 %
 of cases) and torque limits with random masses (20 %), with a deliberate share of nasty cases
 (tiny corners, very short moves, low jerk limits, places near the workspace edge). Case ``i`` of
 seed ``S`` is generated from ``numpy.random.default_rng([S, i])`` alone, so ``--seed S --only i``
-reruns exactly that case and prints everything about it.
+reruns exactly that case and prints everything about it. ``--nodes N`` plans every case (the
+single call and the batch) on the planner's grid of N nodes: the guarantees do not depend on it.
 
 Per case (every call in try/except, timed with ``time.perf_counter``):
 
@@ -43,6 +44,7 @@ import importlib.util
 import json
 import math
 import multiprocessing
+import os
 import statistics
 import sys
 import time
@@ -136,8 +138,13 @@ def api_dynamics(spec: dict | None) -> Any:
     return None if spec is None else deltaph.DeltaDynamics(**spec)
 
 
+#: The planner's grid of every plan (``--nodes``; None: its default). An environment variable, so
+#: that the spawned workers read it when they import this module.
+NODES = int(os.environ["DELTAPH_CAMPAIGN_NODES"]) if os.environ.get("DELTAPH_CAMPAIGN_NODES") else None
+
+
 def api_plan_time_optimal(task: Any, robot: Any, limits: Any, tcp: Any, dynamics: Any) -> dict:
-    res = deltaph.plan_time_optimal(task, robot, limits, tcp=tcp, dynamics=dynamics)
+    res = deltaph.plan_time_optimal(task, robot, limits, tcp=tcp, dynamics=dynamics, nodes=NODES)
     margins = [dict(quantity=m.quantity, joint=m.joint, side=m.side, value=m.value, limit=m.limit, used=m.used) for m in res.margins]
     return dict(
         duration=float(res.duration),
@@ -162,7 +169,7 @@ def api_plan_batch_time_optimal(robot: Any, task: Any, limits: Any, tcp: Any, dy
     d = api_task_dict(task)
     b = deltaph_core.plan_batch(
         robot, [d["pick"]], [d["place"]], d["clearance_z"], d["transition"], d["vertical_accel"], d["horizontal_accel"],
-        method="time-optimal", limits=limits, dynamics=dynamics, tcp=tcp,
+        method="time-optimal", limits=limits, dynamics=dynamics, tcp=tcp, nodes=NODES,
     )  # fmt: skip
     return float(b.duration[0]), bool(b.feasible[0]), str(b.reason[0])
 
@@ -695,7 +702,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default="results.json", help="JSON output, one record per case")
     ap.add_argument("--only", type=int, default=None, help="rerun one case index and print everything about it")
     ap.add_argument("--timeout", type=float, default=900.0, help="seconds to wait for any one case's result")
+    ap.add_argument("--nodes", type=int, default=None, help="the time-optimal planner's grid (default: its own, 300)")
     args = ap.parse_args(argv)
+    if args.nodes is not None:
+        global NODES
+        NODES = args.nodes
+        os.environ["DELTAPH_CAMPAIGN_NODES"] = str(args.nodes)
 
     if args.only is not None:
         rec = run_case(args.seed, args.only, verbose=True)

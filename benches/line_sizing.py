@@ -1,7 +1,7 @@
 """Sizing a line: how many stations keep the misses under 0.5 % at a given arrival rate and belt
 speed, and what a simulated minute costs.
 
-    python benches/line_sizing.py [--duration S] [--rates R,R] [--speeds V,V] [--stations N] [--spacing D] [--method M]
+    python benches/line_sizing.py [--duration S] [--rates R,R] [--speeds V,V] [--stations N] [--spacing D] [--method M] [--nodes N]
 
 Stations are the paper's robot (joint limits 8 rad/s, 300 rad/s², 8000 rad/s³) every 1.0 m along
 a belt in +x (``--spacing``; the robot's footprint is 0.95 m across), each placing at (origin +
@@ -15,7 +15,8 @@ table gives the fewest stations with misses under 0.5 % of the parts (">N" when 
 and, for that line, the misses, the parts refused for clearance and the closest two stations
 came (lower bound; "inf" when no two can meet); where a part was refused, the fewest stations and
 their misses are from the shorter lines simulated on their own; the cost is the wall time of the N-station simulation
-per simulated minute and per station-minute. ``--method paper`` times each move with the paper's
+per simulated minute and per station-minute. ``--nodes N`` plans every move on the time-optimal
+planner's grid of N nodes instead of its default. ``--method paper`` times each move with the paper's
 laws (p1 0.5, 100 and 200 m/s²) slowed to the limits instead. With a short ``--duration`` few parts arrive: a line
 with no miss among 30 parts is not yet shown to miss under 0.5 %; the part count is in the table.
 """
@@ -66,6 +67,7 @@ def main() -> None:
     ap.add_argument("--stations", type=int, default=4, help="most stations (default 4)")
     ap.add_argument("--spacing", type=float, default=1.0, help="m between stations (default 1.0)")
     ap.add_argument("--method", choices=["time-optimal", "paper"], default="time-optimal", help="each move's planner")
+    ap.add_argument("--nodes", type=int, default=None, help="the time-optimal planner's grid (default: its own, 300)")
     args = ap.parse_args()
     n = args.stations
     paper = {"p1": 0.5, "vertical_accel": 100.0, "horizontal_accel": 200.0} if args.method == "paper" else {}
@@ -83,6 +85,7 @@ def main() -> None:
                 clearance_z=-0.75,
                 transition=0.02,
                 method=args.method,
+                nodes=args.nodes,
                 **paper,
             )
             for i in range(n)

@@ -2,6 +2,7 @@
 
     python benches/planner_speed.py                 # markdown table on stdout
     python benches/planner_speed.py --repeats 15 --map 81
+    python benches/planner_speed.py --nodes 100     # the same on a coarser grid
 
 Per cell (the paper's Case 1 and Case 2, examples/case1.toml and case2.toml): TOPP-RA's time
 (toppra from PyPI, the same path without jerk, as ``benches/topp_compare.py`` runs it) and
@@ -11,7 +12,8 @@ durations against the issue's independent references (each re-verified at 1 MHz,
 deltaph's output). Then ``plan_batch(method="time-optimal")`` on one thread over Case 1 moves with
 picks and places spread ±40 mm (tasks per second per core, with jerk 8000 and without), and a
 ``--map`` x ``--map`` ``cycle_time_map(method="time-optimal")`` of those moves on every core
-(jerk 8000 and without). Needs numpy and toppra.
+(jerk 8000 and without). ``--nodes N`` runs all of it on the planner's grid of N nodes instead
+of its default (the accuracy targets are the default grid's). Needs numpy and toppra.
 """
 
 from __future__ import annotations
@@ -61,9 +63,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=15, help="timing repeats (median)")
     ap.add_argument("--batch", type=int, default=200, help="tasks in the one-thread batch")
     ap.add_argument("--map", type=int, default=81, help="picks (= places) of the cycle-time map; 0 skips it")
+    ap.add_argument("--nodes", type=int, default=None, help="the time-optimal planner's grid (default: its own, 300)")
     args = ap.parse_args(argv)
+    nodes = args.nodes
 
-    print(f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; deltaph {deltaph.__version__}\n")
+    grid = "the default grid" if nodes is None else f"nodes={nodes}"
+    print(f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; deltaph {deltaph.__version__}; {grid}\n")
     print("| cell | jerk (rad/s³) | TOPP-RA (ms) | this (ms) | TOPP-RA / this | target | duration (s) | vs reference | target |")
     print("|---|---|---|---|---|---|---|---|---|")
     case1 = None
@@ -74,8 +79,8 @@ def main(argv: list[str] | None = None) -> int:
         topp, _, _ = run_toppra(cfg.task, cfg.robot, v, a, args.repeats, 801)
         for jerk in (None, 8000.0, 2000.0):
             lim = deltaph.JointLimits(position=3.0, velocity=v, acceleration=a, jerk=jerk)
-            res = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim)
-            ms = 1e3 * median_time(lambda lim=lim, cfg=cfg: deltaph.plan_time_optimal(cfg.task, cfg.robot, lim), args.repeats)
+            res = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim, nodes=nodes)
+            ms = 1e3 * median_time(lambda lim=lim, cfg=cfg: deltaph.plan_time_optimal(cfg.task, cfg.robot, lim, nodes=nodes), args.repeats)
             ratio = topp.compute_ms / ms
             ref = REFERENCES[cell][jerk]
             rel = res.duration / ref - 1.0
@@ -105,6 +110,7 @@ def main(argv: list[str] | None = None) -> int:
                 method="time-optimal",
                 limits=lim,
                 threads=1,
+                nodes=nodes,
             )
 
         dt = median_time(batch, 3)
@@ -116,7 +122,9 @@ def main(argv: list[str] | None = None) -> int:
         for jerk in (8000.0, None):
             lim = deltaph.JointLimits(position=3.0, velocity=v, acceleration=a, jerk=jerk)
             t0 = time.perf_counter()
-            res = cycle_time_map(case1.robot, lim, mp, mg, clearance_z=t.clearance_z, transition=t.transition, method="time-optimal")
+            res = cycle_time_map(
+                case1.robot, lim, mp, mg, clearance_z=t.clearance_z, transition=t.transition, method="time-optimal", nodes=nodes
+            )
             dt = time.perf_counter() - t0
             n = args.map * args.map
             feasible = float(np.isfinite(np.asarray(res.picks_per_minute)).mean())

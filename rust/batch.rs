@@ -122,8 +122,13 @@ pub enum BatchPlanner<'a> {
         /// The p1 search range `0 <= lo < hi <= MAX_RATIO`.
         bounds: (f64, f64),
     },
-    /// The time-optimal planner under the evaluation's limits (needs a robot and limits).
-    TimeOptimal {},
+    /// The time-optimal planner under the evaluation's limits (needs a robot and limits), with
+    /// these options (each task as one [`plan_time_optimal`] call with them: fewer `nodes` plan
+    /// faster and a little slower motions, BENCHMARKS.md).
+    TimeOptimal {
+        /// The planner's options (checked once for the batch).
+        options: OptimalOptions,
+    },
 }
 
 /// What is evaluated on each planned motion, and on which robot.
@@ -314,11 +319,12 @@ pub fn plan_batch(tasks: &BatchTasks<'_>, planner: &BatchPlanner<'_>, eval: &Eva
             };
             (0..n).into_par_iter().map(|i| optimize_task(tasks, i, bounds, robot, limits, eval)).collect_into_vec(&mut tasks_out)
         }
-        BatchPlanner::TimeOptimal {} => {
+        BatchPlanner::TimeOptimal { options } => {
+            options.check()?;
             let (Some(robot), Some(limits)) = (eval.robot, eval.limits) else {
                 return Err(Error::InvalidInput("TimeOptimal needs a robot and limits: pass both".into()));
             };
-            (0..n).into_par_iter().map(|i| time_optimal_task(tasks, i, robot, limits)).collect_into_vec(&mut tasks_out)
+            (0..n).into_par_iter().map(|i| time_optimal_task(tasks, i, robot, limits, &options)).collect_into_vec(&mut tasks_out)
         }
     }
     Ok(BatchResult { tasks: tasks_out })
@@ -345,10 +351,10 @@ fn paper_task(tasks: &BatchTasks<'_>, i: usize, p1: f64, eval: &Evaluation<'_>) 
 }
 
 /// One task of the time-optimal planner: the same call as one `plan_time_optimal`.
-fn time_optimal_task(tasks: &BatchTasks<'_>, i: usize, robot: &DeltaRobot, limits: &Limits) -> TaskResult {
+fn time_optimal_task(tasks: &BatchTasks<'_>, i: usize, robot: &DeltaRobot, limits: &Limits, options: &OptimalOptions) -> TaskResult {
     let run = || -> Result<TaskResult> {
         let task = tasks.task(i)?;
-        let plan = plan_time_optimal(&task, robot, limits, &OptimalOptions { lower_bound: false, ..Default::default() })?;
+        let plan = plan_time_optimal(&task, robot, limits, options)?;
         let p1 = match plan.planner {
             Planner::PaperSlowed { p1 } => p1,
             Planner::TimeOptimal => f64::NAN,
@@ -416,6 +422,15 @@ mod tests {
         let p1 = [0.5];
         assert!(plan_batch(&t, &BatchPlanner::Paper { p1: Broadcast::PerTask(&p1) }, &Evaluation::default()).is_err());
         assert!(plan_batch(&t, &BatchPlanner::OptimizeP1 { bounds: (0.05, 2.0) }, &Evaluation::default()).is_err());
-        assert!(plan_batch(&t, &BatchPlanner::TimeOptimal {}, &Evaluation::default()).is_err());
+        assert!(plan_batch(&t, &BatchPlanner::TimeOptimal { options: OptimalOptions::default() }, &Evaluation::default()).is_err());
+        // The planner's options are checked once, for the whole batch, by their own rule.
+        let robot = DeltaRobot::paper();
+        let limits = Limits::joint(crate::limits::JointLimits::symmetric(1.2, 4.0, 70.0).unwrap()).unwrap();
+        let eval = Evaluation { robot: Some(&robot), limits: Some(&limits), ..Evaluation::default() };
+        let coarse = BatchPlanner::TimeOptimal { options: OptimalOptions { nodes: 3, ..OptimalOptions::default() } };
+        match plan_batch(&t, &coarse, &eval) {
+            Err(Error::InvalidInput(m)) => assert!(m.contains("nodes must be between 8 and 100000, got 3"), "{m}"),
+            other => panic!("nodes = 3 must be refused, got {other:?}"),
+        }
     }
 }

@@ -128,7 +128,11 @@ proptest! {
     /// The time-optimal batch equals one `plan_time_optimal` per task, with and without jerk:
     /// the same duration to the bit.
     #[test]
-    fn time_optimal_batch_equals_one_task(moves in prop::collection::vec((point(), point(), 5.0f64..60.0), 1..4), jerk in prop::option::of(2000.0f64..12000.0)) {
+    fn time_optimal_batch_equals_one_task(
+        moves in prop::collection::vec((point(), point(), 5.0f64..60.0), 1..4),
+        jerk in prop::option::of(2000.0f64..12000.0),
+        nodes in prop::sample::select(vec![40usize, 100, 300]),
+    ) {
         let robot = DeltaRobot::paper();
         let mut j = JointLimits::symmetric(1.2, 4.0, 70.0).unwrap();
         if let Some(jk) = jerk {
@@ -139,10 +143,11 @@ proptest! {
         let places: Vec<[f64; 3]> = moves.iter().map(|m| m.1).collect();
         let accel: Vec<f64> = moves.iter().map(|m| m.2).collect();
         let eval = Evaluation { robot: Some(&robot), check_reachable: false, limits: Some(&limits), rate_hz: 1000.0 };
-        let res = plan_batch(&tasks_of(&picks, &places, &accel), &BatchPlanner::TimeOptimal {}, &eval).unwrap();
+        let options = OptimalOptions { nodes, ..OptimalOptions::default() };
+        let res = plan_batch(&tasks_of(&picks, &places, &accel), &BatchPlanner::TimeOptimal { options }, &eval).unwrap();
         for (i, r) in res.tasks.iter().enumerate() {
             let one = PickPlace::new(Vector3::from(picks[i]), Vector3::from(places[i]), -0.75, 0.02, accel[i], 30.0)
-                .and_then(|t| plan_time_optimal(&t, &robot, &limits, &OptimalOptions::default()));
+                .and_then(|t| plan_time_optimal(&t, &robot, &limits, &options));
             match one {
                 Ok(p) => prop_assert!(r.feasible && r.duration == p.duration, "task {}: {:?} vs {}", i, r, p.duration),
                 Err(e) => prop_assert!(!r.feasible && r.reason == ReasonCode::of(&e), "task {}: {:?} vs {}", i, r, e),

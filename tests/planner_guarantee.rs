@@ -195,7 +195,7 @@ fn batch_duration(c: &Case) -> f64 {
         horizontal_accel: Broadcast::Scalar(c.task.horizontal_accel),
     };
     let eval = Evaluation { robot: Some(&c.robot), check_reachable: false, limits: Some(&c.limits), rate_hz: 1000.0 };
-    plan_batch(&tasks, &BatchPlanner::TimeOptimal {}, &eval).unwrap().tasks[0].duration
+    plan_batch(&tasks, &BatchPlanner::TimeOptimal { options: OptimalOptions::default() }, &eval).unwrap().tasks[0].duration
 }
 
 /// 400 cases in CI; `PROPTEST_CASES` overrides it (an explicit `cases:` would ignore the variable).

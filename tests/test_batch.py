@@ -322,3 +322,40 @@ def test_time_optimal_batch_with_torque_limits_equals_the_single_planner():
         assert one.binding.quantity == "torque" and res.used[i] <= 1.0 + 1e-9
     with pytest.raises(deltaph.InvalidInputError, match="dynamics"):
         _core.plan_batch(cfg.robot, picks, places, t.clearance_z, t.transition, 40.0, 60.0, method="time-optimal", limits=lim)
+
+
+def test_the_time_optimal_grid_reaches_every_batch_and_map_and_is_checked():
+    """``nodes`` is each task's ``plan_time_optimal(nodes=...)``: the batch, the map and the design
+    sweep give exactly that call's durations, which differ from the default grid's (so the option
+    is not dropped on the way); a bad grid, or one given to another planner, is refused."""
+    lim = deltaph.JointLimits(position=1.2, velocity=4.0, acceleration=70.0, jerk=8000.0)
+    picks = np.array([[-0.12, 0.0, -0.80], [-0.05, 0.06, -0.80], [0.03, -0.07, -0.79]])
+    places = np.array([[0.12, 0.02, -0.79], [0.10, -0.05, -0.80], [-0.10, 0.08, -0.80]])
+
+    def one(a: np.ndarray, g: np.ndarray, nodes: int | None) -> float:
+        task = deltaph.PickPlace(pick=a, place=g, clearance_z=-0.75, transition=0.02, vertical_accel=15.0, horizontal_accel=30.0)
+        return deltaph.plan_time_optimal(task, ROBOT, lim, nodes=nodes).duration
+
+    for nodes in (40, 100):
+        res = _core.plan_batch(ROBOT, picks, places, -0.75, 0.02, 15.0, 30.0, method="time-optimal", limits=lim, nodes=nodes)
+        for i in range(3):
+            coarse, fine = one(picks[i], places[i], nodes), one(picks[i], places[i], None)
+            assert res.feasible[i] and res.duration[i] == coarse, (nodes, i)
+            assert abs(coarse / fine - 1.0) > 1e-6, (nodes, i, coarse, fine)
+        grid = cycle_time_map(ROBOT, lim, picks[:2], places[:2], method="time-optimal", nodes=nodes)
+        for i in range(2):
+            for j in range(2):
+                assert grid.duration[i, j] == one(picks[i], places[j], nodes)
+    sweep = design_sweep(
+        lim, picks, places, base_radius=0.2, platform_radius=0.045, upper_arm=0.35, lower_arm=0.8, method="time-optimal", nodes=60
+    )
+    robot = sweep.rows[0].robot
+    direct = _core.plan_batch(robot, picks, places, -0.75, 0.02, 15.0, 30.0, method="time-optimal", limits=lim, nodes=60)
+    assert sweep.rows[0].mean_duration == pytest.approx(float(np.mean(np.asarray(direct.duration)[direct.feasible])), rel=1e-12)
+    for bad, match in ((3, r"nodes must be an integer in \[8, 100000\], got 3"), (True, "nodes"), (2.5, "nodes"), (10**6, "nodes")):
+        with pytest.raises((deltaph.InvalidInputError, TypeError), match=match):
+            _core.plan_batch(ROBOT, picks, places, -0.75, 0.02, 15.0, 30.0, method="time-optimal", limits=lim, nodes=bad)
+    with pytest.raises(deltaph.InvalidInputError, match="nodes is the time-optimal planner's grid"):
+        _core.plan_batch(ROBOT, picks, places, -0.75, 0.02, 15.0, 30.0, method="paper", nodes=100)
+    with pytest.raises(deltaph.InvalidInputError, match="nodes is the time-optimal planner's grid"):
+        cycle_time_map(ROBOT, lim, picks, places, method="optimize", nodes=100)

@@ -123,3 +123,26 @@ def test_plan_writes_a_time_optimal_csv_and_json(tmp_path, cli):
     t = np.array([float(row[0]) for row in rows[1:]])
     assert rows[0][0] == "t" and t.size == opt.trajectory.tick_count(1000.0)
     assert t[0] == 0.0 and t[-1] == pytest.approx(opt.duration, abs=1e-3)
+
+
+def test_the_config_s_grid_reaches_the_time_optimal_plan(tmp_path, cli):
+    """``[optimize] nodes`` is the grid ``deltaph plan`` plans on (its duration is
+    ``plan_time_optimal(nodes=...)``'s, not the default grid's); a bad one is a config error naming
+    the key."""
+    text = (ROOT / "examples" / "case2.toml").read_text().replace('method = "bracket"', 'method = "time-optimal"\nnodes = 60')
+    cfg_path = tmp_path / "to.toml"
+    cfg_path.write_text(text)
+    cfg = deltaph.load_config(cfg_path)
+    assert cfg.optimize.nodes == 60
+    r = cli("plan", cfg_path, "--json", tmp_path / "o.json")
+    assert r.returncode == 0, r.stderr
+    coarse = deltaph.plan_time_optimal(cfg.task, cfg.robot, cfg.limits, nodes=60).duration
+    fine = deltaph.plan_time_optimal(cfg.task, cfg.robot, cfg.limits).duration
+    assert json.loads((tmp_path / "o.json").read_text())["T_all"] == pytest.approx(coarse, rel=1e-9)
+    assert abs(coarse / fine - 1.0) > 1e-6
+    for bad in ("3", "2.5", "true", '"many"'):
+        cfg_path.write_text(text.replace("nodes = 60", f"nodes = {bad}"))
+        with pytest.raises(deltaph.ConfigError, match="optimize.nodes must be an integer in \\[8, 100000\\]"):
+            deltaph.load_config(cfg_path)
+    with pytest.raises(deltaph.InvalidInputError, match="nodes"):
+        deltaph.OptimizeOptions(nodes=0)

@@ -232,3 +232,21 @@ def test_standard_cycle(robot):
     assert p[:, 2].max() == pytest.approx(-0.8 + 0.025, abs=1e-9)
     assert r.picks_per_minute == pytest.approx(60.0 / r.duration)
     assert 30 < r.picks_per_minute < 1000
+
+
+def test_a_cycle_plans_its_moves_on_the_grid_it_is_given():
+    """``plan_cycle(nodes=...)`` plans every move as ``plan_time_optimal(nodes=...)`` does (and not
+    as the default grid does); ``nodes`` with the paper planner is refused."""
+    robot = deltaph.DeltaRobot.paper()
+    lim = deltaph.JointLimits(position=1.2, velocity=4.0, acceleration=70.0, jerk=8000.0)
+    moves = [((-0.1, 0.0, -0.8), (0.1, 0.05, -0.8))]
+    coarse = deltaph.plan_cycle(robot, moves, limits=lim, method="time-optimal", clearance_z=-0.75, nodes=60)
+    fine = deltaph.plan_cycle(robot, moves, limits=lim, method="time-optimal", clearance_z=-0.75)
+    task = deltaph.PickPlace(
+        pick=moves[0][0], place=moves[0][1], clearance_z=-0.75, transition=0.02, vertical_accel=15.0, horizontal_accel=30.0
+    )
+    first = [s for s in coarse.segments if s.kind == "move"][0]
+    assert first.duration == pytest.approx(deltaph.plan_time_optimal(task, robot, lim, nodes=60).duration, rel=1e-12)
+    assert abs(coarse.duration / fine.duration - 1.0) > 1e-6
+    with pytest.raises(deltaph.InvalidInputError, match="nodes is the time-optimal planner's grid"):
+        deltaph.plan_cycle(robot, moves, limits=lim, clearance_z=-0.75, nodes=60)

@@ -175,6 +175,10 @@ def test_the_paper_planner_tracks_too() -> None:
     p, _ = sample(job.trajectory, ts - job.start_time)
     assert np.abs(p - np.array([part.at(t) for t in ts])).max() <= 1e-4
     assert job.binding.used <= 1 + 1e-6
+    with pytest.raises(deltaph.InvalidInputError, match="nodes is the time-optimal planner's grid"):
+        deltaph.plan_intercept(
+            ROBOT, part, place=PLACE, limits=lim, method="paper", vertical_accel=10.0, horizontal_accel=20.0, nodes=100, **DOOR
+        )
 
 
 def test_the_paper_planner_is_slowed_to_the_limits() -> None:

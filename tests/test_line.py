@@ -102,23 +102,17 @@ def test_a_station_more_downstream_never_misses_more() -> None:
     check_accounted(two, parts, 2)
 
 
+def paper_station(**kw: float) -> deltaph.Station:
+    """A station at the line's origin timed by the paper's phase laws, with ``kw``."""
+    return deltaph.Station(robot=ROBOT, limits=LIMITS, place=(0.15, -0.12, -0.78), method="paper", **DOOR, **kw)
+
+
 def test_a_paper_station_is_slowed_to_its_limits() -> None:
     """The paper's phase laws know no joint limits: a station timed by them (accelerations the
     joints cannot follow) still picks, each move slowed to the limits (jerk included)."""
     conveyor = belt(0.3)
     parts = parts_of(5, 150.0, 2.0, conveyor)
-    paper = [
-        deltaph.Station(
-            robot=ROBOT,
-            limits=LIMITS,
-            place=(0.15, -0.12, -0.78),
-            method="paper",
-            p1=0.5,
-            vertical_accel=100.0,
-            horizontal_accel=200.0,
-            **DOOR,
-        )
-    ]
+    paper = [paper_station(p1=0.5, vertical_accel=100.0, horizontal_accel=200.0)]
     res = deltaph.Line(infeed=conveyor, stations=paper).simulate(parts, duration=2.0)
     assert res.missed < len(parts), [r.reason for r in res.parts]
     check_accounted(res, parts, 1)
@@ -332,8 +326,9 @@ def test_arrivals_are_poisson_and_repeatable() -> None:
         (lambda: deltaph.arrivals(rate_per_min=-1.0, start=(0, 0, -0.8), duration=1.0, conveyor=belt()), "rate_per_min"),
         (lambda: deltaph.arrivals(rate_per_min=1e9, start=(0, 0, -0.8), duration=1e3, conveyor=belt()), "parts expected"),
         (lambda: deltaph.Station(robot=ROBOT, limits=LIMITS, place=(0, 0), **DOOR), "three numbers"),
-        (lambda: deltaph.Station(robot=ROBOT, limits=LIMITS, place=(0.15, -0.12, -0.78), method="paper", **DOOR), "vertical_accel"),
+        (lambda: paper_station(), "vertical_accel"),
         (lambda: deltaph.Station(robot=ROBOT, limits=LIMITS, place=(0.15, -0.12, -0.78), method="fast", **DOOR), "method"),
+        (lambda: paper_station(vertical_accel=10.0, horizontal_accel=20.0, nodes=100), "nodes is the time-optimal planner's grid"),
     ],
 )
 def test_bad_lines_are_named(make, match) -> None:  # type: ignore[no-untyped-def]

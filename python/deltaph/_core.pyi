@@ -10,6 +10,8 @@ from numpy.typing import NDArray
 __version__: str
 SINGULARITY_TOL: float
 MAX_P1: float
+MIN_NODES: int
+MAX_NODES: int
 P1_GRID: int
 DEFAULT_P1_BOUNDS: tuple[float, float]
 LIMIT_TOL: float
@@ -590,11 +592,13 @@ def plan_batch(
     check_reachable: bool = True,
     threads: int | None = None,
     tcp: CartesianLimits | None = None,
+    nodes: int | None = None,
 ) -> BatchResult:
     """Plans every task in Rust on every core; ``threads`` (an int >= 1) uses that many instead,
     clamped to the machine's cores (``std::thread::available_parallelism``); below 1 is an
     ``InvalidInputError``. A batch too large for memory is a ``ResourceError`` before any task is
-    planned: split it into chunks."""
+    planned: split it into chunks. ``nodes`` (``method="time-optimal"`` only; default 300) is the
+    time-optimal planner's grid, as in ``plan_time_optimal``: each task's result is that call's."""
 
 # --- the time-optimal planner (rust/py/optimal.rs) ----------------------------------------------
 
@@ -635,7 +639,7 @@ def plan_time_optimal(
     limits: JointLimits,
     tcp: CartesianLimits | None = None,
     dynamics: DeltaDynamics | None = None,
-    nodes: int = 300,
+    nodes: int | None = None,
 ) -> TimeOptimalResult: ...
 
 _Vec3 = tuple[float, float, float]
@@ -741,7 +745,7 @@ def plan_intercept(
     cell: Cell | None = None,
     dynamics: DeltaDynamics | None = None,
     tcp: CartesianLimits | None = None,
-    nodes: int = 300,
+    nodes: int | None = None,
 ) -> InterceptResult: ...
 def plan_intercept_sequence(
     robot: DeltaRobot,
@@ -764,5 +768,5 @@ def plan_intercept_sequence(
     cell: Cell | None = None,
     dynamics: DeltaDynamics | None = None,
     tcp: CartesianLimits | None = None,
-    nodes: int = 300,
+    nodes: int | None = None,
 ) -> InterceptSequence: ...

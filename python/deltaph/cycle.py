@@ -15,6 +15,7 @@ throughput of that open sequence.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -64,15 +65,20 @@ def _paper_move(
 
 
 def _time_optimal_move(
-    task: PickPlace, robot: DeltaRobot, limits: JointLimits | None, dynamics: DeltaDynamics | None, tcp: CartesianLimits | None
+    task: PickPlace,
+    robot: DeltaRobot,
+    limits: JointLimits | None,
+    dynamics: DeltaDynamics | None,
+    tcp: CartesianLimits | None,
+    nodes: int | None = None,
 ) -> Trajectory:
     """The time-optimal plan of one move under ``limits`` (required: the planner is limit-driven)
-    and ``tcp``."""
+    and ``tcp``, on a grid of ``nodes`` (None: the planner's default)."""
     from deltaph.optimize import plan_time_optimal
 
     if limits is None:
         raise InvalidInputError('method="time-optimal" needs limits (the fastest motion is defined by them)')
-    return plan_time_optimal(task, robot, limits, tcp, dynamics=dynamics).trajectory
+    return plan_time_optimal(task, robot, limits, tcp, dynamics=dynamics, nodes=nodes).trajectory
 
 
 # method name -> planner of one move (task, robot, limits, dynamics, tcp) -> Trajectory.
@@ -239,6 +245,7 @@ def plan_cycle(
     tcp: CartesianLimits | None = None,
     p1: float | None = None,
     p2: float | None = None,
+    nodes: int | None = None,
 ) -> CycleResult:
     """Plans ``moves`` = [(pick, place), ...] (m) as one continuous cycle.
 
@@ -249,7 +256,8 @@ def plan_cycle(
     move (bracket) under ``limits`` (and ``dynamics`` for torque limits), or plans every move at
     ``p1`` and ``p2`` (default 0.5; ``p2`` defaults to ``p1``) without limits;
     ``method="time-optimal"`` plans each move with ``plan_time_optimal`` under ``limits``
-    (required; torque limits with ``dynamics``, jerk-limited with ``limits.jerk``). Both planners
+    (required; torque limits with ``dynamics``, jerk-limited with ``limits.jerk``) on a grid of
+    ``nodes`` (default: the planner's, 300; only with this method). Both planners
     also hold the tool point's ``tcp`` limits (a ``CartesianLimits``) when given. A dwell of
     ``dwell`` s holds each pick and place point. The cycle is checked for reachability at
     ``rate_hz`` and, with a cell, for clearance (``CollisionError``). An error of one move names
@@ -272,7 +280,13 @@ def plan_cycle(
         raise InvalidInputError("moves must hold at least one (pick, place) pair")
     if cell is None and clearance_z is None:
         raise InvalidInputError("give clearance_z (the height of the clearance line, m) or a cell to derive it from")
+    if nodes is not None and method != "time-optimal":
+        raise InvalidInputError(
+            f'nodes is the time-optimal planner\'s grid: give method="time-optimal" with nodes, or leave nodes out (method={method!r})'
+        )
     planner = CYCLE_METHODS[method] if p1 is None else (lambda t, *_: plan(t, p1, p2))
+    if nodes is not None:
+        planner = functools.partial(_time_optimal_move, nodes=nodes)
 
     def task(a: tuple[float, float, float], b: tuple[float, float, float]) -> PickPlace:
         if cell is not None:

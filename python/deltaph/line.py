@@ -95,7 +95,7 @@ class Station:
     robot's base frame, as for every plan). ``start`` is where it waits at time 0 (line
     coordinates; default over its place). ``method="paper"`` times each move with the paper's
     phase laws and needs ``vertical_accel`` and ``horizontal_accel`` (m/s², and ``p1``, default
-    0.5); ``nodes`` is the time-optimal planner's grid. The rest as
+    0.5); ``nodes`` is the time-optimal planner's grid (None: its default, 300). The rest as
     :func:`deltaph.plan_intercept`."""
 
     robot: DeltaRobot
@@ -111,7 +111,7 @@ class Station:
     p1: float | None = None
     vertical_accel: float | None = None
     horizontal_accel: float | None = None
-    nodes: int = 300
+    nodes: int | None = None
     tcp: CartesianLimits | None = None
     dynamics: DeltaDynamics | None = None
     cell: Cell | None = None
@@ -129,6 +129,8 @@ class Station:
             _point(self.start, "start")
         if self.method not in ("time-optimal", "paper"):
             raise InvalidInputError(f'method must be "time-optimal" or "paper", got {self.method!r}')
+        if self.method == "paper" and self.nodes is not None:
+            raise InvalidInputError('nodes is the time-optimal planner\'s grid: a station with method="paper" takes none')
         if self.method == "paper" and (self.vertical_accel is None or self.horizontal_accel is None):
             # Else every pick would fail alike and every part be reported missed.
             raise InvalidInputError(

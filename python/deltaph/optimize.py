@@ -15,6 +15,7 @@ refined; within 1e-6 relative of the true extreme whatever the phase durations).
 from __future__ import annotations
 
 import math
+import numbers
 import time
 import warnings
 from collections.abc import Sequence
@@ -25,7 +26,9 @@ import numpy as np
 
 from deltaph._core import (
     DEFAULT_P1_BOUNDS,
+    MAX_NODES,
     MAX_P1,
+    MIN_NODES,
     P1_GRID,
     DeltaDynamics,
     DeltaphError,
@@ -69,11 +72,15 @@ class OptimizeOptions:
     ``bounds`` the p1 search range, ``0 <= lo < hi <= MAX_P1``; ``method`` ``"interior-point"`` (the
     paper's) or ``"bracket"`` (same p1 to 1e-3, fewer evaluations), or, for the TOML and the CLI,
     ``"time-optimal"`` (``plan_time_optimal`` instead of the paper's speed laws); ``rate_hz`` the controller
-    rate of the limit checks; ``solver_options`` passed to scipy's trust-constr over ``IP_OPTIONS``.
+    rate of the limit checks; ``solver_options`` passed to scipy's trust-constr over ``IP_OPTIONS``;
+    ``nodes`` the time-optimal planner's grid wherever the TOML and the CLI plan with it (an int in
+    ``[MIN_NODES, MAX_NODES]``; None: the planner's default, 300; fewer plan faster and a little
+    slower motions, see the planners page).
 
     Raises:
         InvalidInputError: an unknown method, bounds not in ``0 <= lo < hi <= MAX_P1``, a rate outside
-            (0, 1e6] Hz, p1 or p2 negative or over MAX_P1, or p2 set with p1 = "auto".
+            (0, 1e6] Hz, p1 or p2 negative or over MAX_P1, p2 set with p1 = "auto", or nodes not an int
+            in ``[MIN_NODES, MAX_NODES]``.
 
     Examples:
         >>> deltaph.OptimizeOptions(method="bracket").bounds
@@ -88,6 +95,7 @@ class OptimizeOptions:
     method: str = "interior-point"
     rate_hz: float = 1000.0
     solver_options: dict | None = None
+    nodes: int | None = None
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -102,6 +110,12 @@ class OptimizeOptions:
             raise InvalidInputError("p2 cannot be set with p1 = 'auto' (the optimiser uses p2 = p1)")
         if self.p2 is not None:
             _check_p1("p2", self.p2)
+        n = self.nodes
+        if n is not None:
+            if isinstance(n, (bool, np.bool_)) or not isinstance(n, numbers.Integral) or not MIN_NODES <= n <= MAX_NODES:
+                grid = "the time-optimal planner's grid"
+                raise InvalidInputError(f"nodes must be an integer in [{MIN_NODES}, {MAX_NODES}] ({grid}), got {n!r}")
+            object.__setattr__(self, "nodes", int(n))
 
 
 def _check_p1(name: str, p: object, auto: bool = True) -> None:

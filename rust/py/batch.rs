@@ -8,6 +8,7 @@ use crate::py::convert::{
 };
 use crate::py::error::{err, invalid};
 use crate::py::limits::limits_args;
+use crate::py::planners::optimal::optimal_options;
 use crate::py::robot::kinematics::robot_arg;
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
@@ -228,11 +229,12 @@ impl PyBatchResult {
 /// `optimize_p1(method="bracket")`, "time-optimal": the time-optimal planner under `limits`) in Rust on every core (or
 /// `threads` of them: an int >= 1, clamped to the machine's cores), GIL released. A task's failure is
 /// its result, never the call's. A batch whose results cannot fit in memory is refused
-/// (`ResourceError`) before any task is planned: split it into chunks.
+/// (`ResourceError`) before any task is planned: split it into chunks. `nodes` (time-optimal only;
+/// None: 300) is that planner's grid, as in `plan_time_optimal`.
 #[pyfunction]
-#[pyo3(signature = (robot, picks, places, clearance_z, transition, vertical_accel, horizontal_accel, *, method=None, p1=None, limits=None, dynamics=None, bounds=None, rate_hz=None, check_reachable=None, threads=None, tcp=None))]
+#[pyo3(signature = (robot, picks, places, clearance_z, transition, vertical_accel, horizontal_accel, *, method=None, p1=None, limits=None, dynamics=None, bounds=None, rate_hz=None, check_reachable=None, threads=None, tcp=None, nodes=None))]
 #[pyo3(
-    text_signature = "(robot, picks, places, clearance_z, transition, vertical_accel, horizontal_accel, *, method=\"paper\", p1=None, limits=None, dynamics=None, bounds=..., rate_hz=None, check_reachable=True, threads=None, tcp=None)"
+    text_signature = "(robot, picks, places, clearance_z, transition, vertical_accel, horizontal_accel, *, method=\"paper\", p1=None, limits=None, dynamics=None, bounds=..., rate_hz=None, check_reachable=True, threads=None, tcp=None, nodes=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn plan_batch(
@@ -253,6 +255,7 @@ fn plan_batch(
     check_reachable: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,
     tcp: Option<&Bound<'_, PyAny>>,
+    nodes: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyBatchResult> {
     let robot = robot.filter(|r| !r.is_none()).map(|r| robot_arg(r, "robot")).transpose()?;
     let limits = limits.filter(|l| !l.is_none()).map(|l| limits_args(l, tcp, dynamics)).transpose()?;
@@ -276,10 +279,15 @@ fn plan_batch(
         Some(p) => Param::arg(p, "p1")?,
         None => Param::Scalar(0.5),
     };
+    if method != "time-optimal" && nodes.is_some_and(|n| !n.is_none()) {
+        return Err(invalid(format!(
+            "nodes is the time-optimal planner's grid: give method=\"time-optimal\" with nodes, or leave nodes out (method={method:?})"
+        )));
+    }
     let planner = match method.as_str() {
         "paper" => BatchPlanner::Paper { p1: p1.broadcast() },
         "optimize" => BatchPlanner::OptimizeP1 { bounds },
-        "time-optimal" => BatchPlanner::TimeOptimal {},
+        "time-optimal" => BatchPlanner::TimeOptimal { options: optimal_options(nodes)? },
         other => return Err(invalid(format!("method must be \"paper\", \"optimize\" or \"time-optimal\", got {other:?}"))),
     };
     let (picks, places) = (picks.slice(), places.slice());

@@ -32,6 +32,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     batch::register(m)?;
     m.add("SINGULARITY_TOL", crate::robot::kinematics::SINGULARITY_TOL)?;
     m.add("MAX_P1", crate::planners::paper::MAX_RATIO)?;
+    m.add("MIN_NODES", crate::planners::optimal::MIN_NODES)?;
+    m.add("MAX_NODES", crate::planners::optimal::MAX_NODES)?;
     m.add("P1_GRID", crate::planners::paper::optimize::P1_GRID)?;
     m.add("DEFAULT_P1_BOUNDS", crate::planners::paper::optimize::DEFAULT_BOUNDS)?;
     m.add("MAX_RATE_HZ", crate::motion::MAX_RATE_HZ)?;

@@ -33,7 +33,7 @@ def planned(cfg: Config, p1_override: str | None) -> tuple[Trajectory, OptimizeR
                 f"{cfg.path}: --p1 auto needs a [limits] table (position, velocity, acceleration); add one or pass --p1 VALUE", EXIT_INVALID
             )
         if cfg.optimize.method == "time-optimal":
-            opt = plan_time_optimal(cfg.task, cfg.robot, cfg.limits, cfg.tcp, cfg.dynamics)
+            opt = plan_time_optimal(cfg.task, cfg.robot, cfg.limits, cfg.tcp, cfg.dynamics, nodes=cfg.optimize.nodes)
             return opt.trajectory, opt
         res = optimize_p1(cfg.task, cfg.robot, cfg.limits, options=cfg.optimize, dynamics=cfg.dynamics)
         return res.trajectory, res

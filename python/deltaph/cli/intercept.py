@@ -16,7 +16,7 @@ from deltaph.limits import broken
 
 def intercept_kwargs(cfg: Config) -> dict[str, object]:
     """The ``plan_intercept`` arguments a config gives (the door of [task], [limits], the
-    [conveyor] grip, release and planner, [cell], [dynamics], [tcp_limits])."""
+    [conveyor] grip, release and planner, [cell], [dynamics], [tcp_limits], [optimize] nodes)."""
     assert cfg.conveyor is not None and cfg.limits is not None
     t, c = cfg.task, cfg.conveyor
     kw: dict[str, object] = {
@@ -33,6 +33,8 @@ def intercept_kwargs(cfg: Config) -> dict[str, object]:
     if c.method == "paper":
         p1 = cfg.optimize.p1
         kw.update(p1=0.5 if p1 == "auto" else p1, vertical_accel=t.vertical_accel, horizontal_accel=t.horizontal_accel)
+    elif cfg.optimize.nodes is not None:
+        kw["nodes"] = cfg.optimize.nodes
     return kw
 
 

@@ -95,6 +95,7 @@ def cmd_map(args: argparse.Namespace) -> int:
             bounds=cfg.optimize.bounds,
             rate_hz=cfg.optimize.rate_hz,
             progress=bar.update,
+            nodes=cfg.optimize.nodes if method == "time-optimal" else None,
         )
     print(f"{res.shape[0]} × {res.shape[1]} moves ({method}): {100 * res.feasible_fraction:.1f}% feasible")
     if res.feasible.any():

@@ -34,6 +34,7 @@ Example (the paper's Case 1 cell; see ``examples/*.toml``)::
     bounds = [0.05, 2.0]
     method = "interior-point"    # or "bracket" (both the paper planner), or "time-optimal"
     rate_hz = 1000.0             # (0, 1e6] Hz
+    nodes = 300                  # optional; the time-optimal planner's grid (8 to 100000), wherever it plans
 
     [tcp_limits]                 # optional; the tool point's speed (m/s), acceleration (m/s²), jerk (m/s³)
     speed = 2.0
@@ -193,6 +194,7 @@ class Config:
             dynamics=self.dynamics,
             rate_hz=self.optimize.rate_hz if rate_hz is None else rate_hz,
             tcp=self.tcp,
+            nodes=self.optimize.nodes if spec.method == "time-optimal" else None,
         )
 
 
@@ -268,7 +270,7 @@ _OPTIONAL = {
     "robot": ("arm_angles",),
     "task": (),
     "limits": ("jerk", "torque"),
-    "optimize": ("p1", "p2", "bounds", "method", "rate_hz"),
+    "optimize": ("p1", "p2", "bounds", "method", "rate_hz", "nodes"),
     "dynamics": DYNAMICS_OPTIONAL,
     "cell": ("partitions", "part", "tool_offset", "margin"),
     "drive": ("offset", "direction", "joint_names"),
@@ -413,7 +415,7 @@ def _optimize(path: Path, o: dict[str, Any]) -> OptimizeOptions:
     for key, v in o.items():
         if key == "bounds":
             args[key] = _vector(path, "optimize.bounds", v, 2)
-        elif key == "method" or (key == "p1" and v == "auto"):
+        elif key in ("method", "nodes") or (key == "p1" and v == "auto"):
             args[key] = v
         else:
             args[key] = _number(path, f"optimize.{key}", v)

@@ -337,6 +337,12 @@ def _check_method(method: str) -> None:
         raise InvalidInputError(f"method must be one of {', '.join(repr(m) for m in METHODS)}, got {method!r}")
 
 
+def _nodes(nodes: int | None) -> dict[str, int]:
+    """The batch's ``nodes`` keyword when one is given (``plan_batch`` checks it, and refuses it
+    with a method other than "time-optimal")."""
+    return {} if nodes is None else {"nodes": nodes}
+
+
 def _check_types(robot: Any, limits: Any, dynamics: Any, robot_optional: bool = True) -> None:
     """``TypeError`` naming the argument for a robot, limits or dynamics of the wrong type."""
     if not (isinstance(robot, DeltaRobot) or (robot_optional and robot is None)):
@@ -379,7 +385,7 @@ def plan_partition(
     """One Rust batch call (``deltaph._core.plan_batch``) on the moves ``picks[i] → places[i]``,
     its results as plain numpy arrays and a list (picklable: this is what a Dask worker runs).
     ``params`` holds the per-move arrays or scalars (clearance_z, transition, vertical_accel,
-    horizontal_accel, p1) and the keyword options (method, bounds, rate_hz, check_reachable)."""
+    horizontal_accel, p1) and the keyword options (method, bounds, rate_hz, check_reachable, nodes)."""
     p = dict(params)
     res = plan_batch(
         robot,
@@ -579,6 +585,7 @@ def cycle_time_map(
     rate_hz: float = 1000.0,
     check_reachable: bool = True,
     progress: Callable[[int], object] | None = None,
+    nodes: int | None = None,
 ) -> CycleTimeMap:
     """The cycle time of every pick (P, 3) against every place (Q, 3) as (P, Q) arrays.
 
@@ -586,7 +593,9 @@ def cycle_time_map(
     feasible; with ``robot`` and ``check_reachable``, moves with an unreachable tick are not);
     ``"optimize"``: the largest feasible p1 within ``bounds`` per move (needs robot and limits, as
     ``optimize_p1(method="bracket")``); ``"time-optimal"``: the time-optimal planner per move under
-    ``limits`` (needs robot and limits). ``cell`` (a ``deltaph.Cell``) gives each
+    ``limits`` (needs robot and limits) on a grid of ``nodes`` (default 300; fewer plan faster and
+    a little slower motions: 100 nodes about 2.4 times as fast, moves 0.7 % longer on average,
+    BENCHMARKS.md). ``cell`` (a ``deltaph.Cell``) gives each
     move its own clearance height instead of ``clearance_z``. With ``client`` (a
     ``dask.distributed.Client``) the P·Q moves run in partitions of ``partition_size`` on the
     cluster; the results are identical to the local run. ``progress`` (local runs) is called with
@@ -612,6 +621,7 @@ def cycle_time_map(
         "bounds": tuple(bounds),
         "rate_hz": rate_hz,
         "check_reachable": check_reachable,
+        **_nodes(nodes),
     }
     failed: dict[int, str] = {}
     if cell is not None:
@@ -711,12 +721,14 @@ def design_sweep(
     required_fraction: float = 1.0,
     client: Any = None,
     partition_size: int = DEFAULT_PARTITION,
+    nodes: int | None = None,
 ) -> DesignSweep:
     """The fixed moves ``picks[i] → places[i]`` on every robot of the grid of dimensions (each a
     number or a sequence; the sweep is their product). Per robot: the feasible fraction of the
     moves, the reachable fraction (every tick reached, within the limits or not) and the picks per
     minute of the feasible ones (60 / (2·mean duration)); ``best`` is the
-    fastest robot that makes at least ``required_fraction`` of them."""
+    fastest robot that makes at least ``required_fraction`` of them. ``nodes``: the time-optimal
+    planner's grid (``method="time-optimal"``), as in :func:`cycle_time_map`."""
     _check_method(method)
     _check_types(None, limits, dynamics)
     if isinstance(required_fraction, bool) or not isinstance(required_fraction, (int, float)) or not 0 <= required_fraction <= 1:
@@ -745,6 +757,7 @@ def design_sweep(
         "bounds": tuple(bounds),
         "rate_hz": rate_hz,
         "check_reachable": True,
+        **_nodes(nodes),
     }
     rows = []
     for dim in itertools.product(*dims):

@@ -9,12 +9,12 @@ use crate::motion::Motion;
 use crate::planners::intercept::{
     plan_intercept as plan_one, plan_intercept_sequence as plan_seq, Intercept, InterceptRequest, MovePlanner, PickWindow,
 };
-use crate::planners::optimal::OptimalOptions;
 use crate::planners::AnyMotion;
-use crate::py::convert::{integer, real, real_opt, real_or, string, triple, type_name};
+use crate::py::convert::{real, real_opt, real_or, string, triple, type_name};
 use crate::py::error::{err, invalid};
 use crate::py::limits::{limits_args, margin_list, PyMargin};
 use crate::py::motion::PyTrajectory;
+use crate::py::planners::optimal::optimal_options;
 use crate::py::robot::kinematics::robot_arg;
 use crate::py::task::cell::cell_arg;
 use crate::py::task::conveyor::part_arg;
@@ -263,11 +263,7 @@ fn read_args(
     let (va, ha) = (real_opt(vertical_accel, "vertical_accel")?, real_opt(horizontal_accel, "horizontal_accel")?);
     let planner = match method.as_str() {
         "time-optimal" => {
-            let mut o = OptimalOptions::default();
-            if let Some(n) = nodes.filter(|n| !n.is_none()) {
-                o.nodes =
-                    integer(n, "nodes", crate::planners::optimal::MIN_NODES as i64, crate::planners::optimal::MAX_NODES as i64)? as usize;
-            }
+            let o = optimal_options(nodes)?;
             if p1.is_some_and(|p| !p.is_none()) {
                 return Err(invalid("p1 is the paper planner's: give method=\"paper\" with p1, or leave p1 out"));
             }
@@ -277,6 +273,11 @@ fn read_args(
             if va.is_none() || ha.is_none() {
                 return Err(invalid(
                     "method=\"paper\" times each move with the paper's phase laws: give vertical_accel and horizontal_accel (m/s²)",
+                ));
+            }
+            if nodes.is_some_and(|n| !n.is_none()) {
+                return Err(invalid(
+                    "nodes is the time-optimal planner's grid: give method=\"time-optimal\" with nodes, or leave nodes out",
                 ));
             }
             MovePlanner::Paper { p1: real_or(p1, "p1", 0.5)? }
@@ -355,7 +356,7 @@ fn read_args(
 #[pyfunction]
 #[pyo3(signature = (robot, part, *, place, limits, clearance_z, transition, start=None, start_time=None, start_velocity=None, grip=None, release=None, method=None, p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=None))]
 #[pyo3(
-    text_signature = "(robot, part, *, place, limits, clearance_z, transition, start=None, start_time=0.0, start_velocity=None, grip=0.05, release=0.0, method=\"time-optimal\", p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=300)"
+    text_signature = "(robot, part, *, place, limits, clearance_z, transition, start=None, start_time=0.0, start_velocity=None, grip=0.05, release=0.0, method=\"time-optimal\", p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_intercept(
@@ -426,7 +427,7 @@ pub(crate) fn plan_intercept(
 #[pyfunction]
 #[pyo3(signature = (robot, parts, *, place, limits, clearance_z, transition, start=None, start_time=None, start_velocity=None, grip=None, release=None, method=None, p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=None))]
 #[pyo3(
-    text_signature = "(robot, parts, *, place, limits, clearance_z, transition, start=None, start_time=0.0, start_velocity=None, grip=0.05, release=0.0, method=\"time-optimal\", p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=300)"
+    text_signature = "(robot, parts, *, place, limits, clearance_z, transition, start=None, start_time=0.0, start_velocity=None, grip=0.05, release=0.0, method=\"time-optimal\", p1=None, vertical_accel=None, horizontal_accel=None, window=None, cell=None, dynamics=None, tcp=None, nodes=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_intercept_sequence(

@@ -147,8 +147,9 @@ impl PyTimeOptimalResult {
 ///     limits: the `JointLimits`; torque limits need `dynamics`.
 ///     tcp: a `CartesianLimits`, or None.
 ///     dynamics: a `DeltaDynamics` (payload included), required by `limits.torque`.
-///     nodes: grid nodes along the path (8 to 100 000). Without jerk, TOPP-RA runs on a grid of
-///         about 2400 nodes between them (at most 8 per stage).
+///     nodes: grid nodes along the path (8 to 100 000; None: 300). Without jerk, TOPP-RA runs on a
+///         grid of about 2400 nodes between them (at most 8 per stage). Fewer nodes plan faster and
+///         a little slower motions (100: about 2.4 times as fast, 0.7 % longer on average).
 ///
 /// Returns:
 ///     A `TimeOptimalResult`.
@@ -167,7 +168,7 @@ impl PyTimeOptimalResult {
 ///     True
 #[pyfunction]
 #[pyo3(signature = (task, robot, limits, tcp=None, dynamics=None, nodes=None))]
-#[pyo3(text_signature = "(task, robot, limits, tcp=None, dynamics=None, nodes=300)")]
+#[pyo3(text_signature = "(task, robot, limits, tcp=None, dynamics=None, nodes=None)")]
 pub(crate) fn plan_time_optimal(
     py: Python<'_>,
     task: &Bound<'_, PyAny>,
@@ -179,11 +180,7 @@ pub(crate) fn plan_time_optimal(
 ) -> PyResult<PyTimeOptimalResult> {
     let (t, r) = (task_arg(task, "task")?, robot_arg(robot, "robot")?);
     let limits = limits_args(limits, tcp, dynamics)?;
-    let nodes = match nodes.filter(|n| !n.is_none()) {
-        Some(n) => integer(n, "nodes", MIN_NODES, MAX_NODES)? as usize,
-        None => OptimalOptions::default().nodes,
-    };
-    let options = OptimalOptions { nodes, ..Default::default() };
+    let options = optimal_options(nodes)?;
     let (plan, wall) = py.detach(|| {
         let start = std::time::Instant::now();
         let plan = plan(&t, &r, &limits, &options);
@@ -195,9 +192,15 @@ pub(crate) fn plan_time_optimal(
     Ok(PyTimeOptimalResult { plan, margins, wall_time: wall, inputs: (t, r, limits), lower: OnceLock::new() })
 }
 
-/// The node counts the planner takes (as `crate::optimal` checks them).
-const MIN_NODES: i64 = crate::planners::optimal::MIN_NODES as i64;
-const MAX_NODES: i64 = crate::planners::optimal::MAX_NODES as i64;
+/// The time-optimal planner's options from a binding's `nodes` argument (None: the default grid),
+/// for every binding that takes it (`plan_time_optimal`, `plan_intercept`, `plan_batch`).
+pub(crate) fn optimal_options(nodes: Option<&Bound<'_, PyAny>>) -> PyResult<OptimalOptions> {
+    let mut o = OptimalOptions::default();
+    if let Some(n) = nodes.filter(|n| !n.is_none()) {
+        o.nodes = integer(n, "nodes", crate::planners::optimal::MIN_NODES as i64, crate::planners::optimal::MAX_NODES as i64)? as usize;
+    }
+    Ok(o)
+}
 
 /// Registers the classes and the function on the extension module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
