@@ -631,6 +631,7 @@ def summarize(records: list[dict], seed: int) -> str:  # noqa: C901  (one table)
 
     rows = [
         ("cases", f"{len(records)}"),
+        ("the planner's grid (`--nodes`)", "default (300)" if NODES is None else f"{NODES} nodes"),
         ("feasible at rest (oracle)", f"{len(feas)}"),
         ("plan_time_optimal returned / refused", f"{len(opt_ok)} / {len(refused)}"),
         ("… of which the paper fallback (`planner` ≠ time-optimal)", f"{len(fallback)}"),

@@ -251,6 +251,15 @@ def test_cli_map(tmp_path, cli):
     assert "moves (optimize)" in r.stdout  # case1 optimises p1 ([optimize] p1 = "auto"): so does its map
     z = np.load(tmp_path / "m.npz")
     assert z["duration"].shape == (6, 2) and (tmp_path / "m.png").exists()
+    # [optimize] method = "time-optimal" with nodes: the map's moves are plan_time_optimal's on that grid.
+    text = cfg.read_text().replace('method = "bracket"', 'method = "time-optimal"\nnodes = 60', 1)
+    assert "nodes = 60" in text, "case1.toml's [optimize] changed"
+    (tmp_path / "to.toml").write_text(text)
+    r = cli("map", tmp_path / "to.toml", "--picks=-0.14,0,-0.78", "--places=0.14,0,-0.775", "--out", tmp_path / "t.npz")
+    assert r.returncode == 0 and "moves (time-optimal)" in r.stdout, r.stderr
+    one = deltaph.load_config(tmp_path / "to.toml")
+    task = deltaph.PickPlace(**{**one.task.to_dict(), "pick": (-0.14, 0.0, -0.78), "place": (0.14, 0.0, -0.775)})
+    assert np.load(tmp_path / "t.npz")["duration"][0, 0] == deltaph.plan_time_optimal(task, one.robot, one.limits, nodes=60).duration
 
 
 def test_cell_gives_each_move_its_clearance():

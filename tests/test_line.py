@@ -15,6 +15,8 @@ import pickle
 import deltaph
 import numpy as np
 import pytest
+from deltaph.cli.intercept import intercept_kwargs
+from deltaph.cli.line import line_of
 from deltaph.io.config import ConfigError, load_config
 from deltaph.study import line_sweep
 
@@ -437,6 +439,11 @@ def test_the_config_reads_belts_parts_lines_and_detections(tmp_path) -> None:  #
     (tmp_path / "yes.toml").write_text(keyed.replace("avoid_collisions = false", 'avoid_collisions = "yes"'))
     with pytest.raises(ConfigError, match="avoid_collisions must be true or false"):
         load_config(tmp_path / "yes.toml")
+    # [optimize] nodes is every station's grid (with the time-optimal planner), and an intercept's.
+    (tmp_path / "grid.toml").write_text(LINE_TOML.format(parts="") + "\n[optimize]\nnodes = 120\n")
+    grid = load_config(tmp_path / "grid.toml")
+    assert [s.nodes for s in line_of(grid).stations] == [120, 120] and intercept_kwargs(grid)["nodes"] == 120
+    assert [s.nodes for s in line_of(load_config(tmp_path / "keys.toml")).stations] == [None, None]
 
 
 def test_intercept_and_line_commands(cli, tmp_path) -> None:  # type: ignore[no-untyped-def]
