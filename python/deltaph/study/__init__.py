@@ -594,9 +594,9 @@ def cycle_time_map(
     ``"optimize"``: the largest feasible p1 within ``bounds`` per move (needs robot and limits, as
     ``optimize_p1(method="bracket")``); ``"time-optimal"``: the time-optimal planner per move under
     ``limits`` (needs robot and limits) on a grid of ``nodes`` (default 300; fewer plan faster and
-    a little slower motions: 100 nodes about 2.4 times as fast, moves 0.7 % longer on average,
-    BENCHMARKS.md). ``cell`` (a ``deltaph.Cell``) gives each
-    move its own clearance height instead of ``clearance_z``. With ``client`` (a
+    a little slower motions: with a jerk limit, 100 nodes about 2.4 times as fast, moves 0.7 %
+    longer on average, BENCHMARKS.md). ``cell`` (a ``deltaph.Cell``) gives each move its own
+    clearance height instead of ``clearance_z``. With ``client`` (a
     ``dask.distributed.Client``) the P·Q moves run in partitions of ``partition_size`` on the
     cluster; the results are identical to the local run. ``progress`` (local runs) is called with
     the number of moves planned as each chunk of ``PROGRESS_CHUNK`` moves finishes, e.g.

@@ -149,7 +149,8 @@ impl PyTimeOptimalResult {
 ///     dynamics: a `DeltaDynamics` (payload included), required by `limits.torque`.
 ///     nodes: grid nodes along the path (8 to 100 000; None: 300). Without jerk, TOPP-RA runs on a
 ///         grid of about 2400 nodes between them (at most 8 per stage). Fewer nodes plan faster and
-///         a little slower motions (100: about 2.4 times as fast, 0.7 % longer on average).
+///         a little slower motions (with a jerk limit, 100: about 2.4 times as fast, 0.7 % longer
+///         on average).
 ///
 /// Returns:
 ///     A `TimeOptimalResult`.
