@@ -120,6 +120,34 @@ def test_cycle_time_map_too_large_for_memory_is_a_resource_error_not_an_abort():
     assert "ResourceError:" in r.stdout and "100000000 moves" in r.stdout and "GB" in r.stdout, r.stdout
 
 
+def test_a_grid_too_fine_for_memory_is_a_resource_error_not_an_abort():
+    # 100 000 nodes with a jerk limit: about 1.5 GB at the plan's peak, refused before any of it is
+    # allocated (an allocation failing inside the planner would abort the process); the batch
+    # reports it per task; the default grid still plans in the same capped process.
+    r = run_capped(
+        """
+        import deltaph
+        cfg = deltaph.paper.cell("case1")
+        lim = deltaph.JointLimits(position=1.2, velocity=4.0, acceleration=70.0, jerk=8000.0)
+        try:
+            deltaph.plan_time_optimal(cfg.task, cfg.robot, lim, nodes=100_000)
+        except deltaph.ResourceError as e:
+            print("ResourceError:", e)
+        t = cfg.task
+        b = deltaph._core.plan_batch(cfg.robot, [t.pick], [t.place], t.clearance_z, t.transition, t.vertical_accel,
+                                     t.horizontal_accel, method="time-optimal", limits=lim, nodes=100_000)
+        print("batch:", bool(b.feasible[0]), b.reason[0])
+        print("default:", deltaph.plan_time_optimal(cfg.task, cfg.robot, lim).duration)
+        """,
+        limit=1_500_000_000,
+    )
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = r.stdout
+    assert "ResourceError: the rows and passes of a time-optimal plan on 100000 nodes with a jerk limit need" in out and "fewer nodes" in out, out
+    assert "batch: False" in out and "100000 nodes" in out.split("batch:")[1], out
+    assert "default: 0.33" in out, out
+
+
 def test_a_failed_numpy_allocation_in_a_study_is_a_resource_error():
     # numpy's MemoryError (an allocation the estimate let through) becomes a ResourceError.
     r = run_capped(

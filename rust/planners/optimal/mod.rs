@@ -219,8 +219,9 @@ pub fn plan_time_optimal_from(
     warm: Option<&OptimalMotion>,
 ) -> Result<OptimalPlan> {
     options.check()?;
-    let door = DoorPath::new(task)?;
     let jerk_limited = limits.limits_jerk();
+    check_memory(options.nodes, jerk_limited)?;
+    let door = DoorPath::new(task)?;
     let (profile, fitted) = match profile(task, &door, robot, limits, options, warm) {
         Ok(p) => {
             let motion = AnyMotion::Optimal(OptimalMotion::new(*task, door, p.law.clone()));
@@ -405,6 +406,26 @@ fn profile(
     Ok(Profile { law, bound, iterations: rounds, lp_iterations, refinements: refinements + jrefine })
 }
 
+/// Memory a plan takes per grid node at its peak (bytes): the jerk stage's LP rows and their
+/// interior-point state (~33 rows a node, ~15 KB a node measured at 5 000 and 20 000 nodes), and
+/// without jerk the TOPP-RA passes on the finer grid (~3 KB), each with a third more for margin.
+const BYTES_PER_NODE: [usize; 2] = [4_000, 20_000];
+
+/// [`Error::Resource`] when a plan on `nodes` nodes would need more memory than can be allocated,
+/// before any of it is: a plan's allocations are not fallible one by one, and an allocation that
+/// fails aborts the process. The probe (the whole estimate at once, released at once) fails where
+/// the address space is capped (`ulimit -v`, a 32-bit target); under an overcommitting kernel it
+/// succeeds and the plan's real peak, a fraction of it, decides.
+fn check_memory(nodes: usize, jerk_limited: bool) -> Result<()> {
+    let bytes = nodes.saturating_mul(BYTES_PER_NODE[usize::from(jerk_limited)]);
+    crate::error::try_vec::<u8>(
+        bytes,
+        || format!("the rows and passes of a time-optimal plan on {nodes} nodes{}", if jerk_limited { " with a jerk limit" } else { "" }),
+        "plan on fewer nodes (the default 300 needs a few megabytes)",
+    )
+    .map(drop)
+}
+
 /// A verified jerk-stage round (after the first) whose LP moved no node's `ṡ²` by more than this
 /// share from where its rows were linearised ends the stage. Over the 213 jerk-limited tasks of
 /// `planner_ab -- rand 300` (where it was chosen), the round after such a one never gained more
@@ -510,4 +531,22 @@ fn start_seed(s: &[f64], topp: &[f64], nodes: &[Node], limits: &Limits) -> Vec<f
     let len = s[s.len() - 1];
     let cap = |d: f64| if js.is_finite() { (0.5 * js).powi(2) * (6.0 * d / js).powf(4.0 / 3.0) } else { f64::INFINITY };
     s.iter().zip(topp).map(|(&si, &x)| x.min(cap(si)).min(cap(len - si))).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A grid whose plan cannot be allocated is a Resource error naming the grid and the fix, not
+    /// an abort (the address-space-capped case runs in tests/test_hostile_input.py); the default
+    /// grid passes the check.
+    #[test]
+    fn a_grid_too_large_for_memory_is_a_resource_error() {
+        match check_memory(usize::MAX / 4, true) {
+            Err(Error::Resource(m)) => assert!(m.contains("nodes with a jerk limit") && m.contains("fewer nodes"), "{m}"),
+            other => panic!("expected a Resource error, got {other:?}"),
+        }
+        check_memory(OptimalOptions::default().nodes, true).unwrap();
+        check_memory(MAX_NODES, false).unwrap();
+    }
 }
