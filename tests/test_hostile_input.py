@@ -143,7 +143,8 @@ def test_a_grid_too_fine_for_memory_is_a_resource_error_not_an_abort():
     )
     assert r.returncode == 0, r.stderr[-2000:]
     out = r.stdout
-    assert "ResourceError: the rows and passes of a time-optimal plan on 100000 nodes with a jerk limit need" in out and "fewer nodes" in out, out
+    refused = "ResourceError: the rows and passes of a time-optimal plan on 100000 nodes with a jerk limit need"
+    assert refused in out and "fewer nodes" in out, out
     assert "batch: False" in out and "100000 nodes" in out.split("batch:")[1], out
     assert "default: 0.33" in out, out
 

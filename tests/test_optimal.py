@@ -53,3 +53,32 @@ def test_jerk_limited_plan_samples_and_meets_its_limits() -> None:
     p, _, _ = plan.trajectory.sample(js.t)
     assert p.shape == (len(js), 3)
     assert plan.binding.ok and all(m.ok for m in plan.margins)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known gap (BENCHMARKS, 'A velocity-only override'): with a velocity limit far below what the acceleration "
+    "and jerk limits allow, the jerk stage's first round stops the profile at a node, and the slowed paper plan, "
+    "1.8 times the optimum, is returned",
+)
+def test_a_velocity_only_override_plans_near_its_time_without_jerk():
+    """A cell run at a low velocity limit (a commissioning override of the velocity alone): the
+    jerk limit hardly matters at 0.03 rad/s, so the plan is within 1 % of the one without it.
+    (An override of every limit alike plans the same motion slower: the test after this one.)"""
+    cfg = deltaph.paper.cell("case1")
+    lim = deltaph.JointLimits(position=1.2, velocity=0.03, acceleration=70.0, jerk=8000.0)
+    slow = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim)
+    free = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim.replace(jerk=None))
+    assert slow.planner == "time-optimal" and slow.duration <= 1.01 * free.duration, (slow.planner, slow.duration, free.duration)
+
+
+def test_an_override_of_every_limit_plans_the_same_motion_slower():
+    """Limits v·k, a·k², j·k³ (a speed override) are the same problem in time scaled by 1/k: the
+    plan's duration is the full-speed one over k, to the planner's own tolerances (its rounds stop
+    on gains under 5e-4; measured 1e-5 at k = 0.3 and 0.01, 4e-4 at k = 0.001)."""
+    cfg = deltaph.paper.cell("case1")
+    full = deltaph.plan_time_optimal(cfg.task, cfg.robot, deltaph.JointLimits(position=1.2, velocity=4.0, acceleration=70.0, jerk=8000.0))
+    for k in (0.3, 0.01):
+        lim = deltaph.JointLimits(position=1.2, velocity=4.0 * k, acceleration=70.0 * k**2, jerk=8000.0 * k**3)
+        r = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim)
+        assert r.planner == "time-optimal" and abs(r.duration * k / full.duration - 1.0) <= 2e-4, (k, r.duration * k, full.duration)
