@@ -55,21 +55,34 @@ def test_jerk_limited_plan_samples_and_meets_its_limits() -> None:
     assert plan.binding.ok and all(m.ok for m in plan.margins)
 
 
+def test_a_velocity_only_override_is_planned_time_optimally():
+    """A cell run at a low velocity limit (a commissioning override of the velocity alone, the
+    acceleration and jerk limits kept): where every row but the speed's is loose, the jerk stage's
+    first round once stopped the profile between two nodes, and the slowed paper plan, 1.8 times
+    the motion without jerk, was returned. It is now a time-optimal plan within 6 % of it."""
+    cfg = deltaph.paper.cell("case1")
+    for v in (0.03, 0.01):
+        lim = deltaph.JointLimits(position=1.2, velocity=v, acceleration=70.0, jerk=8000.0)
+        slow = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim)
+        free = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim.replace(jerk=None))
+        assert slow.planner == "time-optimal", (v, slow.planner)
+        assert free.duration <= slow.duration <= 1.06 * free.duration, (v, slow.duration, free.duration)
+        assert slow.binding.used <= 1.0 + 1e-6
+
+
 @pytest.mark.xfail(
     strict=True,
-    reason="known gap (BENCHMARKS, 'A velocity-only override'): with a velocity limit far below what the acceleration "
-    "and jerk limits allow, the jerk stage's first round stops the profile at a node, and the slowed paper plan, "
-    "1.8 times the optimum, is returned",
+    reason="known gap (BENCHMARKS, 'A velocity-only override'): the tightenings after the first round cost 4-5 % "
+    "where the jerk limit hardly matters",
 )
 def test_a_velocity_only_override_plans_near_its_time_without_jerk():
-    """A cell run at a low velocity limit (a commissioning override of the velocity alone): the
-    jerk limit hardly matters at 0.03 rad/s, so the plan is within 1 % of the one without it.
-    (An override of every limit alike plans the same motion slower: the test after this one.)"""
+    """At 0.03 rad/s the jerk limit hardly matters: the plan should be within 1 % of the one
+    without it. (An override of every limit alike plans the same motion slower: the next test.)"""
     cfg = deltaph.paper.cell("case1")
     lim = deltaph.JointLimits(position=1.2, velocity=0.03, acceleration=70.0, jerk=8000.0)
     slow = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim)
     free = deltaph.plan_time_optimal(cfg.task, cfg.robot, lim.replace(jerk=None))
-    assert slow.planner == "time-optimal" and slow.duration <= 1.01 * free.duration, (slow.planner, slow.duration, free.duration)
+    assert slow.duration <= 1.01 * free.duration, (slow.duration, free.duration)
 
 
 def test_an_override_of_every_limit_plans_the_same_motion_slower():

@@ -64,6 +64,11 @@ pub struct JerkProblem<'a> {
     pub left: &'a [Vec<JerkRow>],
     pub mid_rows: &'a [Vec<Row>],
     pub mid_jerk: &'a [Vec<JerkRow>],
+    /// Also hold `x ≥ 0` at each interior stage's quarter points: where every row is loose (a
+    /// speed held far below what the acceleration and jerk limits allow), `u` and `q` are free
+    /// within wide bounds, the interior point ends inside that face, and the cubic `x` between
+    /// the nodes can dip to zero away from the halfway row (the profile then stops there).
+    pub positive: bool,
 }
 
 /// The profile of an interior stage of length `d` as coefficients on `(x_i, u_i, x_{i+1},
@@ -78,6 +83,12 @@ struct Stage {
 }
 
 impl Stage {
+    /// `x` at the share `f` of a stage of length `d`: `x_i + 2Δ(f − f²/2)·u_i + Δf²·u_{i+1} −
+    /// Δ(f²/2 − f³/3)·q_i` (the stage's `u` is linear plus `−(q/2)·f(1 − f)`).
+    fn x_at(d: f64, f: f64) -> [f64; 5] {
+        [1.0, 2.0 * d * (f - 0.5 * f * f), 0.0, d * f * f, -d * (0.5 * f * f - f * f * f / 3.0)]
+    }
+
     fn new(d: f64) -> Self {
         Stage {
             x_mid: [1.0, 0.75 * d, 0.0, 0.25 * d, -d / 12.0],
@@ -117,7 +128,7 @@ pub fn duration(s: &[f64], x: &[f64], u: &[f64]) -> f64 {
 /// not read; the first round has no trust region: the seed is no feasible profile to stay near),
 /// else a previous solution.
 pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], u0: &[f64], from_seed: bool, max_rounds: usize, tol: f64) -> JerkSolution {
-    let JerkProblem { s, rows, right, left, mid_rows, mid_jerk } = *problem;
+    let JerkProblem { s, rows, right, left, mid_rows, mid_jerk, positive } = *problem;
     let n = s.len() - 1;
     assert!(n >= 3, "the jerk stage needs at least 4 nodes");
     // Variables: x_i = 3(i−1), u_i = 3(i−1)+1 for i = 1 … N−1, and the curvature of u over each
@@ -294,6 +305,11 @@ pub fn jerk_limited(problem: &JerkProblem<'_>, x0: &[f64], u0: &[f64], from_seed
             if hi.is_finite() {
                 push(&mut ineq, &xmap, hi);
             }
+            if positive {
+                for f in [0.25, 0.75] {
+                    push(&mut ineq, &on(&Stage::x_at(s[i + 1] - s[i], f).map(|v| -v), i), 0.0);
+                }
+            }
             for r in mid_rows[i].iter().filter(|r| r.a != 0.0) {
                 let e = on(&std::array::from_fn(|k| r.a * st.u_mid[k] + r.b * st.x_mid[k]), i);
                 if r.hi.is_finite() {
@@ -443,6 +459,9 @@ mod tests {
             let st = Stage::new(d);
             let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-6 * (scale + b.abs());
             assert!(close(dot(&st.x_mid), f(0.5 * d), 1.0));
+            for share in [0.1, 0.25, 0.5, 0.75, 1.0] {
+                assert!(close(dot(&Stage::x_at(d, share)), f(share * d), 1.0), "x at {share} of the stage");
+            }
             assert!(close(dot(&st.u_mid), d1(0.5 * d) / 2.0, 20.0));
             for (c, at) in [(&st.du_mid, 0.5 * d), (&st.du_start, 0.0), (&st.du_end, d)] {
                 assert!(close(dot(c), d2(at) / 2.0, 20.0 / d), "u' {} vs {}", dot(c), d2(at) / 2.0);

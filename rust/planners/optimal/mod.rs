@@ -325,11 +325,15 @@ fn profile(
     let mut best: Option<(TimingLaw, f64)> = None;
     // The duration (after its stretch) of the best round that needed at most JERK_ACCEPT.
     let mut best_ok = f64::INFINITY;
+    // Whether the LPs hold x ≥ 0 at the stages' quarter points ([`jerk::JerkProblem::positive`]):
+    // only after a first round whose profile stopped between the nodes (no other plan changes).
+    let mut positive = false;
     loop {
         let rows = node_rows(&set, &nodes, &tight);
         let (right, left) = jerk_rows(&set, &nodes, &tight);
         let (mid_rows, mid_jerk) = mid_rows(&set, &mids, &tight);
-        let problem = jerk::JerkProblem { s: &s, rows: &rows, right: &right, left: &left, mid_rows: &mid_rows, mid_jerk: &mid_jerk };
+        let problem =
+            jerk::JerkProblem { s: &s, rows: &rows, right: &right, left: &left, mid_rows: &mid_rows, mid_jerk: &mid_jerk, positive };
         let sol = jerk::jerk_limited(&problem, &seed, &seed_u, rounds == 0 && from_seed, 1, options.lp_tolerance);
         // How far the round moved the profile from where its rows were linearised.
         let moved = seed[1..n].iter().zip(&sol.x[1..n]).map(|(a, b)| (a - b).abs() / a.abs().max(f64::MIN_POSITIVE)).fold(0.0f64, f64::max);
@@ -357,6 +361,13 @@ fn profile(
         let (law, check) = match round {
             Ok(r) => r,
             Err(Failure::Infeasible(e)) => return Err(Failure::Infeasible(e)),
+            // A first round whose profile stops between the nodes (seen where a speed limit far
+            // below what the other limits allow leaves s̈ free: BENCHMARKS.md, "A velocity-only
+            // override"): the same round again with x ≥ 0 at the quarter points.
+            Err(Failure::Numerical(_)) if best.is_none() && !positive && !last_round => {
+                positive = true;
+                continue;
+            }
             // A degenerate round: keep what the earlier rounds gave.
             Err(Failure::Numerical(_)) => break,
         };
