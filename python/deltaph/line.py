@@ -377,6 +377,14 @@ class Line:
         times = _clearance_times(0.0, duration)
         return self._pairs([_Track(s, r.jobs) for s, r in zip(self.stations, stations, strict=True)], times)
 
+    def link_segments(self, result: LineResult, k: int, times: Sequence[float]) -> tuple[F64, F64]:
+        """Station ``k``'s links (:data:`deltaph.mechanism.LINKS`) in ``result`` at ``times`` (s, the
+        line's clock) as the clearance check sees them: their start and end points, each (M, 9, 3),
+        in line coordinates (before its first job it stands at its start, after its last it holds
+        the last pose)."""
+        pts, _, _ = _Track(self.stations[k], result.stations[k].jobs).links(np.asarray(times, dtype=float))
+        return pts[:, :9], pts[:, 9:]
+
     def _check_start(self) -> None:
         """Stations that stand too close at their start poses would refuse every part: say so."""
         for c in self._pairs([_Track(s, []) for s in self.stations], _clearance_times(0.0, 0.0)):

@@ -372,14 +372,7 @@ def scene_of_line(line: Any, result: Any, title: str | None = None, max_frames: 
         # Where two stations came closest: between the closest points of the two links named.
         ends = []
         for k, link in zip(c.stations, c.links, strict=True):
-            st, sr = line.stations[k], result.stations[k]
-            p = (
-                np.asarray(st.local_start(), dtype=float)
-                if sr.trajectory is None
-                else sr.trajectory.sample([min(c.time, sr.trajectory.duration)])[0]
-            )
-            p = np.asarray(p, dtype=float).reshape(1, 3)
-            a, b = mechanism.segments(st.robot, st.robot.inverse(p), p, st.origin)
+            a, b = line.link_segments(result, k, [c.time])
             i = mechanism.LINKS.index(link)
             ends.append((a[0, i], b[0, i]))
         cp, cq = mechanism.closest_points(ends[0][0], ends[0][1], ends[1][0], ends[1][1])
