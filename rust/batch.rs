@@ -126,7 +126,8 @@ pub enum BatchPlanner<'a> {
     /// these options (each task as one [`plan_time_optimal`] call with them: fewer `nodes` plan
     /// faster and a little slower motions, BENCHMARKS.md).
     TimeOptimal {
-        /// The planner's options (checked once for the batch).
+        /// The planner's options (checked before any task: a bad grid is the call's error, not
+        /// every task's).
         options: OptimalOptions,
     },
 }

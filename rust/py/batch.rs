@@ -8,7 +8,7 @@ use crate::py::convert::{
 };
 use crate::py::error::{err, invalid};
 use crate::py::limits::limits_args;
-use crate::py::planners::optimal::optimal_options;
+use crate::py::planners::optimal::{no_grid, optimal_options};
 use crate::py::robot::kinematics::robot_arg;
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
@@ -279,10 +279,8 @@ fn plan_batch(
         Some(p) => Param::arg(p, "p1")?,
         None => Param::Scalar(0.5),
     };
-    if method != "time-optimal" && nodes.is_some_and(|n| !n.is_none()) {
-        return Err(invalid(format!(
-            "nodes is the time-optimal planner's grid: give method=\"time-optimal\" with nodes, or leave nodes out (method={method:?})"
-        )));
+    if method != "time-optimal" {
+        no_grid(nodes, &method)?;
     }
     let planner = match method.as_str() {
         "paper" => BatchPlanner::Paper { p1: p1.broadcast() },

@@ -14,7 +14,7 @@ use crate::py::convert::{real, real_opt, real_or, string, triple, type_name};
 use crate::py::error::{err, invalid};
 use crate::py::limits::{limits_args, margin_list, PyMargin};
 use crate::py::motion::PyTrajectory;
-use crate::py::planners::optimal::optimal_options;
+use crate::py::planners::optimal::{no_grid, optimal_options};
 use crate::py::robot::kinematics::robot_arg;
 use crate::py::task::cell::cell_arg;
 use crate::py::task::conveyor::part_arg;
@@ -275,11 +275,7 @@ fn read_args(
                     "method=\"paper\" times each move with the paper's phase laws: give vertical_accel and horizontal_accel (m/s²)",
                 ));
             }
-            if nodes.is_some_and(|n| !n.is_none()) {
-                return Err(invalid(
-                    "nodes is the time-optimal planner's grid: give method=\"time-optimal\" with nodes, or leave nodes out",
-                ));
-            }
+            no_grid(nodes, "paper")?;
             MovePlanner::Paper { p1: real_or(p1, "p1", 0.5)? }
         }
         other => {

@@ -5,7 +5,7 @@
 use crate::limits::Limits;
 use crate::planners::optimal::{lower_bound, plan_time_optimal as plan, OptimalOptions, OptimalPlan, Planner};
 use crate::py::convert::integer;
-use crate::py::error::err;
+use crate::py::error::{err, invalid};
 use crate::py::limits::{limits_args, PyMargin};
 use crate::py::robot::kinematics::robot_arg;
 use crate::py::task::pick_place::task_arg;
@@ -201,6 +201,17 @@ pub(crate) fn optimal_options(nodes: Option<&Bound<'_, PyAny>>) -> PyResult<Opti
         o.nodes = integer(n, "nodes", crate::planners::optimal::MIN_NODES as i64, crate::planners::optimal::MAX_NODES as i64)? as usize;
     }
     Ok(o)
+}
+
+/// An `InvalidInputError` when `nodes` is given to a binding whose `method` is not the
+/// time-optimal planner (the paper planner has no grid).
+pub(crate) fn no_grid(nodes: Option<&Bound<'_, PyAny>>, method: &str) -> PyResult<()> {
+    if nodes.is_some_and(|n| !n.is_none()) {
+        return Err(invalid(format!(
+            "nodes is the time-optimal planner's grid: give method=\"time-optimal\" with nodes, or leave nodes out (method={method:?})"
+        )));
+    }
+    Ok(())
 }
 
 /// Registers the classes and the function on the extension module.
